@@ -1,0 +1,8 @@
+add_executable(saccade main.cpp)
+target_link_libraries(saccade PRIVATE saccade_engine CLI11::CLI11)
+if(SACCADE_BUILD_DEVICES)
+  target_sources(saccade PRIVATE sim_commands.cpp)
+  target_link_libraries(saccade PRIVATE saccade_sim)
+  target_compile_definitions(saccade PRIVATE SACCADE_HAVE_SIM=1)
+endif()
+saccade_warnings(saccade)

@@ -1,0 +1,19 @@
+#pragma once
+// Subcommands of the `saccade` executable. Each Register* function adds its subcommands to the
+// CLI11 app together with what to run; main() runs the one that was given after parsing and
+// turns an exception into a message on stderr and exit code 1.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <vector>
+
+namespace saccade::app {
+
+struct Command {
+  CLI::App* subcommand;
+  std::function<void()> run;
+};
+
+void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands);
+
+}  // namespace saccade::app

@@ -1,0 +1,39 @@
+// saccade: learn objects with a foveated stereo head and a human teacher.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <spdlog/spdlog.h>
+
+#include "app/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"saccade: a robot head with foveal and peripheral stereo cameras learns objects that a "
+               "teacher moves, and recognises them afterwards"};
+  app.set_version_flag("--version", std::string("saccade ") + SACCADE_VERSION);
+  app.require_subcommand(0, 1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  std::vector<saccade::app::Command> commands;
+#ifdef SACCADE_HAVE_SIM
+  saccade::app::RegisterSimCommands(app, commands);
+#endif
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  for (const auto& command : commands) {
+    if (!command.subcommand->parsed()) continue;
+    try {
+      command.run();
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "saccade %s: error: %s\n", command.subcommand->get_name().c_str(), e.what());
+      return 1;
+    }
+  }
+  std::fputs(app.help().c_str(), stdout);
+  return 0;
+}

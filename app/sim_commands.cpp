@@ -1,0 +1,177 @@
+// Subcommands that run on the simulated head: render, move.
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+#include <sstream>
+
+#include "app/commands.h"
+#include "devices/sim/renderer.h"
+#include "devices/sim/scene.h"
+#include "devices/sim/teacher.h"
+#include "engine/geometry/head_model.h"
+#include "engine/util/data_dir.h"
+
+namespace saccade::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string DefaultScene() { return (fs::path(AssetsDir()) / "scenes" / "default.json").string(); }
+
+JointState ParseJoints(const std::string& text) {
+  JointState q{};
+  std::stringstream in(text);
+  std::string item;
+  size_t i = 0;
+  while (std::getline(in, item, ',')) {
+    if (i >= q.size()) throw std::invalid_argument("--joints: more than 7 values");
+    try {
+      size_t used = 0;
+      q[i] = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--joints: '" + item + "' is not a number");
+    }
+    ++i;
+  }
+  if (i != q.size()) throw std::invalid_argument("--joints: expected 7 comma-separated values in radians (" +
+                                                 std::to_string(i) + " given)");
+  return q;
+}
+
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write image");
+}
+
+/// A false-colour picture of an id map, for people (the 16-bit map itself looks black).
+cv::Mat IdsPicture(const cv::Mat& ids) {
+  cv::Mat out(ids.size(), CV_8UC3);
+  for (int y = 0; y < ids.rows; ++y) {
+    for (int x = 0; x < ids.cols; ++x) {
+      const uint16_t id = ids.at<uint16_t>(y, x);
+      cv::Vec3b c(0, 0, 0);
+      if (id == sim::kIdBackground) {
+        c = cv::Vec3b(70, 70, 70);
+      } else if (id > sim::kIdBackground) {
+        const unsigned h = id * 2654435761u;
+        c = cv::Vec3b(static_cast<uchar>(80 + (h & 0x7f)), static_cast<uchar>(80 + ((h >> 8) & 0x7f)),
+                      static_cast<uchar>(80 + ((h >> 16) & 0x7f)));
+      }
+      out.at<cv::Vec3b>(y, x) = c;
+    }
+  }
+  return out;
+}
+
+json Matrix(const Isometry3d& t) {
+  json rows = json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+  return rows;
+}
+
+void RunRender(const std::string& scene_path, const std::string& joints, const std::string& head_dir,
+               const std::string& out_dir) {
+  const Head head = LoadHead(head_dir);
+  sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
+  JointState q = scene.scene.joints;
+  if (!joints.empty()) {
+    q = ParseJoints(joints);
+    head.model.CheckJointState(q);
+  }
+  sim::SceneRenderer renderer(scene, head);
+  const sim::RenderedFrames frames = renderer.Render(q, true);
+  fs::create_directories(out_dir);
+  json cameras = json::object();
+  for (CameraId c : kAllCameras) {
+    const auto& r = frames.cameras[static_cast<size_t>(Index(c))];
+    const std::string name = CameraName(c);
+    WritePng(fs::path(out_dir) / (name + ".png"), r.color);
+    WritePng(fs::path(out_dir) / (name + "_ids.png"), r.ids);
+    WritePng(fs::path(out_dir) / (name + "_ids_vis.png"), IdsPicture(r.ids));
+    cv::Mat depth_units;  // 0.1 mm per unit, 0 = nothing seen
+    r.depth.convertTo(depth_units, CV_16U, 10000.0);
+    WritePng(fs::path(out_dir) / (name + "_depth.png"), depth_units);
+    const auto& k = head.intrinsics[static_cast<size_t>(Index(c))];
+    cameras[name] = {{"image_width", k.width}, {"image_height", k.height},
+                     {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"distortion", k.distortion},
+                     {"world_from_camera", Matrix(frames.world_from_camera[static_cast<size_t>(Index(c))])}};
+  }
+  json ids = json::object();
+  ids["0"] = "nothing";
+  ids["1"] = "background";
+  for (size_t i = 0; i < scene.scene.objects.size(); ++i) ids[std::to_string(sim::ObjectId(i))] = scene.scene.objects[i].name;
+  json info = {{"scene", scene_path},
+               {"joints", q},
+               {"joint_names", JointNames()},
+               {"cameras", cameras},
+               {"ids", ids},
+               {"files", {{"color", "<camera>.png (BGR)"},
+                          {"ids", "<camera>_ids.png (16-bit object id per pixel, see 'ids')"},
+                          {"ids_vis", "<camera>_ids_vis.png (false colour)"},
+                          {"depth", "<camera>_depth.png (16-bit, depth in units of 0.1 mm, 0 = nothing)"}}},
+               {"render_ms", frames.timings.total_ms}};
+  std::ofstream(fs::path(out_dir) / "cameras.json") << info.dump(2) << "\n";
+  std::printf("rendered %zu objects for 4 cameras in %.0f ms; images in %s\n", scene.scene.objects.size(),
+              frames.timings.total_ms, fs::absolute(out_dir).string().c_str());
+}
+
+void RunMove(const std::string& scene_path, const std::string& object, uint64_t seed, const std::string& head_dir,
+             const std::string& out_path) {
+  const Head head = LoadHead(head_dir);
+  sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
+  Head placed = head;
+  placed.world_from_base = scene.scene.WorldFromHeadBase();
+  const Eigen::Vector3d viewer = 0.5 * (placed.WorldFromCamera(CameraId::kPeripheralLeft, scene.scene.joints).translation() +
+                                        placed.WorldFromCamera(CameraId::kPeripheralRight, scene.scene.joints).translation());
+  const sim::TeacherMove move = sim::PlanTeacherMove(scene, object, seed, viewer);
+  if (!move.ok) throw std::runtime_error(scene_path + ": " + move.error);
+  sim::ApplyTeacherMove(scene, move);
+  // Paths in the written scene stay valid relative to the new file's folder.
+  sim::Scene out = scene.scene;
+  for (auto& o : out.objects) {
+    const std::string ref = sim::ResolveMeshReference(o.mesh, scene_path);
+    if (ref.rfind("builtin:", 0) != 0 && o.mesh.rfind("data:", 0) != 0) o.mesh = fs::absolute(ref).lexically_normal().string();
+  }
+  if (fs::path(out_path).has_parent_path()) fs::create_directories(fs::path(out_path).parent_path());
+  sim::WriteSceneFile(out_path, out);
+  std::printf("moved '%s' by %.1f cm and %.1f deg (from %.3f, %.3f to %.3f, %.3f); scene written to %s\n",
+              object.c_str(), 100 * move.Shift(), move.Rotation() * 180 / M_PI, move.before.x, move.before.y,
+              move.after.x, move.after.y, out_path.c_str());
+}
+
+}  // namespace
+
+void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
+  {
+    auto* sub = app.add_subcommand("render", "Render the four cameras of the simulated head, with ground truth");
+    auto scene = std::make_shared<std::string>(DefaultScene());
+    auto joints = std::make_shared<std::string>();
+    auto head = std::make_shared<std::string>(DefaultHeadDirectory());
+    auto out = std::make_shared<std::string>("saccade-render");
+    sub->add_option("--scene", *scene, "scene file (JSON)")->capture_default_str();
+    sub->add_option("--joints", *joints, "7 joint angles in radians, comma-separated (default: the scene's)");
+    sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
+    sub->add_option("--out", *out, "output directory")->capture_default_str();
+    commands.push_back({sub, [=] { RunRender(*scene, *joints, *head, *out); }});
+  }
+  {
+    auto* sub = app.add_subcommand("move", "Let the simulated teacher move one object; write the new scene");
+    auto scene = std::make_shared<std::string>(DefaultScene());
+    auto object = std::make_shared<std::string>();
+    auto seed = std::make_shared<uint64_t>(1);
+    auto head = std::make_shared<std::string>(DefaultHeadDirectory());
+    auto out = std::make_shared<std::string>();
+    sub->add_option("--scene", *scene, "scene file (JSON)")->capture_default_str();
+    sub->add_option("--object", *object, "name of the object to move")->required();
+    sub->add_option("--seed", *seed, "seed of the teacher's move")->capture_default_str();
+    sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
+    sub->add_option("--out", *out, "scene file to write")->required();
+    commands.push_back({sub, [=] { RunMove(*scene, *object, *seed, *head, *out); }});
+  }
+}
+
+}  // namespace saccade::app

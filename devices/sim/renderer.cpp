@@ -1,0 +1,394 @@
+#include "devices/sim/renderer.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkFloatArray.h>
+#include <vtkImageData.h>
+#include <vtkLight.h>
+#include <vtkMatrix4x4.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkTexture.h>
+#include <vtkUnsignedCharArray.h>
+
+#include "devices/sim/builtin_objects.h"
+#include "engine/util/hash.h"
+
+namespace saccade::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+vtkSmartPointer<vtkPolyData> ToPolyData(const TexturedMesh& mesh, bool with_attributes) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToFloat();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.positions.size()));
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const auto& p = mesh.positions[i];
+    points->SetPoint(static_cast<vtkIdType>(i), p.x(), p.y(), p.z());
+  }
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  cells->AllocateExact(static_cast<vtkIdType>(mesh.triangles.size()), static_cast<vtkIdType>(3 * mesh.triangles.size()));
+  for (const auto& t : mesh.triangles) {
+    const vtkIdType ids[3] = {t[0], t[1], t[2]};
+    cells->InsertNextCell(3, ids);
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetPolys(cells);
+  if (with_attributes) {
+    auto normals = vtkSmartPointer<vtkFloatArray>::New();
+    normals->SetNumberOfComponents(3);
+    normals->SetNumberOfTuples(static_cast<vtkIdType>(mesh.normals.size()));
+    for (size_t i = 0; i < mesh.normals.size(); ++i) {
+      const float n[3] = {mesh.normals[i].x(), mesh.normals[i].y(), mesh.normals[i].z()};
+      normals->SetTypedTuple(static_cast<vtkIdType>(i), n);
+    }
+    auto tcoords = vtkSmartPointer<vtkFloatArray>::New();
+    tcoords->SetNumberOfComponents(2);
+    tcoords->SetNumberOfTuples(static_cast<vtkIdType>(mesh.uvs.size()));
+    for (size_t i = 0; i < mesh.uvs.size(); ++i) {
+      const float uv[2] = {mesh.uvs[i].x(), mesh.uvs[i].y()};
+      tcoords->SetTypedTuple(static_cast<vtkIdType>(i), uv);
+    }
+    poly->GetPointData()->SetNormals(normals);
+    poly->GetPointData()->SetTCoords(tcoords);
+  }
+  return poly;
+}
+
+vtkSmartPointer<vtkTexture> ToTexture(const cv::Mat& bgr, bool repeat) {
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  cv::flip(rgb, rgb, 0);  // VTK images start at the bottom row, as texture coordinates do
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(rgb.cols, rgb.rows, 1);
+  image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* dst = static_cast<unsigned char*>(image->GetScalarPointer());
+  for (int y = 0; y < rgb.rows; ++y) std::memcpy(dst + static_cast<size_t>(y) * rgb.cols * 3, rgb.ptr(y), static_cast<size_t>(rgb.cols) * 3);
+  auto texture = vtkSmartPointer<vtkTexture>::New();
+  texture->SetInputData(image);
+  texture->InterpolateOn();
+  texture->MipmapOn();
+  texture->SetRepeat(repeat);
+  texture->SetEdgeClamp(!repeat);
+  return texture;
+}
+
+vtkSmartPointer<vtkMatrix4x4> ToVtk(const Isometry3d& t) {
+  auto m = vtkSmartPointer<vtkMatrix4x4>::New();
+  const Eigen::Matrix4d e = t.matrix();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m->SetElement(r, c, e(r, c));
+  return m;
+}
+
+/// A flat quad (two triangles) with texture coordinates scaled by `repeat`.
+TexturedMesh Quad(const Eigen::Vector3f& origin, const Eigen::Vector3f& u, const Eigen::Vector3f& v, float repeat_u,
+                  float repeat_v) {
+  TexturedMesh q;
+  q.positions = {origin, origin + u, origin + u + v, origin + v};
+  const Eigen::Vector3f n = u.cross(v).normalized();
+  q.normals = {n, n, n, n};
+  q.uvs = {{0, 0}, {repeat_u, 0}, {repeat_u, repeat_v}, {0, repeat_v}};
+  q.triangles = {{0, 1, 2}, {0, 2, 3}};
+  return q;
+}
+
+}  // namespace
+
+void RendererOptions::Check() const {
+  if (!(near_clip > 0 && far_clip > near_clip)) throw std::invalid_argument("renderer: need 0 < near_clip < far_clip");
+}
+
+bool HaveDisplay() {
+  const char* display = std::getenv("DISPLAY");
+  return display && *display;
+}
+
+struct SceneRenderer::Impl {
+  Head head;
+  RendererOptions options;
+  uint64_t seed = 0;
+  double noise = 0;
+  int cell_w = 0, cell_h = 0;
+  vtkSmartPointer<vtkRenderWindow> window;
+  std::array<vtkSmartPointer<vtkRenderer>, kNumCameras> renderers;
+  std::vector<vtkSmartPointer<vtkActor>> color_actors, id_actors;  // static first, then objects
+  size_t first_object_actor = 0;
+  std::vector<std::array<double, 3>> object_poses;  // x, y, yaw (for the noise seed)
+
+  void AddActorPair(const vtkSmartPointer<vtkPolyData>& full, const vtkSmartPointer<vtkPolyData>& bare,
+                    const vtkSmartPointer<vtkTexture>& texture, uint16_t id, double ambient) {
+    auto color_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    color_mapper->SetInputData(full);
+    color_mapper->ScalarVisibilityOff();
+    auto color = vtkSmartPointer<vtkActor>::New();
+    color->SetMapper(color_mapper);
+    color->SetTexture(texture);
+    color->GetProperty()->SetAmbient(ambient);
+    color->GetProperty()->SetDiffuse(0.85);
+    color->GetProperty()->SetSpecular(0.08);
+    color->GetProperty()->SetSpecularPower(25);
+    color->GetProperty()->SetColor(1, 1, 1);
+
+    auto id_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    id_mapper->SetInputData(bare);
+    id_mapper->ScalarVisibilityOff();
+    auto flat = vtkSmartPointer<vtkActor>::New();
+    flat->SetMapper(id_mapper);
+    vtkProperty* p = flat->GetProperty();
+    p->LightingOff();
+    p->SetAmbient(1.0);
+    p->SetDiffuse(0.0);
+    p->SetSpecular(0.0);
+    p->SetColor((id & 0xff) / 255.0, ((id >> 8) & 0xff) / 255.0, 0.0);
+    flat->VisibilityOff();
+    for (auto& r : renderers) {
+      r->AddActor(color);
+      r->AddActor(flat);
+    }
+    color_actors.push_back(color);
+    id_actors.push_back(flat);
+  }
+
+  void SetPass(bool id_pass) {
+    for (size_t i = 0; i < color_actors.size(); ++i) {
+      color_actors[i]->SetVisibility(!id_pass);
+      id_actors[i]->SetVisibility(id_pass);
+    }
+  }
+};
+
+SceneRenderer::SceneRenderer(const LoadedScene& loaded, const Head& head, RendererOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  options.Check();
+  if (!HaveDisplay()) {
+    throw RenderError(
+        "the simulator renders with VTK offscreen, which needs an X display, and DISPLAY is not set; "
+        "run under Xvfb, e.g. xvfb-run -a -s \"-screen 0 1280x800x24\" <command>");
+  }
+  Impl& m = *impl_;
+  m.head = head;
+  m.head.world_from_base = loaded.scene.WorldFromHeadBase();
+  m.options = options;
+  m.seed = loaded.scene.seed;
+  m.noise = loaded.scene.camera_noise;
+  for (const auto& k : head.intrinsics) {
+    k.Check();
+    m.cell_w = std::max(m.cell_w, k.width);
+    m.cell_h = std::max(m.cell_h, k.height);
+  }
+  m.window = vtkSmartPointer<vtkRenderWindow>::New();
+  m.window->SetOffScreenRendering(1);
+  m.window->SetMultiSamples(0);
+  m.window->SetSize(2 * m.cell_w, 2 * m.cell_h);
+  for (int i = 0; i < kNumCameras; ++i) {
+    auto r = vtkSmartPointer<vtkRenderer>::New();
+    const auto& k = head.intrinsics[static_cast<size_t>(i)];
+    const int col = i % 2, row = i / 2;  // row 0 at the top of the window
+    const double x0 = static_cast<double>(col * m.cell_w) / (2 * m.cell_w);
+    const double y0 = static_cast<double>((1 - row) * m.cell_h) / (2 * m.cell_h);
+    r->SetViewport(x0, y0, x0 + static_cast<double>(k.width) / (2 * m.cell_w),
+                   y0 + static_cast<double>(k.height) / (2 * m.cell_h));
+    r->SetBackground(0, 0, 0);
+    r->AutomaticLightCreationOff();
+    r->SetUseFXAA(false);
+    r->TwoSidedLightingOn();
+    for (const auto& l : loaded.scene.lights) {
+      auto light = vtkSmartPointer<vtkLight>::New();
+      light->SetLightTypeToSceneLight();
+      light->SetPositional(false);
+      light->SetPosition(l.position.x(), l.position.y(), l.position.z());
+      light->SetFocalPoint(loaded.scene.table.center.x(), loaded.scene.table.center.y(), 0.0);
+      light->SetIntensity(l.intensity);
+      r->AddLight(light);
+    }
+    m.window->AddRenderer(r);
+    m.renderers[static_cast<size_t>(i)] = r;
+  }
+
+  const SceneTable& table = loaded.scene.table;
+  // Table top: wood texture, 0.5 m per repeat.
+  {
+    const Eigen::Vector3f origin(static_cast<float>(table.Min().x()), static_cast<float>(table.Min().y()), 0.f);
+    const TexturedMesh quad = Quad(origin, Eigen::Vector3f(static_cast<float>(table.size.x()), 0, 0),
+                                   Eigen::Vector3f(0, static_cast<float>(table.size.y()), 0),
+                                   static_cast<float>(table.size.x() / 0.5), static_cast<float>(table.size.y() / 0.5));
+    cv::Mat texture = table.texture == "wood" ? MakeWoodTexture(1024, static_cast<unsigned>(loaded.scene.seed))
+                                              : cv::Mat(8, 8, CV_8UC3, cv::Scalar(150, 160, 170));
+    m.AddActorPair(ToPolyData(quad, true), ToPolyData(quad, false), ToTexture(texture, true), kIdBackground,
+                   loaded.scene.ambient);
+  }
+  if (loaded.scene.backdrop.enabled) {
+    const float width = static_cast<float>(table.size.y() + 3.0);
+    const float height = static_cast<float>(loaded.scene.backdrop.height + 0.8);
+    const Eigen::Vector3f origin(static_cast<float>(loaded.scene.backdrop.distance),
+                                 static_cast<float>(table.center.y() + width / 2), -0.8f);
+    const TexturedMesh quad =
+        Quad(origin, Eigen::Vector3f(0, -width, 0), Eigen::Vector3f(0, 0, height), 1.f, 1.f);
+    const cv::Mat texture = MakeBackdropTexture(cv::Size(static_cast<int>(width * 600), static_cast<int>(height * 600)),
+                                                static_cast<unsigned>(loaded.scene.seed) + 17u);
+    m.AddActorPair(ToPolyData(quad, true), ToPolyData(quad, false), ToTexture(texture, false), kIdBackground,
+                   loaded.scene.ambient);
+  }
+  m.first_object_actor = m.color_actors.size();
+  std::map<const TexturedMesh*, std::array<vtkSmartPointer<vtkObject>, 3>> shared;  // full, bare, texture
+  for (size_t i = 0; i < loaded.meshes.size(); ++i) {
+    const TexturedMesh* mesh = loaded.meshes[i].get();
+    auto it = shared.find(mesh);
+    if (it == shared.end()) {
+      it = shared.emplace(mesh, std::array<vtkSmartPointer<vtkObject>, 3>{ToPolyData(*mesh, true),
+                                                                           ToPolyData(*mesh, false),
+                                                                           ToTexture(mesh->texture, false)})
+               .first;
+    }
+    m.AddActorPair(vtkPolyData::SafeDownCast(it->second[0]), vtkPolyData::SafeDownCast(it->second[1]),
+                   vtkTexture::SafeDownCast(it->second[2]), ObjectId(i), loaded.scene.ambient);
+  }
+  UpdateObjectPoses(loaded);
+}
+
+SceneRenderer::~SceneRenderer() = default;
+
+void SceneRenderer::UpdateObjectPoses(const LoadedScene& loaded) {
+  Impl& m = *impl_;
+  if (loaded.scene.objects.size() != m.color_actors.size() - m.first_object_actor) {
+    throw RenderError("renderer: the scene's objects changed; build a new renderer");
+  }
+  m.object_poses.clear();
+  for (size_t i = 0; i < loaded.scene.objects.size(); ++i) {
+    auto matrix = ToVtk(loaded.WorldFromObject(i));
+    m.color_actors[m.first_object_actor + i]->SetUserMatrix(matrix);
+    m.id_actors[m.first_object_actor + i]->SetUserMatrix(matrix);
+    const auto& o = loaded.scene.objects[i];
+    m.object_poses.push_back({o.x, o.y, o.yaw});
+  }
+}
+
+RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
+  Impl& m = *impl_;
+  m.head.model.CheckJointState(q);
+  const auto t0 = Clock::now();
+  RenderedFrames out;
+  out.joints = q;
+  out.world_from_camera = m.head.WorldFromCameras(q);
+  const double n = m.options.near_clip, f = m.options.far_clip;
+  for (int i = 0; i < kNumCameras; ++i) {
+    const auto& k = m.head.intrinsics[static_cast<size_t>(i)];
+    const Isometry3d& world_from_cam = out.world_from_camera[static_cast<size_t>(i)];
+    const Eigen::Vector3d centre = world_from_cam.translation();
+    const Eigen::Vector3d forward = world_from_cam.linear().col(2), down = world_from_cam.linear().col(1);
+    vtkCamera* cam = m.renderers[static_cast<size_t>(i)]->GetActiveCamera();
+    cam->SetPosition(centre.data());
+    const Eigen::Vector3d focal = centre + forward;
+    cam->SetFocalPoint(focal.data());
+    const Eigen::Vector3d up = -down;
+    cam->SetViewUp(up.data());
+    // OpenGL projection of the pinhole: pixel u (centre of pixel 0 at 0) maps to NDC
+    // 2 (u + 0.5) / W - 1, image row v maps to 1 - 2 (v + 0.5) / H (OpenGL rows go up).
+    vtkNew<vtkMatrix4x4> p;
+    p->Zero();
+    p->SetElement(0, 0, 2 * k.fx / k.width);
+    p->SetElement(0, 2, 1 - 2 * (k.cx + 0.5) / k.width);
+    p->SetElement(1, 1, 2 * k.fy / k.height);
+    p->SetElement(1, 2, 2 * (k.cy + 0.5) / k.height - 1);
+    p->SetElement(2, 2, -(f + n) / (f - n));
+    p->SetElement(2, 3, -2 * f * n / (f - n));
+    p->SetElement(3, 2, -1);
+    cam->SetExplicitProjectionTransformMatrix(p);
+    cam->UseExplicitProjectionTransformMatrixOn();
+    cam->SetClippingRange(n, f);
+  }
+  const int width = 2 * m.cell_w, height = 2 * m.cell_h;
+  vtkNew<vtkUnsignedCharArray> pixels;
+  auto grab_rgb = [&]() {
+    m.window->GetPixelData(0, 0, width - 1, height - 1, 0, pixels, 0);
+    return cv::Mat(height, width, CV_8UC3, pixels->GetPointer(0));
+  };
+  auto cell = [&](const cv::Mat& whole, int i) {
+    const auto& k = m.head.intrinsics[static_cast<size_t>(i)];
+    const int col = i % 2, row = i / 2;
+    // OpenGL rows run bottom-up: camera `row` 0 occupies the upper half of the window.
+    const int gl_y0 = (1 - row) * m.cell_h;
+    cv::Mat block = whole(cv::Rect(col * m.cell_w, gl_y0, k.width, k.height));
+    cv::Mat flipped;
+    cv::flip(block, flipped, 0);
+    return flipped;
+  };
+
+  m.SetPass(false);
+  m.window->Render();
+  const auto t1 = Clock::now();
+  const cv::Mat rgb = grab_rgb();
+  for (int i = 0; i < kNumCameras; ++i) {
+    cv::Mat color;
+    cv::cvtColor(cell(rgb, i), color, cv::COLOR_RGB2BGR);
+    if (m.noise > 0) {
+      uint64_t h = Fnv1a(static_cast<double>(m.seed), 0x5AC0ADEull + static_cast<uint64_t>(i));
+      for (double v : q) h = Fnv1a(v, h);
+      for (const auto& pose : m.object_poses)
+        for (double v : pose) h = Fnv1a(v, h);
+      cv::RNG rng(h);
+      cv::Mat noise(color.size(), CV_16SC3);
+      rng.fill(noise, cv::RNG::NORMAL, 0, m.noise);
+      cv::Mat sum;
+      color.convertTo(sum, CV_16SC3);
+      sum += noise;
+      sum.convertTo(color, CV_8UC3);
+    }
+    out.cameras[static_cast<size_t>(i)].color = color;
+  }
+  const auto t2 = Clock::now();
+  double id_ms = 0, read_ms = Ms(t1, t2);
+  if (ground_truth) {
+    m.SetPass(true);
+    m.window->Render();
+    const auto t3 = Clock::now();
+    const cv::Mat ids_rgb = grab_rgb();
+    vtkNew<vtkFloatArray> zbuffer;
+    m.window->GetZbufferData(0, 0, width - 1, height - 1, zbuffer);
+    const cv::Mat z(height, width, CV_32F, zbuffer->GetPointer(0));
+    for (int i = 0; i < kNumCameras; ++i) {
+      const cv::Mat id_rgb = cell(ids_rgb, i), zc = cell(z, i);
+      cv::Mat ids(id_rgb.size(), CV_16UC1), depth(id_rgb.size(), CV_32FC1);
+      for (int y = 0; y < ids.rows; ++y) {
+        const cv::Vec3b* src = id_rgb.ptr<cv::Vec3b>(y);
+        const float* zs = zc.ptr<float>(y);
+        auto* id_row = ids.ptr<uint16_t>(y);
+        auto* d_row = depth.ptr<float>(y);
+        for (int x = 0; x < ids.cols; ++x) {
+          id_row[x] = static_cast<uint16_t>(src[x][0] | (src[x][1] << 8));
+          const double zb = zs[x];
+          d_row[x] = zb >= 1.0 ? 0.0f : static_cast<float>(2 * f * n / ((f + n) - (2 * zb - 1) * (f - n)));
+        }
+      }
+      out.cameras[static_cast<size_t>(i)].ids = ids;
+      out.cameras[static_cast<size_t>(i)].depth = depth;
+    }
+    m.SetPass(false);
+    const auto t4 = Clock::now();
+    id_ms = Ms(t2, t3);
+    read_ms += Ms(t3, t4);
+  }
+  out.timings.color_ms = Ms(t0, t1);
+  out.timings.id_ms = id_ms;
+  out.timings.readback_ms = read_ms;
+  out.timings.total_ms = Ms(t0, Clock::now());
+  return out;
+}
+
+}  // namespace saccade::sim

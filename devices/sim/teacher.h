@@ -1,0 +1,43 @@
+#pragma once
+// The simulated teacher: moves one object the way the paper's teacher did ("mainly laterally to
+// the image plane with small rotations"): a shift of 3-10 cm whose direction lies within a cone
+// around the lateral direction (perpendicular to the line from the head to the object, in the
+// table plane), and a rotation about the vertical of up to 20 degrees. The object never ends up
+// overlapping another object (with a clearance) nor off the table. Deterministic given the seed.
+
+#include <cstdint>
+#include <string>
+
+#include "devices/sim/scene.h"
+
+namespace saccade::sim {
+
+struct TeacherOptions {
+  double min_shift = 0.03;          ///< metres, smallest displacement of the object
+  double max_shift = 0.10;          ///< metres, largest displacement
+  double max_rotation = 20.0 * M_PI / 180.0;  ///< radians, largest rotation about the vertical
+  double lateral_cone = 30.0 * M_PI / 180.0;  ///< radians, largest angle between shift and lateral
+  double clearance = 0.01;          ///< metres kept free to other objects and the table's edge
+  int max_attempts = 500;           ///< random proposals tried before giving up
+  void Check() const;
+};
+
+struct TeacherMove {
+  bool ok = false;
+  std::string error;     ///< why no move was possible
+  int object = -1;       ///< index in the scene
+  SceneObject before, after;
+  int attempts = 0;      ///< proposals drawn until one was admissible
+  double Shift() const;  ///< metres moved
+  double Rotation() const;  ///< radians turned (signed)
+};
+
+/// Plans a move of `object_name` in `scene`, seen from `viewer` (world position of the head);
+/// does not change the scene. The random stream is a function of (seed, object name).
+TeacherMove PlanTeacherMove(const LoadedScene& scene, const std::string& object_name, uint64_t seed,
+                            const Eigen::Vector3d& viewer, const TeacherOptions& options = {});
+
+/// Applies a planned move to the scene.
+void ApplyTeacherMove(LoadedScene& scene, const TeacherMove& move);
+
+}  // namespace saccade::sim

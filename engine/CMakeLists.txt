@@ -1,0 +1,16 @@
+# The method. Links only OpenCV, Eigen, SQLite and urdfdom (DESIGN.md rule 1): no VTK, GLFW,
+# ImGui or libusb may appear here; tests/check_layering.cmake verifies it on every build.
+add_library(saccade_engine STATIC
+  geometry/camera.cpp
+  geometry/calibration_io.cpp
+  geometry/head_model.cpp
+  geometry/rigid.cpp
+  util/data_dir.cpp
+)
+target_include_directories(saccade_engine PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(saccade_engine PUBLIC ${OpenCV_LIBS} Eigen3::Eigen spdlog::spdlog PkgConfig::URDFDOM)
+target_compile_definitions(saccade_engine PUBLIC
+  SACCADE_DEFAULT_DATA_DIR="${SACCADE_DATA_DIR}"
+  SACCADE_SOURCE_ASSETS_DIR="${SACCADE_ASSETS_DIR}"
+  SACCADE_VERSION="${PROJECT_VERSION}")
+saccade_warnings(saccade_engine)

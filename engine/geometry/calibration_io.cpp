@@ -1,0 +1,162 @@
+#include "engine/geometry/calibration_io.h"
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+namespace saccade {
+namespace {
+
+[[noreturn]] void Fail(const std::string& path, const std::string& field, const std::string& what) {
+  std::ostringstream out;
+  out << path << ": ";
+  if (!field.empty()) out << "field '" << field << "': ";
+  out << what;
+  throw CalibrationError(out.str());
+}
+
+cv::FileStorage Open(const std::string& path) {
+  if (!std::filesystem::exists(path)) Fail(path, "", "file does not exist");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) Fail(path, "", "cannot be opened as OpenCV YAML/XML");
+  } catch (const cv::Exception& e) {
+    Fail(path, "", std::string("not a valid OpenCV YAML/XML file (") + e.err + ")");
+  }
+  return fs;
+}
+
+cv::FileNode Require(const cv::FileStorage& fs, const std::string& path, const std::string& field) {
+  cv::FileNode node = fs[field];
+  if (node.empty() || node.isNone()) Fail(path, field, "missing");
+  return node;
+}
+
+int ReadInt(const cv::FileStorage& fs, const std::string& path, const std::string& field) {
+  cv::FileNode node = Require(fs, path, field);
+  if (!node.isInt()) Fail(path, field, "must be an integer");
+  return static_cast<int>(node);
+}
+
+cv::Mat ReadMat(const cv::FileStorage& fs, const std::string& path, const std::string& field) {
+  cv::FileNode node = Require(fs, path, field);
+  cv::Mat mat;
+  try {
+    node >> mat;
+  } catch (const cv::Exception& e) {
+    Fail(path, field, std::string("not a matrix (") + e.err + ")");
+  }
+  if (mat.empty()) Fail(path, field, "not a matrix (expected !!opencv-matrix)");
+  mat.convertTo(mat, CV_64F);
+  if (!cv::checkRange(mat)) Fail(path, field, "has non-finite entries");
+  return mat;
+}
+
+CameraIntrinsics IntrinsicsFrom(const std::string& path, const std::string& k_field,
+                                const cv::Mat& k, const std::string& d_field, const cv::Mat& d,
+                                int width, int height) {
+  if (k.rows != 3 || k.cols != 3) Fail(path, k_field, "must be a 3x3 matrix");
+  if (k.at<double>(0, 1) != 0.0 || k.at<double>(1, 0) != 0.0 || k.at<double>(2, 0) != 0.0 ||
+      k.at<double>(2, 1) != 0.0 || k.at<double>(2, 2) != 1.0) {
+    Fail(path, k_field, "must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew)");
+  }
+  CameraIntrinsics out;
+  out.width = width;
+  out.height = height;
+  out.fx = k.at<double>(0, 0);
+  out.fy = k.at<double>(1, 1);
+  out.cx = k.at<double>(0, 2);
+  out.cy = k.at<double>(1, 2);
+  if (!d.empty()) {
+    if (d.rows != 1 && d.cols != 1) Fail(path, d_field, "must be a row or column vector");
+    out.distortion.assign(d.begin<double>(), d.end<double>());
+    // OpenCV may write 5, 8, 12 or 14 coefficients; we model up to 8 and require the rest zero.
+    if (out.distortion.size() > 8) {
+      for (size_t i = 8; i < out.distortion.size(); ++i) {
+        if (out.distortion[i] != 0.0) Fail(path, d_field, "thin-prism / tilt terms are not supported");
+      }
+      out.distortion.resize(8);
+    }
+  }
+  if (const std::string problem = out.Problem(); !problem.empty()) Fail(path, k_field, problem);
+  return out;
+}
+
+cv::Mat KMat(const CameraIntrinsics& k) {
+  return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+}
+
+cv::Mat DMat(const CameraIntrinsics& k) {
+  std::vector<double> d = k.distortion;
+  if (d.empty()) d.assign(5, 0.0);
+  return cv::Mat(d, true).reshape(1, 1);
+}
+
+}  // namespace
+
+CameraIntrinsics ReadCameraCalibration(const std::string& path) {
+  cv::FileStorage fs = Open(path);
+  const int width = ReadInt(fs, path, "image_width");
+  const int height = ReadInt(fs, path, "image_height");
+  const cv::Mat k = ReadMat(fs, path, "camera_matrix");
+  const cv::Mat d = ReadMat(fs, path, "distortion_coefficients");
+  return IntrinsicsFrom(path, "camera_matrix", k, "distortion_coefficients", d, width, height);
+}
+
+void WriteCameraCalibration(const std::string& path, const CameraIntrinsics& intrinsics) {
+  intrinsics.Check();
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) Fail(path, "", "cannot be opened for writing");
+  fs << "image_width" << intrinsics.width << "image_height" << intrinsics.height;
+  fs << "camera_matrix" << KMat(intrinsics) << "distortion_coefficients" << DMat(intrinsics);
+}
+
+StereoCalibration ReadStereoCalibration(const std::string& path) {
+  cv::FileStorage fs = Open(path);
+  const int width = ReadInt(fs, path, "image_width");
+  const int height = ReadInt(fs, path, "image_height");
+  StereoCalibration out;
+  out.left = IntrinsicsFrom(path, "M1", ReadMat(fs, path, "M1"), "D1", ReadMat(fs, path, "D1"),
+                            width, height);
+  out.right = IntrinsicsFrom(path, "M2", ReadMat(fs, path, "M2"), "D2", ReadMat(fs, path, "D2"),
+                             width, height);
+  const cv::Mat r = ReadMat(fs, path, "R");
+  const cv::Mat t = ReadMat(fs, path, "T");
+  if (r.rows != 3 || r.cols != 3) Fail(path, "R", "must be a 3x3 rotation matrix");
+  if (t.total() != 3) Fail(path, "T", "must have 3 entries");
+  Eigen::Matrix3d rot;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) rot(i, j) = r.at<double>(i, j);
+  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-5 ||
+      std::abs(rot.determinant() - 1.0) > 1e-5) {
+    Fail(path, "R", "is not a rotation (not orthonormal with determinant +1)");
+  }
+  const double* tp = t.ptr<double>();
+  out.right_from_left.linear() = rot;
+  out.right_from_left.translation() = Eigen::Vector3d(tp[0], tp[1], tp[2]);
+  if (out.right_from_left.translation().norm() <= 0.0) Fail(path, "T", "baseline is zero");
+  cv::FileNode rms = fs["rms"];
+  if (!rms.empty() && rms.isReal()) out.rms_reprojection_error = static_cast<double>(rms);
+  return out;
+}
+
+void WriteStereoCalibration(const std::string& path, const StereoCalibration& c) {
+  c.left.Check();
+  c.right.Check();
+  if (c.left.width != c.right.width || c.left.height != c.right.height) {
+    Fail(path, "image_width", "left and right image sizes differ");
+  }
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) Fail(path, "", "cannot be opened for writing");
+  fs << "image_width" << c.left.width << "image_height" << c.left.height;
+  fs << "M1" << KMat(c.left) << "D1" << DMat(c.left) << "M2" << KMat(c.right) << "D2" << DMat(c.right);
+  cv::Mat r(3, 3, CV_64F), t(3, 1, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r.at<double>(i, j) = c.right_from_left.linear()(i, j);
+    t.at<double>(i) = c.right_from_left.translation()(i);
+  }
+  fs << "R" << r << "T" << t;
+  if (c.rms_reprojection_error >= 0) fs << "rms" << c.rms_reprojection_error;
+}
+
+}  // namespace saccade

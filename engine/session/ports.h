@@ -1,0 +1,54 @@
+#pragma once
+// The interfaces that devices implement (DESIGN.md rule 2): the session talks to cameras and to
+// the head only through these, so simulated, real and replayed devices are interchangeable.
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "engine/geometry/head_model.h"
+
+namespace saccade {
+
+/// Outcome of a head motion command.
+struct HeadMoveResult {
+  bool ok = false;
+  std::string error;         ///< why the move was refused or failed (empty when ok)
+  JointState reached{};      ///< joint state at the end of the move
+  double duration_s = 0.0;   ///< how long the motion took (or will take, for a simulated head)
+};
+
+/// A head that can be driven to a joint state.
+class HeadActuator {
+ public:
+  virtual ~HeadActuator() = default;
+  /// The current joint state.
+  virtual JointState State() const = 0;
+  /// Joint limits (position and velocity) of this head.
+  virtual const std::array<JointLimit, kNumJoints>& Limits() const = 0;
+  /// Moves to `target`; a target outside the limits is refused with a message, not clamped.
+  virtual HeadMoveResult MoveTo(const JointState& target) = 0;
+};
+
+/// Four synchronised images with the joint state at capture.
+struct CameraFrames {
+  std::array<cv::Mat, kNumCameras> images;  ///< BGR, indexed by CameraId
+  JointState joints{};                      ///< joint state when the images were taken
+  double timestamp_s = 0.0;                 ///< capture time (device clock)
+};
+
+/// Outcome of a frame request.
+struct FrameResult {
+  bool ok = false;
+  std::string error;
+  CameraFrames frames;
+};
+
+/// A source of synchronised frames from the four cameras.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  virtual FrameResult Grab() = 0;
+};
+
+}  // namespace saccade

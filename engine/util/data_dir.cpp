@@ -1,0 +1,35 @@
+#include "engine/util/data_dir.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <system_error>
+
+namespace saccade {
+namespace fs = std::filesystem;
+
+std::string AssetsDir() {
+  if (const char* env = std::getenv("SACCADE_ASSETS_DIR"); env && *env) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "saccade" / "assets";
+    if (fs::is_directory(installed / "head", ec)) return installed.string();
+  }
+  return SACCADE_SOURCE_ASSETS_DIR;
+}
+
+std::string DataDir() {
+  if (const char* env = std::getenv("SACCADE_DATA_DIR"); env && *env) return env;
+  return SACCADE_DEFAULT_DATA_DIR;
+}
+
+std::optional<std::string> FindData(const std::string& relative) {
+  const std::string root = DataDir();
+  if (root.empty()) return std::nullopt;
+  const fs::path p = fs::path(root) / relative;
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return std::nullopt;
+  return p.string();
+}
+
+}  // namespace saccade

@@ -1,0 +1,20 @@
+#pragma once
+// Where the program finds its assets (head description, scenes) and the real test data.
+
+#include <optional>
+#include <string>
+
+namespace saccade {
+
+/// The assets directory: $SACCADE_ASSETS_DIR if set, else the installed share/saccade/assets
+/// next to the executable, else the source tree's assets/ (for builds run in place).
+std::string AssetsDir();
+
+/// The real-data directory (../shared/data/README.md): $SACCADE_DATA_DIR if set, else the
+/// directory configured at build time (CMake cache variable SACCADE_DATA_DIR). May not exist.
+std::string DataDir();
+
+/// DataDir()/relative if that exists, otherwise nothing.
+std::optional<std::string> FindData(const std::string& relative);
+
+}  // namespace saccade

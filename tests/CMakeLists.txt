@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+function(saccade_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  saccade_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+saccade_test(saccade_engine_tests
+  SOURCES engine/camera_test.cpp engine/calibration_io_test.cpp engine/head_model_test.cpp
+  LIBS saccade_engine LABELS engine)
+
+# DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
+add_test(NAME layering.engine_has_no_ui_or_device_dependencies
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+set_tests_properties(layering.engine_has_no_ui_or_device_dependencies PROPERTIES LABELS engine)
+
+if(SACCADE_BUILD_DEVICES)
+  saccade_test(saccade_sim_tests
+    SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/sim_head_test.cpp
+    LIBS saccade_sim_core LABELS devices)
+  saccade_test(saccade_render_tests
+    SOURCES devices/renderer_test.cpp
+    LIBS saccade_sim LABELS "devices;display")
+  add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
+                                            ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.render_and_move PROPERTIES LABELS "app;display")
+endif()

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# End-to-end test of `saccade render` and `saccade move`: outputs exist and make sense, bad
+# input gives a clear message and a non-zero exit. Usage: cli_test.sh SACCADE_BINARY SOURCE_DIR
+set -u
+saccade="$1"
+src="$2"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# render: four colour images, id maps, depth maps and the camera JSON.
+if ! "$saccade" render --scene "$src/assets/scenes/default.json" --out "$work/render" >"$work/out.txt" 2>&1; then
+  fail "render exited non-zero: $(cat "$work/out.txt")"
+fi
+grep -q "images in" "$work/out.txt" || fail "render did not say where the images are"
+for cam in peripheral_left peripheral_right foveal_left foveal_right; do
+  for kind in "" _ids _ids_vis _depth; do
+    [ -s "$work/render/$cam$kind.png" ] || fail "missing $cam$kind.png"
+  done
+done
+python3 - "$work/render/cameras.json" <<'PY' || fail "cameras.json is wrong"
+import json, sys
+info = json.load(open(sys.argv[1]))
+assert set(info["cameras"]) == {"peripheral_left", "peripheral_right", "foveal_left", "foveal_right"}
+for cam in info["cameras"].values():
+    assert len(cam["world_from_camera"]) == 4
+assert info["ids"]["2"] == "cereal"
+assert len(info["joints"]) == 7
+PY
+
+# --joints overrides the scene's state; out of limits is refused.
+"$saccade" render --joints 0,0,0,0,0.3,0,0 --out "$work/joints" >/dev/null 2>&1 || fail "render --joints failed"
+if "$saccade" render --joints 0,0,2.0,0,0,0,0 --out "$work/bad" >"$work/err.txt" 2>&1; then
+  fail "joint outside limits accepted"
+fi
+grep -q "neck_yaw" "$work/err.txt" || fail "limit message does not name the joint: $(cat "$work/err.txt")"
+if "$saccade" render --joints 0,0,0 --out "$work/bad" >"$work/err.txt" 2>&1; then fail "3 joints accepted"; fi
+
+# A bad scene path and a malformed scene: message naming the file, non-zero exit.
+if "$saccade" render --scene "$work/none.json" --out "$work/bad" >"$work/err.txt" 2>&1; then fail "missing scene accepted"; fi
+grep -q "none.json" "$work/err.txt" || fail "missing scene not named: $(cat "$work/err.txt")"
+echo '{"objects": [{"name": "a", "mesh": "builtin:soup_can"}]}' >"$work/broken.json"
+if "$saccade" render --scene "$work/broken.json" --out "$work/bad" >"$work/err.txt" 2>&1; then fail "broken scene accepted"; fi
+grep -q "objects\[0\].position" "$work/err.txt" || fail "broken scene message lacks the field: $(cat "$work/err.txt")"
+
+# move: the scene after one teacher move, deterministic, with one object displaced 3-10 cm.
+"$saccade" move --scene "$src/assets/scenes/default.json" --object soup --seed 5 --out "$work/m1.json" >/dev/null 2>&1 || fail "move failed"
+"$saccade" move --scene "$src/assets/scenes/default.json" --object soup --seed 5 --out "$work/m2.json" >/dev/null 2>&1 || fail "move failed"
+cmp -s "$work/m1.json" "$work/m2.json" || fail "move is not deterministic"
+python3 - "$src/assets/scenes/default.json" "$work/m1.json" <<'PY' || fail "moved scene is wrong"
+import json, math, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+moved = [(x, y) for x, y in zip(a["objects"], b["objects"]) if x["position"] != y["position"]]
+assert len(moved) == 1 and moved[0][0]["name"] == "soup", moved
+d = math.dist(moved[0][0]["position"], moved[0][1]["position"])
+assert 0.03 <= d <= 0.10, d
+PY
+"$saccade" render --scene "$work/m1.json" --out "$work/moved" >/dev/null 2>&1 || fail "render of the moved scene failed"
+if "$saccade" move --object nobody --out "$work/m3.json" >"$work/err.txt" 2>&1; then fail "unknown object accepted"; fi
+grep -q "nobody" "$work/err.txt" || fail "unknown object not named"
+
+"$saccade" --version | grep -q "saccade" || fail "--version"
+if [ "$failures" -eq 0 ]; then echo "cli tests: all passed"; exit 0; fi
+echo "cli tests: $failures failed"
+exit 1

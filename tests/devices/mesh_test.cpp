@@ -1,0 +1,127 @@
+#include "devices/sim/mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <functional>
+#include <unistd.h>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "devices/sim/builtin_objects.h"
+#include "tests/support/test_data.h"
+
+namespace saccade::sim {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("saccade_mesh_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// A unit square as a quad with CRLF line ends, a negative index and the YCB trailing space.
+fs::path WriteSquare(const std::string& name, bool with_texture = true, const std::string& extra = "") {
+  const fs::path dir = TempDir(name);
+  std::ofstream(dir / "textured.obj", std::ios::binary)
+      << "# test\r\nmtllib textured.mtl\r\nv 0 0 0\r\nv 1 0 0\r\nv 1 1 0\r\nv 0 1 0.5\r\n"
+         "vt 0 0\r\nvt 1 0\r\nvt 1 1\r\nvt 0 1\r\nf 1/1 2/2 3/3 -1/-1\r\n"
+      << extra;
+  std::ofstream(dir / "textured.mtl", std::ios::binary) << "newmtl m\r\nmap_Kd tex.png \r\n";
+  if (with_texture) cv::imwrite((dir / "tex.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(10, 20, 30)));
+  return dir;
+}
+
+TEST(ObjLoader, ReadsQuadsCrlfNegativeIndicesAndTrailingSpaceInMtl) {
+  const TexturedMesh mesh = LoadObjectFolder(WriteSquare("square").string());
+  EXPECT_EQ(mesh.positions.size(), 4u);
+  EXPECT_EQ(mesh.triangles.size(), 2u);
+  EXPECT_EQ(mesh.texture.cols, 8);
+  EXPECT_FLOAT_EQ(mesh.positions[3].z(), 0.5f);
+  EXPECT_FLOAT_EQ(mesh.uvs[2].x(), 1.f);
+  EXPECT_NEAR(mesh.normals[0].norm(), 1.0, 1e-6);  // computed: the file has none
+}
+
+TEST(ObjLoader, MissingTextureIsAnErrorNamingIt) {
+  try {
+    LoadObjectFolder(WriteSquare("no_texture", false).string());
+    FAIL();
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("tex.png"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ObjLoader, BadFaceIndexNamesTheLine) {
+  try {
+    LoadObjectFolder(WriteSquare("bad_index", true, "f 1/1 2/2 9/9\r\n").string());
+    FAIL();
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("textured.obj:12"), std::string::npos) << e.what();
+  }
+  try {
+    LoadObjectFolder(WriteSquare("bad_vertex", true, "v 1 nan-ish 2\r\n").string());
+    FAIL();
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad vertex"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadObjectFolder("/nonexistent/folder"), MeshError);
+}
+
+TEST(ObjLoader, LoadsAYcbScanWithItsTexture) {
+  SACCADE_REQUIRE_DATA(folder, "ycb/003_cracker_box");
+  MeshLoadOptions options;
+  options.texels_per_metre = 2700;
+  const TexturedMesh mesh = LoadObjectFolder(folder, options);
+  EXPECT_EQ(mesh.triangles.size(), 16384u);
+  EXPECT_GT(mesh.positions.size(), 8000u);
+  // Texture decoded at reduced size (what the foveal camera resolves), not 4096x4096.
+  EXPECT_LT(mesh.texture.cols, 4096);
+  EXPECT_GE(mesh.texture.cols, 512);
+  // The texture is not the black fallback of a dropped material.
+  EXPECT_GT(cv::mean(mesh.texture)[2], 20.0);
+  const auto box = mesh.Bounds();
+  EXPECT_NEAR(box.sizes().x(), 0.072, 0.003);
+  EXPECT_NEAR(box.sizes().y(), 0.164, 0.003);
+  EXPECT_NEAR(box.sizes().z(), 0.213, 0.003);
+}
+
+TEST(BuiltinObjects, AtLeastTenTexturedBoxesCansAndBottles) {
+  const auto& names = BuiltinObjectNames();
+  ASSERT_GE(names.size(), 10u);
+  int boxes = 0, cans = 0, bottles = 0;
+  for (const auto& name : names) {
+    boxes += name.find("box") != std::string::npos || name.find("pack") != std::string::npos ||
+             name.find("carton") != std::string::npos;
+    cans += name.find("can") != std::string::npos;
+    bottles += name.find("bottle") != std::string::npos;
+    TexturedMesh mesh = MakeBuiltinObject(name);
+    EXPECT_NO_THROW(mesh.Validate()) << name;
+    const auto box = mesh.Bounds();
+    EXPECT_GT(box.sizes().minCoeff(), 0.02f) << name;
+    EXPECT_LT(box.sizes().maxCoeff(), 0.35f) << name;
+    EXPECT_NEAR(box.min().z(), 0.0f, 1e-6) << name;  // stands on its base
+    // Textured: the label has structure, not one flat colour.
+    cv::Mat grey;
+    cv::cvtColor(mesh.texture, grey, cv::COLOR_BGR2GRAY);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(grey, mean, stddev);
+    EXPECT_GT(stddev[0], 20.0) << name;
+  }
+  EXPECT_GE(boxes, 3);
+  EXPECT_GE(cans, 3);
+  EXPECT_GE(bottles, 3);
+}
+
+TEST(BuiltinObjects, AreDeterministic) {
+  const TexturedMesh a = MakeBuiltinObject("soup_can"), b = MakeBuiltinObject("soup_can");
+  ASSERT_EQ(a.positions.size(), b.positions.size());
+  EXPECT_EQ(cv::norm(a.texture, b.texture, cv::NORM_INF), 0.0);
+  EXPECT_THROW(MakeBuiltinObject("no_such_thing"), MeshError);
+}
+
+}  // namespace
+}  // namespace saccade::sim
