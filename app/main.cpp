@@ -1,14 +1,15 @@
 // saccade: learn objects with a foveated stereo head and a human teacher.
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-#include <spdlog/spdlog.h>
 
 #include "app/commands.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"saccade: a robot head with foveal and peripheral stereo cameras learns objects that a "
-               "teacher moves, and recognises them afterwards"};
+  CLI::App app{
+      "saccade: a robot head with foveal and peripheral stereo cameras learns objects that a "
+      "teacher moves, and recognises them afterwards"};
   app.set_version_flag("--version", std::string("saccade ") + SACCADE_VERSION);
   app.require_subcommand(0, 1);
   std::string log_level = "info";

@@ -1,10 +1,10 @@
 // Subcommands that run on the simulated head: render, move.
+#include <spdlog/spdlog.h>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 #include <sstream>
 
 #include "app/commands.h"
@@ -38,8 +38,9 @@ JointState ParseJoints(const std::string& text) {
     }
     ++i;
   }
-  if (i != q.size()) throw std::invalid_argument("--joints: expected 7 comma-separated values in radians (" +
-                                                 std::to_string(i) + " given)");
+  if (i != q.size())
+    throw std::invalid_argument("--joints: expected 7 comma-separated values in radians (" + std::to_string(i) +
+                                " given)");
   return q;
 }
 
@@ -96,23 +97,30 @@ void RunRender(const std::string& scene_path, const std::string& joints, const s
     r.depth.convertTo(depth_units, CV_16U, 10000.0);
     WritePng(fs::path(out_dir) / (name + "_depth.png"), depth_units);
     const auto& k = head.intrinsics[static_cast<size_t>(Index(c))];
-    cameras[name] = {{"image_width", k.width}, {"image_height", k.height},
-                     {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"distortion", k.distortion},
+    cameras[name] = {{"image_width", k.width},
+                     {"image_height", k.height},
+                     {"fx", k.fx},
+                     {"fy", k.fy},
+                     {"cx", k.cx},
+                     {"cy", k.cy},
+                     {"distortion", k.distortion},
                      {"world_from_camera", Matrix(frames.world_from_camera[static_cast<size_t>(Index(c))])}};
   }
   json ids = json::object();
   ids["0"] = "nothing";
   ids["1"] = "background";
-  for (size_t i = 0; i < scene.scene.objects.size(); ++i) ids[std::to_string(sim::ObjectId(i))] = scene.scene.objects[i].name;
+  for (size_t i = 0; i < scene.scene.objects.size(); ++i)
+    ids[std::to_string(sim::ObjectId(i))] = scene.scene.objects[i].name;
   json info = {{"scene", scene_path},
                {"joints", q},
                {"joint_names", JointNames()},
                {"cameras", cameras},
                {"ids", ids},
-               {"files", {{"color", "<camera>.png (BGR)"},
-                          {"ids", "<camera>_ids.png (16-bit object id per pixel, see 'ids')"},
-                          {"ids_vis", "<camera>_ids_vis.png (false colour)"},
-                          {"depth", "<camera>_depth.png (16-bit, depth in units of 0.1 mm, 0 = nothing)"}}},
+               {"files",
+                {{"color", "<camera>.png (BGR)"},
+                 {"ids", "<camera>_ids.png (16-bit object id per pixel, see 'ids')"},
+                 {"ids_vis", "<camera>_ids_vis.png (false colour)"},
+                 {"depth", "<camera>_depth.png (16-bit, depth in units of 0.1 mm, 0 = nothing)"}}},
                {"render_ms", frames.timings.total_ms}};
   std::ofstream(fs::path(out_dir) / "cameras.json") << info.dump(2) << "\n";
   std::printf("rendered %zu objects for 4 cameras in %.0f ms; images in %s\n", scene.scene.objects.size(),
@@ -125,8 +133,9 @@ void RunMove(const std::string& scene_path, const std::string& object, uint64_t 
   sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
   Head placed = head;
   placed.world_from_base = scene.scene.WorldFromHeadBase();
-  const Eigen::Vector3d viewer = 0.5 * (placed.WorldFromCamera(CameraId::kPeripheralLeft, scene.scene.joints).translation() +
-                                        placed.WorldFromCamera(CameraId::kPeripheralRight, scene.scene.joints).translation());
+  const Eigen::Vector3d viewer =
+      0.5 * (placed.WorldFromCamera(CameraId::kPeripheralLeft, scene.scene.joints).translation() +
+             placed.WorldFromCamera(CameraId::kPeripheralRight, scene.scene.joints).translation());
   const sim::TeacherMove move = sim::PlanTeacherMove(scene, object, seed, viewer);
   if (!move.ok) throw std::runtime_error(scene_path + ": " + move.error);
   sim::ApplyTeacherMove(scene, move);
@@ -134,7 +143,8 @@ void RunMove(const std::string& scene_path, const std::string& object, uint64_t 
   sim::Scene out = scene.scene;
   for (auto& o : out.objects) {
     const std::string ref = sim::ResolveMeshReference(o.mesh, scene_path);
-    if (ref.rfind("builtin:", 0) != 0 && o.mesh.rfind("data:", 0) != 0) o.mesh = fs::absolute(ref).lexically_normal().string();
+    if (ref.rfind("builtin:", 0) != 0 && o.mesh.rfind("data:", 0) != 0)
+      o.mesh = fs::absolute(ref).lexically_normal().string();
   }
   if (fs::path(out_path).has_parent_path()) fs::create_directories(fs::path(out_path).parent_path());
   sim::WriteSceneFile(out_path, out);

@@ -29,3 +29,10 @@ if(SACCADE_BUILD_DEVICES)
                                             ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.render_and_move PROPERTIES LABELS "app;display")
 endif()
+
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME format.clang_format
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+endif()

@@ -24,19 +24,149 @@ struct Spec {
 
 const std::vector<Spec>& Specs() {
   static const std::vector<Spec> specs = {
-      {"cereal_box", Shape::kBox, 0.07, 0.19, 0.28, {40, 170, 250}, {30, 40, 200}, {240, 240, 240}, {20, 20, 120}, "CRUNCHOS", "honey oat flakes"},
-      {"tea_box", Shape::kBox, 0.07, 0.14, 0.07, {60, 120, 30}, {200, 230, 240}, {20, 60, 160}, {250, 250, 250}, "EARL TEA", "20 bags bergamot"},
-      {"cracker_pack", Shape::kBox, 0.06, 0.16, 0.21, {30, 30, 190}, {60, 220, 250}, {250, 250, 250}, {250, 250, 250}, "CRISPA", "salted crackers"},
-      {"rice_box", Shape::kBox, 0.08, 0.12, 0.18, {210, 210, 230}, {30, 120, 40}, {20, 140, 230}, {40, 40, 40}, "RISO", "long grain rice 1kg"},
-      {"milk_carton", Shape::kBox, 0.07, 0.07, 0.20, {250, 250, 250}, {200, 100, 20}, {50, 160, 60}, {140, 60, 10}, "MOO", "fresh whole milk"},
-      {"tissue_box", Shape::kBox, 0.11, 0.22, 0.10, {180, 120, 200}, {250, 220, 240}, {90, 40, 120}, {250, 250, 250}, "SOFTY", "3-ply tissues 90"},
-      {"soup_can", Shape::kCan, 0.034, 0.10, 0, {40, 40, 200}, {240, 240, 240}, {30, 160, 230}, {250, 250, 250}, "SOUPER", "tomato soup"},
-      {"coffee_can", Shape::kCan, 0.05, 0.14, 0, {30, 50, 90}, {40, 170, 220}, {230, 230, 230}, {200, 230, 250}, "JAVA", "dark roast ground"},
-      {"tuna_can", Shape::kCan, 0.043, 0.035, 0, {200, 120, 30}, {240, 240, 240}, {30, 200, 240}, {250, 250, 250}, "NEPTUN", "tuna in oil"},
-      {"beans_can", Shape::kCan, 0.038, 0.11, 0, {50, 140, 60}, {40, 200, 240}, {30, 60, 160}, {250, 250, 250}, "BEANZ", "baked beans"},
-      {"juice_bottle", Shape::kBottle, 0.04, 0.24, 0, {30, 150, 240}, {40, 200, 60}, {250, 250, 250}, {30, 30, 30}, "ORANJO", "orange juice 1l"},
-      {"shampoo_bottle", Shape::kBottle, 0.03, 0.20, 0, {200, 160, 40}, {250, 250, 250}, {120, 40, 30}, {250, 250, 250}, "AQUALUX", "mild shampoo"},
-      {"water_bottle", Shape::kBottle, 0.033, 0.22, 0, {230, 200, 150}, {200, 90, 20}, {250, 250, 250}, {120, 50, 10}, "GLACIA", "spring water"},
+      {"cereal_box",
+       Shape::kBox,
+       0.07,
+       0.19,
+       0.28,
+       {40, 170, 250},
+       {30, 40, 200},
+       {240, 240, 240},
+       {20, 20, 120},
+       "CRUNCHOS",
+       "honey oat flakes"},
+      {"tea_box",
+       Shape::kBox,
+       0.07,
+       0.14,
+       0.07,
+       {60, 120, 30},
+       {200, 230, 240},
+       {20, 60, 160},
+       {250, 250, 250},
+       "EARL TEA",
+       "20 bags bergamot"},
+      {"cracker_pack",
+       Shape::kBox,
+       0.06,
+       0.16,
+       0.21,
+       {30, 30, 190},
+       {60, 220, 250},
+       {250, 250, 250},
+       {250, 250, 250},
+       "CRISPA",
+       "salted crackers"},
+      {"rice_box",
+       Shape::kBox,
+       0.08,
+       0.12,
+       0.18,
+       {210, 210, 230},
+       {30, 120, 40},
+       {20, 140, 230},
+       {40, 40, 40},
+       "RISO",
+       "long grain rice 1kg"},
+      {"milk_carton",
+       Shape::kBox,
+       0.07,
+       0.07,
+       0.20,
+       {250, 250, 250},
+       {200, 100, 20},
+       {50, 160, 60},
+       {140, 60, 10},
+       "MOO",
+       "fresh whole milk"},
+      {"tissue_box",
+       Shape::kBox,
+       0.11,
+       0.22,
+       0.10,
+       {180, 120, 200},
+       {250, 220, 240},
+       {90, 40, 120},
+       {250, 250, 250},
+       "SOFTY",
+       "3-ply tissues 90"},
+      {"soup_can",
+       Shape::kCan,
+       0.034,
+       0.10,
+       0,
+       {40, 40, 200},
+       {240, 240, 240},
+       {30, 160, 230},
+       {250, 250, 250},
+       "SOUPER",
+       "tomato soup"},
+      {"coffee_can",
+       Shape::kCan,
+       0.05,
+       0.14,
+       0,
+       {30, 50, 90},
+       {40, 170, 220},
+       {230, 230, 230},
+       {200, 230, 250},
+       "JAVA",
+       "dark roast ground"},
+      {"tuna_can",
+       Shape::kCan,
+       0.043,
+       0.035,
+       0,
+       {200, 120, 30},
+       {240, 240, 240},
+       {30, 200, 240},
+       {250, 250, 250},
+       "NEPTUN",
+       "tuna in oil"},
+      {"beans_can",
+       Shape::kCan,
+       0.038,
+       0.11,
+       0,
+       {50, 140, 60},
+       {40, 200, 240},
+       {30, 60, 160},
+       {250, 250, 250},
+       "BEANZ",
+       "baked beans"},
+      {"juice_bottle",
+       Shape::kBottle,
+       0.04,
+       0.24,
+       0,
+       {30, 150, 240},
+       {40, 200, 60},
+       {250, 250, 250},
+       {30, 30, 30},
+       "ORANJO",
+       "orange juice 1l"},
+      {"shampoo_bottle",
+       Shape::kBottle,
+       0.03,
+       0.20,
+       0,
+       {200, 160, 40},
+       {250, 250, 250},
+       {120, 40, 30},
+       {250, 250, 250},
+       "AQUALUX",
+       "mild shampoo"},
+      {"water_bottle",
+       Shape::kBottle,
+       0.033,
+       0.22,
+       0,
+       {230, 200, 150},
+       {200, 90, 20},
+       {250, 250, 250},
+       {120, 50, 10},
+       "GLACIA",
+       "spring water"},
   };
   return specs;
 }
@@ -67,7 +197,8 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
   }
   // Logo: concentric rings and a star.
   {
-    const cv::Point c(rng.uniform(w / 5, std::max(w / 5 + 1, 4 * w / 5)), rng.uniform(h / 8, std::max(h / 8 + 1, h / 3)));
+    const cv::Point c(rng.uniform(w / 5, std::max(w / 5 + 1, 4 * w / 5)),
+                      rng.uniform(h / 8, std::max(h / 8 + 1, h / 3)));
     const int r = std::max(3, m / 7);
     cv::circle(img, c, r, spec.accent1, cv::FILLED, cv::LINE_AA);
     cv::circle(img, c, r * 2 / 3, spec.accent2, std::max(1, r / 6), cv::LINE_AA);
@@ -90,8 +221,8 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
     } else if (i % 3 == 1) {
       cv::rectangle(img, p, p + cv::Point(r, r * 2 / 3), col, cv::FILLED);
     } else {
-      cv::line(img, p, p + cv::Point(rng.uniform(-2 * r, 2 * r), rng.uniform(-2 * r, 2 * r)), col,
-               std::max(1, r / 4), cv::LINE_AA);
+      cv::line(img, p, p + cv::Point(rng.uniform(-2 * r, 2 * r), rng.uniform(-2 * r, 2 * r)), col, std::max(1, r / 4),
+               cv::LINE_AA);
     }
   }
   if (with_text) {
@@ -106,11 +237,12 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
     cv::putText(img, spec.brand, org + cv::Point(thick, thick), font, scale, spec.accent2, thick, cv::LINE_AA);
     cv::putText(img, spec.brand, org, font, scale, spec.ink, thick, cv::LINE_AA);
     // Product line and small print.
-    const double small = std::max(0.25, 0.5 * w / cv::getTextSize(spec.product, cv::FONT_HERSHEY_SIMPLEX, 1.0, 1, &base).width);
+    const double small =
+        std::max(0.25, 0.5 * w / cv::getTextSize(spec.product, cv::FONT_HERSHEY_SIMPLEX, 1.0, 1, &base).width);
     cv::putText(img, spec.product, {w / 10, org.y + ts.height}, cv::FONT_HERSHEY_SIMPLEX, small, spec.ink,
                 std::max(1, static_cast<int>(small * 1.5)), cv::LINE_AA);
-    static const char* kWords[] = {"net wt", "best before", "ingredients", "per 100g", "energy", "kcal",
-                                   "protein", "fat", "store dry", "recycle", "made in EU", "lot"};
+    static const char* kWords[] = {"net wt",  "best before", "ingredients", "per 100g", "energy",     "kcal",
+                                   "protein", "fat",         "store dry",   "recycle",  "made in EU", "lot"};
     const double tiny = std::max(0.25, m / 500.0);
     for (int line = 0; line < 6; ++line) {
       std::string text = kWords[rng.uniform(0, 12)];
@@ -124,7 +256,8 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
     cv::rectangle(img, bc - cv::Point(3, 3), bc + cv::Point(bw + 3, bh + 3), {255, 255, 255}, cv::FILLED);
     for (int x = 0; x < bw;) {
       const int bar = rng.uniform(1, std::max(2, bw / 25));
-      if (rng.uniform(0, 2)) cv::rectangle(img, bc + cv::Point(x, 0), bc + cv::Point(x + bar - 1, bh), {0, 0, 0}, cv::FILLED);
+      if (rng.uniform(0, 2))
+        cv::rectangle(img, bc + cv::Point(x, 0), bc + cv::Point(x + bar - 1, bh), {0, 0, 0}, cv::FILLED);
       x += bar + rng.uniform(1, std::max(2, bw / 30));
     }
   }
@@ -166,9 +299,8 @@ Eigen::Vector2f Uv(const cv::Rect& r, const cv::Size& atlas, double s, double t)
   return {static_cast<float>(x / atlas.width), static_cast<float>(1.0 - y / atlas.height)};
 }
 
-void AddQuad(TexturedMesh& mesh, const Eigen::Vector3f& centre, const Eigen::Vector3f& right,
-             const Eigen::Vector3f& up, float half_w, float half_h, const cv::Rect& rect,
-             const cv::Size& atlas) {
+void AddQuad(TexturedMesh& mesh, const Eigen::Vector3f& centre, const Eigen::Vector3f& right, const Eigen::Vector3f& up,
+             float half_w, float half_h, const cv::Rect& rect, const cv::Size& atlas) {
   const Eigen::Vector3f normal = right.cross(up).normalized();
   const auto base = static_cast<uint32_t>(mesh.positions.size());
   const double st[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
@@ -201,7 +333,8 @@ TexturedMesh MakeBox(const Spec& s, unsigned seed) {
   };
   std::vector<cv::Mat> labels;
   for (size_t i = 0; i < faces.size(); ++i) {
-    labels.push_back(DrawLabel(PixelSize(faces[i].w, faces[i].h), s, seed + static_cast<unsigned>(i) * 7919u, faces[i].text));
+    labels.push_back(
+        DrawLabel(PixelSize(faces[i].w, faces[i].h), s, seed + static_cast<unsigned>(i) * 7919u, faces[i].text));
   }
   std::vector<cv::Rect> rects;
   TexturedMesh mesh;
@@ -252,8 +385,8 @@ TexturedMesh MakeLathe(const std::vector<std::pair<double, double>>& profile, co
     const double nr = len > 0 ? dz / len : 1.0, nz = len > 0 ? -dr / len : 0.0;
     for (int k = 0; k <= kSegments; ++k) {
       const double a = 2 * kPi * k / kSegments;
-      mesh.normals[ring0 + p * (kSegments + 1) + static_cast<size_t>(k)] =
-          Eigen::Vector3f(static_cast<float>(nr * std::cos(a)), static_cast<float>(nr * std::sin(a)), static_cast<float>(nz));
+      mesh.normals[ring0 + p * (kSegments + 1) + static_cast<size_t>(k)] = Eigen::Vector3f(
+          static_cast<float>(nr * std::cos(a)), static_cast<float>(nr * std::sin(a)), static_cast<float>(nz));
     }
   }
   // Discs.
@@ -265,7 +398,8 @@ TexturedMesh MakeLathe(const std::vector<std::pair<double, double>>& profile, co
     mesh.uvs.push_back(Uv(rect, atlas, 0.5, 0.5));
     for (int k = 0; k < kSegments; ++k) {
       const double a = 2 * kPi * k / kSegments;
-      mesh.positions.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), static_cast<float>(z));
+      mesh.positions.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)),
+                                  static_cast<float>(z));
       mesh.normals.push_back(n);
       mesh.uvs.push_back(Uv(rect, atlas, 0.5 + 0.5 * std::cos(a), 0.5 + 0.5 * std::sin(a)));
     }
@@ -317,7 +451,8 @@ TexturedMesh MakeBottle(const Spec& s, unsigned seed) {
   // Side texture: label on the body, plain colour with highlights above, a coloured cap.
   const cv::Size size = PixelSize(2 * kPi * r, h);
   cv::Mat side(size, CV_8UC3, Mix(s.base, cv::Scalar(255, 255, 255), 0.5));
-  const int label_top = static_cast<int>(size.height * (1 - 0.55)), label_bottom = static_cast<int>(size.height * (1 - 0.10));
+  const int label_top = static_cast<int>(size.height * (1 - 0.55)),
+            label_bottom = static_cast<int>(size.height * (1 - 0.10));
   DrawLabel({size.width, label_bottom - label_top}, s, seed).copyTo(side.rowRange(label_top, label_bottom));
   side.rowRange(0, static_cast<int>(size.height * 0.13)).setTo(s.accent1);
   const cv::Mat cap = DrawLid(PixelSize(2 * r, 2 * r).width, s.accent1, seed + 1);
@@ -394,11 +529,17 @@ cv::Mat MakeBackdropTexture(cv::Size size, unsigned seed) {
     const int y = rng.uniform(size.height / 10, std::max(size.height / 10 + 1, size.height / 2 - ph / 2));
     const cv::Rect r = cv::Rect(x, y, pw, ph) & cv::Rect(0, 0, size.width, size.height);
     if (r.width < 8 || r.height < 8) continue;
-    Spec spec{"poster", Shape::kBox, 0, 0, 0,
+    Spec spec{"poster",
+              Shape::kBox,
+              0,
+              0,
+              0,
               cv::Scalar(rng.uniform(60, 250), rng.uniform(60, 250), rng.uniform(60, 250)),
               cv::Scalar(rng.uniform(0, 200), rng.uniform(0, 200), rng.uniform(0, 200)),
               cv::Scalar(rng.uniform(100, 255), rng.uniform(100, 255), rng.uniform(100, 255)),
-              cv::Scalar(20, 20, 20), kTitles[i % 6], "room 1.0" + std::to_string(i)};
+              cv::Scalar(20, 20, 20),
+              kTitles[i % 6],
+              "room 1.0" + std::to_string(i)};
     DrawLabel(r.size(), spec, seed * 31u + static_cast<unsigned>(i)).copyTo(wall(r));
   }
   return wall;

@@ -22,9 +22,8 @@ double PointSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Ei
 
 Polygon ConvexHull(const std::vector<Eigen::Vector2d>& input) {
   std::vector<Eigen::Vector2d> pts = input;
-  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
+  std::sort(pts.begin(), pts.end(),
+            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
   if (pts.size() < 3) return pts;
   Polygon hull(2 * pts.size());

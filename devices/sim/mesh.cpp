@@ -39,16 +39,15 @@ double TexturedMesh::UvArea() const {
 
 void TexturedMesh::CentreOnBase() {
   const Eigen::AlignedBox3f box = Bounds();
-  const Eigen::Vector3f shift(0.5f * (box.min().x() + box.max().x()),
-                              0.5f * (box.min().y() + box.max().y()), box.min().z());
+  const Eigen::Vector3f shift(0.5f * (box.min().x() + box.max().x()), 0.5f * (box.min().y() + box.max().y()),
+                              box.min().z());
   for (auto& p : positions) p -= shift;
 }
 
 void TexturedMesh::ComputeNormals() {
   normals.assign(positions.size(), Eigen::Vector3f::Zero());
   for (const auto& t : triangles) {
-    const Eigen::Vector3f n =
-        (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
+    const Eigen::Vector3f n = (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
     for (uint32_t i : t) normals[i] += n;
   }
   for (auto& n : normals) {
@@ -158,8 +157,8 @@ std::string TextureFromMtl(const std::string& mtl_path) {
   return (fs::path(mtl_path).parent_path() / texture).string();
 }
 
-cv::Mat LoadTexture(const std::string& path, double needed_texels_per_metre, double surface_area,
-                    double uv_area, int max_size, const std::string& mtl) {
+cv::Mat LoadTexture(const std::string& path, double needed_texels_per_metre, double surface_area, double uv_area,
+                    int max_size, const std::string& mtl) {
   if (!fs::exists(path)) throw MeshError(mtl + ": texture '" + path + "' does not exist");
   // Decode at reduced size where the cameras cannot resolve the full texture: JPEG decoders
   // scale by 1/2, 1/4, 1/8 during decoding, which is several times faster than full decoding.

@@ -1,9 +1,5 @@
 #include "devices/sim/renderer.h"
 
-#include <chrono>
-#include <cstdlib>
-#include <map>
-#include <opencv2/imgproc.hpp>
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -22,6 +18,10 @@
 #include <vtkSmartPointer.h>
 #include <vtkTexture.h>
 #include <vtkUnsignedCharArray.h>
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <opencv2/imgproc.hpp>
 
 #include "devices/sim/builtin_objects.h"
 #include "engine/util/hash.h"
@@ -41,7 +41,8 @@ vtkSmartPointer<vtkPolyData> ToPolyData(const TexturedMesh& mesh, bool with_attr
     points->SetPoint(static_cast<vtkIdType>(i), p.x(), p.y(), p.z());
   }
   auto cells = vtkSmartPointer<vtkCellArray>::New();
-  cells->AllocateExact(static_cast<vtkIdType>(mesh.triangles.size()), static_cast<vtkIdType>(3 * mesh.triangles.size()));
+  cells->AllocateExact(static_cast<vtkIdType>(mesh.triangles.size()),
+                       static_cast<vtkIdType>(3 * mesh.triangles.size()));
   for (const auto& t : mesh.triangles) {
     const vtkIdType ids[3] = {t[0], t[1], t[2]};
     cells->InsertNextCell(3, ids);
@@ -78,11 +79,12 @@ vtkSmartPointer<vtkTexture> ToTexture(const cv::Mat& bgr, bool repeat) {
   image->SetDimensions(rgb.cols, rgb.rows, 1);
   image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
   auto* dst = static_cast<unsigned char*>(image->GetScalarPointer());
-  for (int y = 0; y < rgb.rows; ++y) std::memcpy(dst + static_cast<size_t>(y) * rgb.cols * 3, rgb.ptr(y), static_cast<size_t>(rgb.cols) * 3);
+  for (int y = 0; y < rgb.rows; ++y)
+    std::memcpy(dst + static_cast<size_t>(y) * rgb.cols * 3, rgb.ptr(y), static_cast<size_t>(rgb.cols) * 3);
   auto texture = vtkSmartPointer<vtkTexture>::New();
   texture->SetInputData(image);
   texture->InterpolateOn();
-  texture->MipmapOn();
+  texture->MipmapOff();
   texture->SetRepeat(repeat);
   texture->SetEdgeClamp(!repeat);
   return texture;
@@ -125,51 +127,70 @@ struct SceneRenderer::Impl {
   uint64_t seed = 0;
   double noise = 0;
   int cell_w = 0, cell_h = 0;
+  /// Texel density of the peripheral cameras relative to the foveal ones (about 1/3).
+  double peripheral_scale = 1.0;
   vtkSmartPointer<vtkRenderWindow> window;
   std::array<vtkSmartPointer<vtkRenderer>, kNumCameras> renderers;
-  std::vector<vtkSmartPointer<vtkActor>> color_actors, id_actors;  // static first, then objects
+  /// Colour actors per camera class (0 peripheral, 1 foveal): each class samples textures sized
+  /// to what it resolves, so bilinear filtering suffices (trilinear mipmapping costs llvmpipe half
+  /// of the colour pass). Static background first, then the objects.
+  std::array<std::vector<vtkSmartPointer<vtkActor>>, 2> color_actors;
+  /// Flat id actors of the objects only: the static background needs no id pass (it never
+  /// occludes an object); its pixels are those the colour pass covered and no object did.
+  std::vector<vtkSmartPointer<vtkActor>> id_actors;
   size_t first_object_actor = 0;
   std::vector<std::array<double, 3>> object_poses;  // x, y, yaw (for the noise seed)
 
-  void AddActorPair(const vtkSmartPointer<vtkPolyData>& full, const vtkSmartPointer<vtkPolyData>& bare,
-                    const vtkSmartPointer<vtkTexture>& texture, uint16_t id, double ambient) {
-    auto color_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    color_mapper->SetInputData(full);
-    color_mapper->ScalarVisibilityOff();
-    auto color = vtkSmartPointer<vtkActor>::New();
-    color->SetMapper(color_mapper);
-    color->SetTexture(texture);
-    color->GetProperty()->SetAmbient(ambient);
-    color->GetProperty()->SetDiffuse(0.85);
-    color->GetProperty()->SetSpecular(0.08);
-    color->GetProperty()->SetSpecularPower(25);
-    color->GetProperty()->SetColor(1, 1, 1);
+  static int CameraClass(int camera) {
+    return camera == Index(CameraId::kFovealLeft) || camera == Index(CameraId::kFovealRight) ? 1 : 0;
+  }
 
-    auto id_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    id_mapper->SetInputData(bare);
-    id_mapper->ScalarVisibilityOff();
+  void AddColorActors(const vtkSmartPointer<vtkPolyData>& full, const cv::Mat& texture, bool repeat, double ambient) {
+    cv::Mat small;
+    cv::resize(texture, small, cv::Size(), peripheral_scale, peripheral_scale, cv::INTER_AREA);
+    const std::array<vtkSmartPointer<vtkTexture>, 2> textures = {ToTexture(small, repeat), ToTexture(texture, repeat)};
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputData(full);
+    mapper->ScalarVisibilityOff();
+    for (int c = 0; c < 2; ++c) {
+      auto actor = vtkSmartPointer<vtkActor>::New();
+      actor->SetMapper(mapper);
+      actor->SetTexture(textures[static_cast<size_t>(c)]);
+      actor->GetProperty()->SetAmbient(ambient);
+      actor->GetProperty()->SetDiffuse(0.85);
+      actor->GetProperty()->SetSpecular(0.08);
+      actor->GetProperty()->SetSpecularPower(25);
+      actor->GetProperty()->SetColor(1, 1, 1);
+      actor->GetProperty()->SetBackfaceCulling(options.cull_back_faces);
+      for (int i = 0; i < kNumCameras; ++i) {
+        if (CameraClass(i) == c) renderers[static_cast<size_t>(i)]->AddActor(actor);
+      }
+      color_actors[static_cast<size_t>(c)].push_back(actor);
+    }
+  }
+
+  void AddIdActor(const vtkSmartPointer<vtkPolyData>& bare, uint16_t id) {
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputData(bare);
+    mapper->ScalarVisibilityOff();
     auto flat = vtkSmartPointer<vtkActor>::New();
-    flat->SetMapper(id_mapper);
+    flat->SetMapper(mapper);
     vtkProperty* p = flat->GetProperty();
     p->LightingOff();
     p->SetAmbient(1.0);
     p->SetDiffuse(0.0);
     p->SetSpecular(0.0);
     p->SetColor((id & 0xff) / 255.0, ((id >> 8) & 0xff) / 255.0, 0.0);
+    p->SetBackfaceCulling(options.cull_back_faces);
     flat->VisibilityOff();
-    for (auto& r : renderers) {
-      r->AddActor(color);
-      r->AddActor(flat);
-    }
-    color_actors.push_back(color);
+    for (auto& r : renderers) r->AddActor(flat);
     id_actors.push_back(flat);
   }
 
   void SetPass(bool id_pass) {
-    for (size_t i = 0; i < color_actors.size(); ++i) {
-      color_actors[i]->SetVisibility(!id_pass);
-      id_actors[i]->SetVisibility(id_pass);
-    }
+    for (auto& actors : color_actors)
+      for (auto& a : actors) a->SetVisibility(!id_pass);
+    for (auto& a : id_actors) a->SetVisibility(id_pass);
   }
 };
 
@@ -192,6 +213,11 @@ SceneRenderer::SceneRenderer(const LoadedScene& loaded, const Head& head, Render
     m.cell_w = std::max(m.cell_w, k.width);
     m.cell_h = std::max(m.cell_h, k.height);
   }
+  const double fx_peripheral = 0.5 * (head.intrinsics[Index(CameraId::kPeripheralLeft)].fx +
+                                      head.intrinsics[Index(CameraId::kPeripheralRight)].fx);
+  const double fx_foveal =
+      0.5 * (head.intrinsics[Index(CameraId::kFovealLeft)].fx + head.intrinsics[Index(CameraId::kFovealRight)].fx);
+  m.peripheral_scale = std::clamp(fx_peripheral / fx_foveal, 0.05, 1.0);
   m.window = vtkSmartPointer<vtkRenderWindow>::New();
   m.window->SetOffScreenRendering(1);
   m.window->SetMultiSamples(0);
@@ -230,34 +256,25 @@ SceneRenderer::SceneRenderer(const LoadedScene& loaded, const Head& head, Render
                                    static_cast<float>(table.size.x() / 0.5), static_cast<float>(table.size.y() / 0.5));
     cv::Mat texture = table.texture == "wood" ? MakeWoodTexture(1024, static_cast<unsigned>(loaded.scene.seed))
                                               : cv::Mat(8, 8, CV_8UC3, cv::Scalar(150, 160, 170));
-    m.AddActorPair(ToPolyData(quad, true), ToPolyData(quad, false), ToTexture(texture, true), kIdBackground,
-                   loaded.scene.ambient);
+    m.AddColorActors(ToPolyData(quad, true), texture, true, loaded.scene.ambient);
   }
   if (loaded.scene.backdrop.enabled) {
     const float width = static_cast<float>(table.size.y() + 3.0);
     const float height = static_cast<float>(loaded.scene.backdrop.height + 0.8);
     const Eigen::Vector3f origin(static_cast<float>(loaded.scene.backdrop.distance),
                                  static_cast<float>(table.center.y() + width / 2), -0.8f);
-    const TexturedMesh quad =
-        Quad(origin, Eigen::Vector3f(0, -width, 0), Eigen::Vector3f(0, 0, height), 1.f, 1.f);
+    const TexturedMesh quad = Quad(origin, Eigen::Vector3f(0, -width, 0), Eigen::Vector3f(0, 0, height), 1.f, 1.f);
     const cv::Mat texture = MakeBackdropTexture(cv::Size(static_cast<int>(width * 600), static_cast<int>(height * 600)),
                                                 static_cast<unsigned>(loaded.scene.seed) + 17u);
-    m.AddActorPair(ToPolyData(quad, true), ToPolyData(quad, false), ToTexture(texture, false), kIdBackground,
-                   loaded.scene.ambient);
+    m.AddColorActors(ToPolyData(quad, true), texture, false, loaded.scene.ambient);
   }
-  m.first_object_actor = m.color_actors.size();
-  std::map<const TexturedMesh*, std::array<vtkSmartPointer<vtkObject>, 3>> shared;  // full, bare, texture
+  m.first_object_actor = m.color_actors[0].size();
   for (size_t i = 0; i < loaded.meshes.size(); ++i) {
-    const TexturedMesh* mesh = loaded.meshes[i].get();
-    auto it = shared.find(mesh);
-    if (it == shared.end()) {
-      it = shared.emplace(mesh, std::array<vtkSmartPointer<vtkObject>, 3>{ToPolyData(*mesh, true),
-                                                                           ToPolyData(*mesh, false),
-                                                                           ToTexture(mesh->texture, false)})
-               .first;
-    }
-    m.AddActorPair(vtkPolyData::SafeDownCast(it->second[0]), vtkPolyData::SafeDownCast(it->second[1]),
-                   vtkTexture::SafeDownCast(it->second[2]), ObjectId(i), loaded.scene.ambient);
+    // Each object gets its own actors; VTK uploads a mesh or texture per mapper and texture, and
+    // scenes rarely hold the same mesh twice.
+    const TexturedMesh& mesh = *loaded.meshes[i];
+    m.AddColorActors(ToPolyData(mesh, true), mesh.texture, false, loaded.scene.ambient);
+    m.AddIdActor(ToPolyData(mesh, false), ObjectId(i));
   }
   UpdateObjectPoses(loaded);
 }
@@ -266,14 +283,14 @@ SceneRenderer::~SceneRenderer() = default;
 
 void SceneRenderer::UpdateObjectPoses(const LoadedScene& loaded) {
   Impl& m = *impl_;
-  if (loaded.scene.objects.size() != m.color_actors.size() - m.first_object_actor) {
+  if (loaded.scene.objects.size() != m.id_actors.size()) {
     throw RenderError("renderer: the scene's objects changed; build a new renderer");
   }
   m.object_poses.clear();
   for (size_t i = 0; i < loaded.scene.objects.size(); ++i) {
     auto matrix = ToVtk(loaded.WorldFromObject(i));
-    m.color_actors[m.first_object_actor + i]->SetUserMatrix(matrix);
-    m.id_actors[m.first_object_actor + i]->SetUserMatrix(matrix);
+    for (auto& actors : m.color_actors) actors[m.first_object_actor + i]->SetUserMatrix(matrix);
+    m.id_actors[i]->SetUserMatrix(matrix);
     const auto& o = loaded.scene.objects[i];
     m.object_poses.push_back({o.x, o.y, o.yaw});
   }
@@ -334,6 +351,8 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
   m.window->Render();
   const auto t1 = Clock::now();
   const cv::Mat rgb = grab_rgb();
+  vtkNew<vtkFloatArray> zbuffer;
+  if (ground_truth) m.window->GetZbufferData(0, 0, width - 1, height - 1, zbuffer);
   for (int i = 0; i < kNumCameras; ++i) {
     cv::Mat color;
     cv::cvtColor(cell(rgb, i), color, cv::COLOR_RGB2BGR);
@@ -359,8 +378,7 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
     m.window->Render();
     const auto t3 = Clock::now();
     const cv::Mat ids_rgb = grab_rgb();
-    vtkNew<vtkFloatArray> zbuffer;
-    m.window->GetZbufferData(0, 0, width - 1, height - 1, zbuffer);
+    // Depth of the whole scene from the colour pass; object ids from the id pass.
     const cv::Mat z(height, width, CV_32F, zbuffer->GetPointer(0));
     for (int i = 0; i < kNumCameras; ++i) {
       const cv::Mat id_rgb = cell(ids_rgb, i), zc = cell(z, i);
@@ -371,8 +389,9 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
         auto* id_row = ids.ptr<uint16_t>(y);
         auto* d_row = depth.ptr<float>(y);
         for (int x = 0; x < ids.cols; ++x) {
-          id_row[x] = static_cast<uint16_t>(src[x][0] | (src[x][1] << 8));
           const double zb = zs[x];
+          const auto object = static_cast<uint16_t>(src[x][0] | (src[x][1] << 8));
+          id_row[x] = object != 0 ? object : zb < 1.0 ? kIdBackground : kIdNothing;
           d_row[x] = zb >= 1.0 ? 0.0f : static_cast<float>(2 * f * n / ((f + n) - (2 * zb - 1) * (f - n)));
         }
       }

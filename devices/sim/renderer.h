@@ -56,6 +56,10 @@ struct RenderedFrames {
 struct RendererOptions {
   double near_clip = 0.05;  ///< metres
   double far_clip = 10.0;   ///< metres
+  /// Skip triangles that face away from the camera. Right for closed, consistently wound meshes
+  /// (the YCB scans and the built-in objects; the tests check it); it saves llvmpipe's
+  /// single-threaded triangle setup about a fifth of the frame.
+  bool cull_back_faces = true;
   void Check() const;
 };
 

@@ -57,7 +57,8 @@ class Reader {
     if (!v.is_array() || v.size() != n) Fail(Field(key), "must be an array of " + std::to_string(n) + " numbers");
     std::vector<double> out;
     for (const auto& e : v) {
-      if (!e.is_number() || !std::isfinite(e.get<double>())) Fail(Field(key), "must be an array of " + std::to_string(n) + " numbers");
+      if (!e.is_number() || !std::isfinite(e.get<double>()))
+        Fail(Field(key), "must be an array of " + std::to_string(n) + " numbers");
       out.push_back(e.get<double>());
     }
     return out;
@@ -109,12 +110,14 @@ Scene ParseScene(const std::string& text, const std::string& source, const HeadM
     }
     if (t.Has("size")) {
       auto s = t.Numbers("size", 2);
-      if (s[0] <= 0.1 || s[1] <= 0.1 || s[0] > 10 || s[1] > 10) t.Fail("table.size", "each side must be in (0.1, 10] m");
+      if (s[0] <= 0.1 || s[1] <= 0.1 || s[0] > 10 || s[1] > 10)
+        t.Fail("table.size", "each side must be in (0.1, 10] m");
       scene.table.size = {s[0], s[1]};
     }
     if (t.Has("texture")) {
       scene.table.texture = t.String("texture");
-      if (scene.table.texture != "wood" && scene.table.texture != "plain") t.Fail("table.texture", "must be \"wood\" or \"plain\"");
+      if (scene.table.texture != "wood" && scene.table.texture != "plain")
+        t.Fail("table.texture", "must be \"wood\" or \"plain\"");
     }
     t.Done();
   }
@@ -128,7 +131,8 @@ Scene ParseScene(const std::string& text, const std::string& source, const HeadM
   }
   if (top.Has("lights")) {
     const json& lights = top.Get("lights");
-    if (!lights.is_array() || lights.empty() || lights.size() > 8) top.Fail("lights", "must be an array of 1 to 8 lights");
+    if (!lights.is_array() || lights.empty() || lights.size() > 8)
+      top.Fail("lights", "must be an array of 1 to 8 lights");
     for (size_t i = 0; i < lights.size(); ++i) {
       Reader l(lights[i], "lights[" + std::to_string(i) + "]", source);
       SceneLight light;
@@ -249,8 +253,8 @@ std::string LoadedScene::GeometryProblem() const {
     }
     for (size_t k = 0; k < i; ++k) {
       if (ConvexOverlap(fi, WorldFootprint(k))) {
-        return "field 'objects[" + std::to_string(i) + "].position': object '" + objs[i].name +
-               "' overlaps object '" + objs[k].name + "'";
+        return "field 'objects[" + std::to_string(i) + "].position': object '" + objs[i].name + "' overlaps object '" +
+               objs[k].name + "'";
       }
     }
   }
@@ -273,7 +277,7 @@ LoadedScene LoadScene(Scene scene, const SceneLoadOptions& options) {
     if (it == cache.end()) {
       try {
         auto mesh = std::make_shared<TexturedMesh>(ref.rfind("builtin:", 0) == 0 ? MakeBuiltinObject(ref.substr(8))
-                                                                                : LoadObjectFolder(ref, mesh_options));
+                                                                                 : LoadObjectFolder(ref, mesh_options));
         mesh->CentreOnBase();
         std::vector<Eigen::Vector2d> xy;
         xy.reserve(mesh->positions.size());
@@ -288,7 +292,8 @@ LoadedScene LoadScene(Scene scene, const SceneLoadOptions& options) {
     out.footprints.push_back(hull_cache[ref]);
   }
   out.scene = std::move(scene);
-  if (std::string problem = out.GeometryProblem(); !problem.empty()) throw SceneError(out.scene.source + ": " + problem);
+  if (std::string problem = out.GeometryProblem(); !problem.empty())
+    throw SceneError(out.scene.source + ": " + problem);
   return out;
 }
 

@@ -98,7 +98,7 @@ void WriteSceneFile(const std::string& path, const Scene& scene);
 struct LoadedScene {
   Scene scene;
   std::vector<std::shared_ptr<const TexturedMesh>> meshes;  ///< per object
-  std::vector<Polygon> footprints;                           ///< per object, in its own frame
+  std::vector<Polygon> footprints;                          ///< per object, in its own frame
 
   Isometry3d WorldFromObject(size_t index) const;
   Polygon WorldFootprint(size_t index) const;

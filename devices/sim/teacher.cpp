@@ -9,9 +9,12 @@
 namespace saccade::sim {
 
 void TeacherOptions::Check() const {
-  if (!(min_shift > 0 && max_shift >= min_shift)) throw std::invalid_argument("teacher: need 0 < min_shift <= max_shift");
-  if (!(max_rotation >= 0 && max_rotation <= M_PI)) throw std::invalid_argument("teacher: max_rotation must be in [0, pi]");
-  if (!(lateral_cone >= 0 && lateral_cone <= M_PI / 2)) throw std::invalid_argument("teacher: lateral_cone must be in [0, pi/2]");
+  if (!(min_shift > 0 && max_shift >= min_shift))
+    throw std::invalid_argument("teacher: need 0 < min_shift <= max_shift");
+  if (!(max_rotation >= 0 && max_rotation <= M_PI))
+    throw std::invalid_argument("teacher: max_rotation must be in [0, pi]");
+  if (!(lateral_cone >= 0 && lateral_cone <= M_PI / 2))
+    throw std::invalid_argument("teacher: lateral_cone must be in [0, pi/2]");
   if (clearance < 0) throw std::invalid_argument("teacher: clearance must be >= 0");
   if (max_attempts < 1) throw std::invalid_argument("teacher: max_attempts must be >= 1");
 }

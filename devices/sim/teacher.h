@@ -13,22 +13,22 @@
 namespace saccade::sim {
 
 struct TeacherOptions {
-  double min_shift = 0.03;          ///< metres, smallest displacement of the object
-  double max_shift = 0.10;          ///< metres, largest displacement
+  double min_shift = 0.03;                    ///< metres, smallest displacement of the object
+  double max_shift = 0.10;                    ///< metres, largest displacement
   double max_rotation = 20.0 * M_PI / 180.0;  ///< radians, largest rotation about the vertical
   double lateral_cone = 30.0 * M_PI / 180.0;  ///< radians, largest angle between shift and lateral
-  double clearance = 0.01;          ///< metres kept free to other objects and the table's edge
-  int max_attempts = 500;           ///< random proposals tried before giving up
+  double clearance = 0.01;                    ///< metres kept free to other objects and the table's edge
+  int max_attempts = 500;                     ///< random proposals tried before giving up
   void Check() const;
 };
 
 struct TeacherMove {
   bool ok = false;
-  std::string error;     ///< why no move was possible
-  int object = -1;       ///< index in the scene
+  std::string error;  ///< why no move was possible
+  int object = -1;    ///< index in the scene
   SceneObject before, after;
-  int attempts = 0;      ///< proposals drawn until one was admissible
-  double Shift() const;  ///< metres moved
+  int attempts = 0;         ///< proposals drawn until one was admissible
+  double Shift() const;     ///< metres moved
   double Rotation() const;  ///< radians turned (signed)
 };
 

@@ -52,9 +52,8 @@ cv::Mat ReadMat(const cv::FileStorage& fs, const std::string& path, const std::s
   return mat;
 }
 
-CameraIntrinsics IntrinsicsFrom(const std::string& path, const std::string& k_field,
-                                const cv::Mat& k, const std::string& d_field, const cv::Mat& d,
-                                int width, int height) {
+CameraIntrinsics IntrinsicsFrom(const std::string& path, const std::string& k_field, const cv::Mat& k,
+                                const std::string& d_field, const cv::Mat& d, int width, int height) {
   if (k.rows != 3 || k.cols != 3) Fail(path, k_field, "must be a 3x3 matrix");
   if (k.at<double>(0, 1) != 0.0 || k.at<double>(1, 0) != 0.0 || k.at<double>(2, 0) != 0.0 ||
       k.at<double>(2, 1) != 0.0 || k.at<double>(2, 2) != 1.0) {
@@ -82,9 +81,7 @@ CameraIntrinsics IntrinsicsFrom(const std::string& path, const std::string& k_fi
   return out;
 }
 
-cv::Mat KMat(const CameraIntrinsics& k) {
-  return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-}
+cv::Mat KMat(const CameraIntrinsics& k) { return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1); }
 
 cv::Mat DMat(const CameraIntrinsics& k) {
   std::vector<double> d = k.distortion;
@@ -116,10 +113,8 @@ StereoCalibration ReadStereoCalibration(const std::string& path) {
   const int width = ReadInt(fs, path, "image_width");
   const int height = ReadInt(fs, path, "image_height");
   StereoCalibration out;
-  out.left = IntrinsicsFrom(path, "M1", ReadMat(fs, path, "M1"), "D1", ReadMat(fs, path, "D1"),
-                            width, height);
-  out.right = IntrinsicsFrom(path, "M2", ReadMat(fs, path, "M2"), "D2", ReadMat(fs, path, "D2"),
-                             width, height);
+  out.left = IntrinsicsFrom(path, "M1", ReadMat(fs, path, "M1"), "D1", ReadMat(fs, path, "D1"), width, height);
+  out.right = IntrinsicsFrom(path, "M2", ReadMat(fs, path, "M2"), "D2", ReadMat(fs, path, "D2"), width, height);
   const cv::Mat r = ReadMat(fs, path, "R");
   const cv::Mat t = ReadMat(fs, path, "T");
   if (r.rows != 3 || r.cols != 3) Fail(path, "R", "must be a 3x3 rotation matrix");
@@ -127,8 +122,7 @@ StereoCalibration ReadStereoCalibration(const std::string& path) {
   Eigen::Matrix3d rot;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) rot(i, j) = r.at<double>(i, j);
-  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-5 ||
-      std::abs(rot.determinant() - 1.0) > 1e-5) {
+  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-5 || std::abs(rot.determinant() - 1.0) > 1e-5) {
     Fail(path, "R", "is not a rotation (not orthonormal with determinant +1)");
   }
   const double* tp = t.ptr<double>();

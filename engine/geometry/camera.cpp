@@ -14,8 +14,7 @@ std::string CameraIntrinsics::Problem() const {
     out << "focal lengths fx=" << fx << ", fy=" << fy << " must be positive and finite";
   } else if (!std::isfinite(cx) || !std::isfinite(cy)) {
     out << "principal point is not finite";
-  } else if (!(distortion.empty() || distortion.size() == 4 || distortion.size() == 5 ||
-               distortion.size() == 8)) {
+  } else if (!(distortion.empty() || distortion.size() == 4 || distortion.size() == 5 || distortion.size() == 8)) {
     out << "distortion has " << distortion.size() << " coefficients; expected 0, 4, 5 or 8";
   } else {
     for (double d : distortion) {
@@ -49,9 +48,7 @@ double CameraIntrinsics::VerticalFov() const {
   return std::atan((cy + 0.5) / fy) + std::atan((height - 0.5 - cy) / fy);
 }
 
-PinholeCamera::PinholeCamera(CameraIntrinsics intrinsics) : k_(std::move(intrinsics)) {
-  k_.Check();
-}
+PinholeCamera::PinholeCamera(CameraIntrinsics intrinsics) : k_(std::move(intrinsics)) { k_.Check(); }
 
 Eigen::Vector2d PinholeCamera::Distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* jacobian) const {
   const auto& d = k_.distortion;
@@ -90,8 +87,7 @@ Eigen::Vector2d PinholeCamera::NormalizedToPixel(const Eigen::Vector2d& normaliz
   return {k_.fx * d.x() + k_.cx, k_.fy * d.y() + k_.cy};
 }
 
-std::optional<Eigen::Vector2d> PinholeCamera::Project(const Eigen::Vector3d& point_in_cam,
-                                                      double min_depth) const {
+std::optional<Eigen::Vector2d> PinholeCamera::Project(const Eigen::Vector3d& point_in_cam, double min_depth) const {
   if (!(point_in_cam.z() > min_depth)) return std::nullopt;
   return NormalizedToPixel(point_in_cam.head<2>() / point_in_cam.z());
 }
@@ -123,8 +119,8 @@ Eigen::Vector3d PinholeCamera::Unproject(const Eigen::Vector2d& pixel, double de
 }
 
 bool PinholeCamera::InImage(const Eigen::Vector2d& pixel, double margin) const {
-  return pixel.x() >= -0.5 + margin && pixel.y() >= -0.5 + margin &&
-         pixel.x() < k_.width - 0.5 - margin && pixel.y() < k_.height - 0.5 - margin;
+  return pixel.x() >= -0.5 + margin && pixel.y() >= -0.5 + margin && pixel.x() < k_.width - 0.5 - margin &&
+         pixel.y() < k_.height - 0.5 - margin;
 }
 
 }  // namespace saccade

@@ -17,8 +17,8 @@ namespace saccade {
 
 /// Intrinsic calibration of one camera.
 struct CameraIntrinsics {
-  int width = 0;   ///< image width in pixels
-  int height = 0;  ///< image height in pixels
+  int width = 0;          ///< image width in pixels
+  int height = 0;         ///< image height in pixels
   double fx = 0, fy = 0;  ///< focal lengths in pixels
   double cx = 0, cy = 0;  ///< principal point in pixels
   /// OpenCV distortion coefficients: empty, or 4, 5 or 8 values (k1 k2 p1 p2 [k3 [k4 k5 k6]]).
@@ -46,8 +46,7 @@ class PinholeCamera {
 
   /// Projects a point given in the camera frame to distorted pixel coordinates.
   /// Returns nothing for a point on or behind the camera plane (z <= min_depth).
-  std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& point_in_cam,
-                                         double min_depth = 1e-9) const;
+  std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& point_in_cam, double min_depth = 1e-9) const;
 
   /// Distorted pixel -> normalised undistorted image coordinates (x/z, y/z).
   Eigen::Vector2d PixelToNormalized(const Eigen::Vector2d& pixel) const;

@@ -1,10 +1,10 @@
 #include "engine/geometry/head_model.h"
 
+#include <urdf_parser/urdf_parser.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
 
 #include "engine/geometry/calibration_io.h"
 #include "engine/util/data_dir.h"
@@ -12,15 +12,14 @@
 namespace saccade {
 
 const std::array<std::string, kNumJoints>& JointNames() {
-  static const std::array<std::string, kNumJoints> names = {
-      "neck_pitch", "neck_roll", "neck_yaw", "head_tilt", "eyes_tilt", "left_eye_pan",
-      "right_eye_pan"};
+  static const std::array<std::string, kNumJoints> names = {"neck_pitch", "neck_roll",    "neck_yaw",     "head_tilt",
+                                                            "eyes_tilt",  "left_eye_pan", "right_eye_pan"};
   return names;
 }
 
 const std::string& CameraName(CameraId camera) {
-  static const std::array<std::string, kNumCameras> names = {
-      "peripheral_left", "peripheral_right", "foveal_left", "foveal_right"};
+  static const std::array<std::string, kNumCameras> names = {"peripheral_left", "peripheral_right", "foveal_left",
+                                                             "foveal_right"};
   return names[static_cast<size_t>(Index(camera))];
 }
 
@@ -115,9 +114,8 @@ std::string HeadModel::LimitViolation(const JointState& q) const {
     const double v = q[static_cast<size_t>(i)];
     if (!std::isfinite(v) || v < limit.lower - 1e-12 || v > limit.upper + 1e-12) {
       std::ostringstream out;
-      out << "joint " << JointNames()[static_cast<size_t>(i)] << " = " << v << " rad ("
-          << v * 180.0 / M_PI << " deg) is outside its limits [" << limit.lower << ", "
-          << limit.upper << "] rad";
+      out << "joint " << JointNames()[static_cast<size_t>(i)] << " = " << v << " rad (" << v * 180.0 / M_PI
+          << " deg) is outside its limits [" << limit.lower << ", " << limit.upper << "] rad";
       return out.str();
     }
   }

@@ -21,15 +21,7 @@
 namespace saccade {
 
 inline constexpr int kNumJoints = 7;
-enum class JointId : int {
-  kNeckPitch = 0,
-  kNeckRoll,
-  kNeckYaw,
-  kHeadTilt,
-  kEyesTilt,
-  kLeftEyePan,
-  kRightEyePan
-};
+enum class JointId : int { kNeckPitch = 0, kNeckRoll, kNeckYaw, kHeadTilt, kEyesTilt, kLeftEyePan, kRightEyePan };
 /// Joint angles in radians, in the order of JointId.
 using JointState = std::array<double, kNumJoints>;
 /// The URDF joint names, in the order of JointId.
@@ -37,9 +29,8 @@ const std::array<std::string, kNumJoints>& JointNames();
 
 inline constexpr int kNumCameras = 4;
 enum class CameraId : int { kPeripheralLeft = 0, kPeripheralRight, kFovealLeft, kFovealRight };
-inline constexpr std::array<CameraId, kNumCameras> kAllCameras = {
-    CameraId::kPeripheralLeft, CameraId::kPeripheralRight, CameraId::kFovealLeft,
-    CameraId::kFovealRight};
+inline constexpr std::array<CameraId, kNumCameras> kAllCameras = {CameraId::kPeripheralLeft, CameraId::kPeripheralRight,
+                                                                  CameraId::kFovealLeft, CameraId::kFovealRight};
 /// "peripheral_left", "peripheral_right", "foveal_left", "foveal_right".
 const std::string& CameraName(CameraId camera);
 /// The URDF link of a camera's optical frame: CameraName(camera) + "_optical".
@@ -90,9 +81,9 @@ class HeadModel {
 
  private:
   struct Step {
-    Isometry3d origin;       ///< parent link -> joint frame at zero angle
-    int joint = -1;          ///< index into JointState, or -1 for a fixed joint
-    Eigen::Vector3d axis;    ///< rotation axis in the joint frame (unit length)
+    Isometry3d origin;     ///< parent link -> joint frame at zero angle
+    int joint = -1;        ///< index into JointState, or -1 for a fixed joint
+    Eigen::Vector3d axis;  ///< rotation axis in the joint frame (unit length)
   };
   std::array<JointLimit, kNumJoints> limits_{};
   std::map<std::string, std::vector<Step>, std::less<>> chains_;  // link -> steps from the root

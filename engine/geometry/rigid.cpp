@@ -6,8 +6,7 @@
 namespace saccade {
 
 Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -25,8 +24,7 @@ Isometry3d IsometryFromRowMajor(const std::array<double, 16>& m) {
     for (int c = 0; c < 4; ++c) mat(r, c) = m[static_cast<size_t>(4 * r + c)];
   if (!mat.allFinite()) throw std::invalid_argument("transform has non-finite entries");
   const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
-  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-      std::abs(rot.determinant() - 1.0) > 1e-6) {
+  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-6 || std::abs(rot.determinant() - 1.0) > 1e-6) {
     throw std::invalid_argument("transform's 3x3 block is not a rotation");
   }
   if ((mat.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12) {

@@ -13,9 +13,9 @@ namespace saccade {
 /// Outcome of a head motion command.
 struct HeadMoveResult {
   bool ok = false;
-  std::string error;         ///< why the move was refused or failed (empty when ok)
-  JointState reached{};      ///< joint state at the end of the move
-  double duration_s = 0.0;   ///< how long the motion took (or will take, for a simulated head)
+  std::string error;        ///< why the move was refused or failed (empty when ok)
+  JointState reached{};     ///< joint state at the end of the move
+  double duration_s = 0.0;  ///< how long the motion took (or will take, for a simulated head)
 };
 
 /// A head that can be driven to a joint state.

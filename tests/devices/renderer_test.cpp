@@ -26,9 +26,9 @@ cv::Rect IdBounds(const cv::Mat& ids, uint16_t id) {
 }
 
 struct VertexCheck {
-  int checked = 0;      // vertices projected inside the image and not hidden by another object
-  int on_object = 0;    // of those, with the object's id within 1 px
-  int depth_ok = 0;     // of those, rendered depth at most the vertex's depth (+2 mm)
+  int checked = 0;    // vertices projected inside the image and not hidden by another object
+  int on_object = 0;  // of those, with the object's id within 1 px
+  int depth_ok = 0;   // of those, rendered depth at most the vertex's depth (+2 mm)
   int occluded = 0;
 };
 
@@ -148,7 +148,8 @@ TEST(SceneRenderer, RenderingIsDeterministic) {
     EXPECT_EQ(cv::norm(a.cameras[i].depth, c.cameras[i].depth, cv::NORM_INF), 0.0) << i;
     // Something was rendered: all five objects and the background in the peripheral views.
     if (i < 2) {
-      for (size_t o = 0; o < scene.scene.objects.size(); ++o) EXPECT_GT(cv::countNonZero(a.cameras[i].ids == ObjectId(o)), 50) << o;
+      for (size_t o = 0; o < scene.scene.objects.size(); ++o)
+        EXPECT_GT(cv::countNonZero(a.cameras[i].ids == ObjectId(o)), 50) << o;
     }
   }
   // A different joint state gives a different image.

@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <functional>
 #include <unistd.h>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -38,7 +38,8 @@ TEST(Scene, DefaultSceneOfBuiltinObjectsLoads) {
   for (const auto& mesh : s.meshes) EXPECT_EQ(mesh->source.rfind("builtin:", 0), 0u);
   // About 1 m in front of the head.
   for (const auto& o : s.scene.objects) {
-    const double d = (Eigen::Vector3d(o.x, o.y, 0.05) - (s.scene.head_position + Eigen::Vector3d(0.08, 0, 0.23))).norm();
+    const double d =
+        (Eigen::Vector3d(o.x, o.y, 0.05) - (s.scene.head_position + Eigen::Vector3d(0.08, 0, 0.23))).norm();
     EXPECT_GT(d, 0.8) << o.name;
     EXPECT_LT(d, 1.25) << o.name;
   }
@@ -84,14 +85,16 @@ TEST_P(MalformedScene, FailsWithAMessageNamingFileFieldAndProblem) {
   } catch (const SceneError& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find(path.string()), std::string::npos) << message;
-    for (const auto& s : m.expected) EXPECT_NE(message.find(s), std::string::npos) << "'" << s << "' not in: " << message;
+    for (const auto& s : m.expected)
+      EXPECT_NE(message.find(s), std::string::npos) << "'" << s << "' not in: " << message;
   }
 }
 
 fs::path MeshWithoutTexture() {
   const fs::path dir = TempDir() / "untextured_mesh";
   fs::create_directories(dir);
-  std::ofstream(dir / "textured.obj") << "mtllib textured.mtl\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0.1\nvt 0 0\nf 1/1 2/1 3/1\n";
+  std::ofstream(dir / "textured.obj")
+      << "mtllib textured.mtl\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0.1\nvt 0 0\nf 1/1 2/1 3/1\n";
   std::ofstream(dir / "textured.mtl") << "newmtl m\nmap_Kd texture_map.jpg \n";
   return dir;
 }
@@ -100,25 +103,56 @@ INSTANTIATE_TEST_SUITE_P(
     Scenes, MalformedScene,
     ::testing::Values(
         Malformed{"invalid_json", nullptr, "{\"objects\": [ {\"name\": \"a\",, } ]", {"invalid JSON"}},
-        Malformed{"missing_field", [](json& j) { j["objects"][1].erase("position"); }, "", {"objects[1].position", "missing"}},
-        Malformed{"wrong_type", [](json& j) { j["objects"][0]["position"] = "near"; }, "", {"objects[0].position", "array of 2 numbers"}},
+        Malformed{"missing_field",
+                  [](json& j) { j["objects"][1].erase("position"); },
+                  "",
+                  {"objects[1].position", "missing"}},
+        Malformed{"wrong_type",
+                  [](json& j) { j["objects"][0]["position"] = "near"; },
+                  "",
+                  {"objects[0].position", "array of 2 numbers"}},
         Malformed{"wrong_type_number", [](json& j) { j["ambient"] = "bright"; }, "", {"ambient", "must be a number"}},
-        Malformed{"unknown_mesh_folder", [](json& j) { j["objects"][2]["mesh"] = "/nonexistent/ycb/999_thing"; }, "",
+        Malformed{"unknown_mesh_folder",
+                  [](json& j) { j["objects"][2]["mesh"] = "/nonexistent/ycb/999_thing"; },
+                  "",
                   {"objects[2].mesh", "does not exist"}},
-        Malformed{"mesh_texture_missing", [](json& j) { j["objects"][2]["mesh"] = MeshWithoutTexture().string(); }, "",
+        Malformed{"mesh_texture_missing",
+                  [](json& j) { j["objects"][2]["mesh"] = MeshWithoutTexture().string(); },
+                  "",
                   {"objects[2].mesh", "texture_map.jpg", "does not exist"}},
-        Malformed{"overlapping_objects", [](json& j) { j["objects"][1]["position"] = j["objects"][0]["position"]; }, "",
+        Malformed{"overlapping_objects",
+                  [](json& j) { j["objects"][1]["position"] = j["objects"][0]["position"]; },
+                  "",
                   {"objects[1].position", "overlaps"}},
-        Malformed{"off_the_table", [](json& j) { j["objects"][3]["position"] = {0.85, 0.69}; }, "",
+        Malformed{"off_the_table",
+                  [](json& j) {
+                    j["objects"][3]["position"] = {0.85, 0.69};
+                  },
+                  "",
                   {"objects[3].position", "table"}},
-        Malformed{"joint_outside_limits", [](json& j) { j["head"]["joints"][2] = 1.2; }, "",
+        Malformed{"joint_outside_limits",
+                  [](json& j) { j["head"]["joints"][2] = 1.2; },
+                  "",
                   {"head.joints", "neck_yaw", "outside"}},
-        Malformed{"wrong_joint_count", [](json& j) { j["head"]["joints"] = {0.1, 0.2}; }, "", {"head.joints", "7 numbers"}},
-        Malformed{"unknown_field", [](json& j) { j["objects"][0]["postion"] = {0.9, 0.1}; }, "",
+        Malformed{"wrong_joint_count",
+                  [](json& j) {
+                    j["head"]["joints"] = {0.1, 0.2};
+                  },
+                  "",
+                  {"head.joints", "7 numbers"}},
+        Malformed{"unknown_field",
+                  [](json& j) {
+                    j["objects"][0]["postion"] = {0.9, 0.1};
+                  },
+                  "",
                   {"objects[0].postion", "unknown field"}},
-        Malformed{"duplicate_name", [](json& j) { j["objects"][4]["name"] = j["objects"][0]["name"]; }, "",
+        Malformed{"duplicate_name",
+                  [](json& j) { j["objects"][4]["name"] = j["objects"][0]["name"]; },
+                  "",
                   {"objects[4].name", "used by another"}},
-        Malformed{"unknown_builtin", [](json& j) { j["objects"][0]["mesh"] = "builtin:spaceship"; }, "",
+        Malformed{"unknown_builtin",
+                  [](json& j) { j["objects"][0]["mesh"] = "builtin:spaceship"; },
+                  "",
                   {"objects[0].mesh", "spaceship"}},
         Malformed{"no_objects", [](json& j) { j.erase("objects"); }, "", {"objects", "missing"}},
         Malformed{"backdrop_on_table", [](json& j) { j["backdrop"]["distance"] = 1.0; }, "", {"backdrop.distance"}}),

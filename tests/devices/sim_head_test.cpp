@@ -10,8 +10,8 @@ HeadModel Model() { return HeadModel::FromUrdfFile(DefaultHeadDirectory() + "/he
 TEST(SimHead, MoveTakesTheTimeTheVelocityLimitsImply) {
   SimHead head(Model(), JointState{});
   JointState target{};
-  target[Index(JointId::kNeckYaw)] = 0.6;       // 1.2 rad/s
-  target[Index(JointId::kLeftEyePan)] = 0.4;    // 4 rad/s
+  target[Index(JointId::kNeckYaw)] = 0.6;     // 1.2 rad/s
+  target[Index(JointId::kLeftEyePan)] = 0.4;  // 4 rad/s
   const HeadMoveResult r = head.MoveTo(target);
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_GE(r.duration_s, 0.6 / 1.2);
@@ -21,7 +21,8 @@ TEST(SimHead, MoveTakesTheTimeTheVelocityLimitsImply) {
   const auto& limits = head.Limits();
   const double dt = 1e-3;
   for (double t = 0; t < r.duration_s; t += dt) {
-    const JointState a = head.StateDuringMove(JointState{}, target, t), b = head.StateDuringMove(JointState{}, target, t + dt);
+    const JointState a = head.StateDuringMove(JointState{}, target, t),
+                     b = head.StateDuringMove(JointState{}, target, t + dt);
     for (size_t i = 0; i < a.size(); ++i) EXPECT_LE(std::abs(b[i] - a[i]) / dt, limits[i].velocity * 1.001) << i;
   }
   EXPECT_EQ(head.StateDuringMove(JointState{}, target, r.duration_s), target);

@@ -8,7 +8,8 @@ namespace saccade::sim {
 namespace {
 
 LoadedScene DefaultScene() {
-  return LoadSceneFile(AssetsDir() + "/scenes/default.json", HeadModel::FromUrdfFile(DefaultHeadDirectory() + "/head.urdf"));
+  return LoadSceneFile(AssetsDir() + "/scenes/default.json",
+                       HeadModel::FromUrdfFile(DefaultHeadDirectory() + "/head.urdf"));
 }
 
 const Eigen::Vector3d kViewer(0.08, 0.0, 0.60);
@@ -36,7 +37,8 @@ TEST(SimulatedTeacher, MovesMainlyLaterallyByThreeToTenCentimetresWithSmallRotat
       ApplyTeacherMove(after, m);
       EXPECT_EQ(after.GeometryProblem(), "");
       const size_t i = static_cast<size_t>(m.object);
-      EXPECT_TRUE(InsideRect(after.WorldFootprint(i), after.scene.table.Min(), after.scene.table.Max(), options.clearance));
+      EXPECT_TRUE(
+          InsideRect(after.WorldFootprint(i), after.scene.table.Min(), after.scene.table.Max(), options.clearance));
       for (size_t k = 0; k < after.scene.objects.size(); ++k) {
         if (k != i) {
           EXPECT_GE(ConvexDistance(after.WorldFootprint(i), after.WorldFootprint(k)), options.clearance - 1e-12);

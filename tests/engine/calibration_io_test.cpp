@@ -2,12 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <opencv2/core.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "engine/geometry/head_model.h"
 
@@ -81,8 +81,9 @@ TEST(CalibrationIo, AcceptsOpenCvs14TermDistortionWhenTheExtraTermsAreZero) {
 
 TEST(CalibrationIo, MissingFieldIsNamedWithTheFile) {
   const fs::path path = Temp("missing.yml");
-  Write(path, "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
-              "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
+  Write(path,
+        "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
   const std::string message = MessageOf([&] { ReadCameraCalibration(path.string()); });
   EXPECT_NE(message.find(path.string()), std::string::npos) << message;
   EXPECT_NE(message.find("camera_matrix"), std::string::npos) << message;
@@ -96,15 +97,17 @@ TEST(CalibrationIo, MalformedFilesAreRefusedWithAMessage) {
   EXPECT_NE(MessageOf([&] { ReadCameraCalibration("/nonexistent.yml"); }).find("does not exist"), std::string::npos);
 
   const fs::path bad_k = Temp("bad_k.yml");
-  Write(bad_k, "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
-               "camera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [1,0,0,1]\n"
-               "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
+  Write(bad_k,
+        "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+        "camera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [1,0,0,1]\n"
+        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
   EXPECT_NE(MessageOf([&] { ReadCameraCalibration(bad_k.string()); }).find("3x3"), std::string::npos);
 
   const fs::path bad_size = Temp("bad_size.yml");
-  Write(bad_size, "%YAML:1.0\n---\nimage_width: -5\nimage_height: 480\n"
-                  "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [500,0,320,0,500,240,0,0,1]\n"
-                  "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
+  Write(bad_size,
+        "%YAML:1.0\n---\nimage_width: -5\nimage_height: 480\n"
+        "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [500,0,320,0,500,240,0,0,1]\n"
+        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
   EXPECT_NE(MessageOf([&] { ReadCameraCalibration(bad_size.string()); }).find("image size"), std::string::npos);
 
   const fs::path bad_r = Temp("bad_r.yml");

@@ -32,15 +32,16 @@ std::vector<Eigen::Vector3d> PointsInView(int n, unsigned seed) {
 }
 
 TEST(PinholeCamera, ProjectionAgreesWithOpenCvProjectPoints) {
-  for (const auto& d : std::vector<std::vector<double>>{
-           {}, {-0.28, 0.09, 0.001, -0.0007}, {-0.28, 0.09, 0.001, -0.0007, -0.015},
-           {0.1, -0.05, 0.0005, 0.0003, 0.01, 0.08, -0.02, 0.005}}) {
+  for (const auto& d : std::vector<std::vector<double>>{{},
+                                                        {-0.28, 0.09, 0.001, -0.0007},
+                                                        {-0.28, 0.09, 0.001, -0.0007, -0.015},
+                                                        {0.1, -0.05, 0.0005, 0.0003, 0.01, 0.08, -0.02, 0.005}}) {
     const PinholeCamera cam(Model(d));
     const auto points = PointsInView(200, 3);
     std::vector<cv::Point3d> object;
     for (const auto& p : points) object.emplace_back(p.x(), p.y(), p.z());
-    const cv::Mat k = (cv::Mat_<double>(3, 3) << cam.intrinsics().fx, 0, cam.intrinsics().cx, 0,
-                       cam.intrinsics().fy, cam.intrinsics().cy, 0, 0, 1);
+    const cv::Mat k = (cv::Mat_<double>(3, 3) << cam.intrinsics().fx, 0, cam.intrinsics().cx, 0, cam.intrinsics().fy,
+                       cam.intrinsics().cy, 0, 0, 1);
     std::vector<cv::Point2d> expected;
     cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d.empty() ? cv::Mat() : cv::Mat(d), expected);
     for (size_t i = 0; i < points.size(); ++i) {

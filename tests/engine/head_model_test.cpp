@@ -44,8 +44,8 @@ HeadModel Model() { return HeadModel::FromUrdfFile(DefaultHeadDirectory() + "/he
 
 void ExpectPose(const Isometry3d& actual, const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
                 const std::string& what) {
-  EXPECT_LT((actual.translation() - position).norm(), 1e-9) << what << ": position " << actual.translation().transpose()
-                                                            << " expected " << position.transpose();
+  EXPECT_LT((actual.translation() - position).norm(), 1e-9)
+      << what << ": position " << actual.translation().transpose() << " expected " << position.transpose();
   EXPECT_LT((actual.linear() - rotation).norm(), 1e-9) << what << ": rotation";
 }
 
@@ -70,7 +70,8 @@ TEST(HeadModel, ForwardKinematicsAtZeroMatchesTheDrawing) {
   ExpectPose(head.BaseFromCamera(CameraId::kFovealLeft, q), eyes + kLeftEye + kFoveal, EyeFromOptical(), "foveal left");
   ExpectPose(head.BaseFromCamera(CameraId::kPeripheralLeft, q), eyes + kLeftEye + kPeripheral, EyeFromOptical(),
              "peripheral left");
-  ExpectPose(head.BaseFromCamera(CameraId::kFovealRight, q), eyes + kRightEye + kFoveal, EyeFromOptical(), "foveal right");
+  ExpectPose(head.BaseFromCamera(CameraId::kFovealRight, q), eyes + kRightEye + kFoveal, EyeFromOptical(),
+             "foveal right");
   ExpectPose(head.BaseFromCamera(CameraId::kPeripheralRight, q), eyes + kRightEye + kPeripheral, EyeFromOptical(),
              "peripheral right");
   // Baseline 93 mm between the eyes.
@@ -127,8 +128,10 @@ TEST(HeadModel, PeripheralAndFovealCamerasOfAnEyeStayRigidlyMounted) {
   const HeadModel head = Model();
   JointState a{}, b{};
   b = {0.3, -0.2, 0.5, -0.4, 0.6, -0.5, 0.45};
-  const Isometry3d fa = head.BaseFromCamera(CameraId::kFovealLeft, a).inverse() * head.BaseFromCamera(CameraId::kPeripheralLeft, a);
-  const Isometry3d fb = head.BaseFromCamera(CameraId::kFovealLeft, b).inverse() * head.BaseFromCamera(CameraId::kPeripheralLeft, b);
+  const Isometry3d fa =
+      head.BaseFromCamera(CameraId::kFovealLeft, a).inverse() * head.BaseFromCamera(CameraId::kPeripheralLeft, a);
+  const Isometry3d fb =
+      head.BaseFromCamera(CameraId::kFovealLeft, b).inverse() * head.BaseFromCamera(CameraId::kPeripheralLeft, b);
   EXPECT_LT((fa.matrix() - fb.matrix()).norm(), 1e-12);
   EXPECT_NEAR(fa.translation().norm(), 0.025, 1e-12);
 }
@@ -161,8 +164,9 @@ TEST(HeadModel, RefusesJointStatesOutsideTheLimitsWithAMessage) {
 TEST(HeadModel, StereoCalibrationFilesAgreeWithTheUrdf) {
   const HeadModel head = Model();
   const JointState q{};
-  for (const auto& [pair, left, right] : {std::tuple{"peripheral", CameraId::kPeripheralLeft, CameraId::kPeripheralRight},
-                                          std::tuple{"foveal", CameraId::kFovealLeft, CameraId::kFovealRight}}) {
+  for (const auto& [pair, left, right] :
+       {std::tuple{"peripheral", CameraId::kPeripheralLeft, CameraId::kPeripheralRight},
+        std::tuple{"foveal", CameraId::kFovealLeft, CameraId::kFovealRight}}) {
     const StereoCalibration c = ReadStereoCalibration(DefaultHeadDirectory() + "/" + pair + "_stereo.yml");
     const Isometry3d right_from_left = head.BaseFromCamera(right, q).inverse() * head.BaseFromCamera(left, q);
     EXPECT_LT((right_from_left.matrix() - c.right_from_left.matrix()).norm(), 1e-9) << pair;
