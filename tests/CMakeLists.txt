@@ -24,10 +24,10 @@ if(SACCADE_BUILD_DEVICES)
     LIBS saccade_sim_core LABELS devices)
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp
-    LIBS saccade_sim LABELS "devices;display")
+    LIBS saccade_sim LABELS display)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli.render_and_move PROPERTIES LABELS "app;display")
+  set_tests_properties(cli.render_and_move PROPERTIES LABELS display)
 endif()
 
 find_program(CLANG_FORMAT clang-format)
