@@ -5,6 +5,10 @@ add_library(saccade_engine STATIC
   geometry/calibration_io.cpp
   geometry/head_model.cpp
   geometry/rigid.cpp
+  geometry/stereo.cpp
+  features/features.cpp
+  features/stereo_matcher.cpp
+  util/pfm.cpp
   util/data_dir.cpp
 )
 target_include_directories(saccade_engine PUBLIC ${CMAKE_SOURCE_DIR})

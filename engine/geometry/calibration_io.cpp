@@ -1,6 +1,8 @@
 #include "engine/geometry/calibration_io.h"
 
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <opencv2/core.hpp>
 #include <sstream>
 
@@ -151,6 +153,81 @@ void WriteStereoCalibration(const std::string& path, const StereoCalibration& c)
   }
   fs << "R" << r << "T" << t;
   if (c.rms_reprojection_error >= 0) fs << "rms" << c.rms_reprojection_error;
+}
+
+double MiddleburyCalibration::Depth(double disparity) const {
+  return baseline_m * stereo.left.fx / (disparity + doffs);
+}
+
+MiddleburyCalibration ReadMiddleburyCalibration(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) Fail(path, "", "cannot open the Middlebury calibration");
+  std::map<std::string, std::string> fields;
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    auto trim = [](std::string s) {
+      const size_t a = s.find_first_not_of(" \t\r\n");
+      const size_t b = s.find_last_not_of(" \t\r\n");
+      return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+    };
+    fields[trim(line.substr(0, eq))] = trim(line.substr(eq + 1));
+  }
+  auto field = [&](const std::string& key) -> const std::string& {
+    auto it = fields.find(key);
+    if (it == fields.end() || it->second.empty()) Fail(path, key, "missing");
+    return it->second;
+  };
+  auto number = [&](const std::string& key) {
+    const std::string& text = field(key);
+    try {
+      size_t used = 0;
+      const double v = std::stod(text, &used);
+      if (used != text.size() || !std::isfinite(v)) throw std::invalid_argument(text);
+      return v;
+    } catch (const std::exception&) {
+      Fail(path, key, "'" + text + "' is not a number");
+    }
+  };
+  auto matrix = [&](const std::string& key) {
+    std::string text = field(key);
+    if (text.front() != '[' || text.back() != ']') Fail(path, key, "expected [f 0 cx; 0 f cy; 0 0 1]");
+    text = text.substr(1, text.size() - 2);
+    for (char& c : text) {
+      if (c == ';') c = ' ';
+    }
+    std::stringstream ss(text);
+    std::vector<double> v;
+    double x;
+    while (ss >> x) v.push_back(x);
+    if (v.size() != 9 || !ss.eof()) Fail(path, key, "expected 9 numbers [f 0 cx; 0 f cy; 0 0 1]");
+    return cv::Mat(v, true).reshape(1, 3);
+  };
+  MiddleburyCalibration out;
+  const int width = static_cast<int>(number("width")), height = static_cast<int>(number("height"));
+  out.stereo.left = IntrinsicsFrom(path, "cam0", matrix("cam0"), "", cv::Mat(), width, height);
+  out.stereo.right = IntrinsicsFrom(path, "cam1", matrix("cam1"), "", cv::Mat(), width, height);
+  out.doffs = number("doffs");
+  out.baseline_m = number("baseline") / 1000.0;
+  if (!(out.baseline_m > 0)) Fail(path, "baseline", "must be positive (millimetres)");
+  out.ndisp = static_cast<int>(number("ndisp"));
+  if (out.ndisp <= 0) Fail(path, "ndisp", "must be positive");
+  out.stereo.right_from_left.translation() = Eigen::Vector3d(-out.baseline_m, 0, 0);
+  return out;
+}
+
+StereoCalibration ReadAnyStereoCalibration(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) Fail(path, "", "file does not exist or cannot be read");
+  std::string first;
+  while (std::getline(in, first)) {
+    if (first.find_first_not_of(" \t\r") != std::string::npos) break;
+  }
+  if (first.find("cam0") != std::string::npos && first.find('=') != std::string::npos) {
+    return ReadMiddleburyCalibration(path).stereo;
+  }
+  return ReadStereoCalibration(path);
 }
 
 }  // namespace saccade

@@ -35,4 +35,22 @@ void WriteCameraCalibration(const std::string& path, const CameraIntrinsics& int
 StereoCalibration ReadStereoCalibration(const std::string& path);
 void WriteStereoCalibration(const std::string& path, const StereoCalibration& calibration);
 
+/// A Middlebury stereo calibration (calib.txt of the 2014 data sets): rectified intrinsics of
+/// cam0 and cam1 (same fy, cy; cx differs by doffs), the baseline in millimetres, the disparity
+/// range. The stereo calibration built from it has R = I and T = (-baseline, 0, 0) in metres.
+struct MiddleburyCalibration {
+  StereoCalibration stereo;
+  double doffs = 0;       ///< x-difference of the principal points, pixels
+  double baseline_m = 0;  ///< metres
+  int ndisp = 0;          ///< upper bound of the disparities
+  /// Depth (metres) of a disparity d (pixels): baseline * f / (d + doffs).
+  double Depth(double disparity) const;
+};
+
+MiddleburyCalibration ReadMiddleburyCalibration(const std::string& path);
+
+/// Reads a stereo calibration in either format: OpenCV YAML/XML, or Middlebury calib.txt
+/// (recognised by its "cam0=" line).
+StereoCalibration ReadAnyStereoCalibration(const std::string& path);
+
 }  // namespace saccade

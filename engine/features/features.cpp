@@ -1,0 +1,121 @@
+#include "engine/features/features.h"
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace saccade {
+namespace {
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+}  // namespace
+
+void InterestPointOptions::Check() const {
+  if (harris_max_corners < 0) throw std::invalid_argument("interest points: harris_max_corners must be >= 0");
+  if (!(harris_quality > 0 && harris_quality < 1))
+    throw std::invalid_argument("interest points: harris_quality in (0, 1)");
+  if (harris_min_distance < 0) throw std::invalid_argument("interest points: harris_min_distance must be >= 0");
+  if (harris_block_size < 2) throw std::invalid_argument("interest points: harris_block_size must be >= 2");
+  if (!(harris_size > 1)) throw std::invalid_argument("interest points: harris_size must be > 1 px");
+  if (mser_delta < 1 || mser_min_area < 1 || mser_max_area <= mser_min_area) {
+    throw std::invalid_argument("interest points: need mser_delta >= 1 and 0 < mser_min_area < mser_max_area");
+  }
+  if (!(mser_max_variation > 0)) throw std::invalid_argument("interest points: mser_max_variation must be > 0");
+  if (border < 0) throw std::invalid_argument("interest points: border must be >= 0");
+}
+
+std::vector<cv::KeyPoint> DetectInterestPoints(const cv::Mat& gray, const InterestPointOptions& options) {
+  options.Check();
+  std::vector<cv::KeyPoint> out;
+  const cv::Rect inside(options.border, options.border, gray.cols - 2 * options.border, gray.rows - 2 * options.border);
+  if (inside.width <= 0 || inside.height <= 0) return out;
+  if (options.harris_max_corners > 0) {
+    std::vector<cv::Point2f> corners;
+    cv::Mat mask(gray.size(), CV_8U, cv::Scalar(0));
+    mask(inside).setTo(255);
+    cv::goodFeaturesToTrack(gray, corners, options.harris_max_corners, options.harris_quality,
+                            options.harris_min_distance, mask, options.harris_block_size, true, options.harris_k);
+    if (!corners.empty()) {
+      cv::cornerSubPix(gray, corners, cv::Size(3, 3), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01));
+    }
+    for (const auto& c : corners) {
+      if (inside.contains(cv::Point(static_cast<int>(c.x), static_cast<int>(c.y)))) {
+        out.emplace_back(c, options.harris_size, -1.f, 0.f, 0, static_cast<int>(PointSource::kHarris));
+      }
+    }
+  }
+  if (options.use_mser) {
+    auto mser =
+        cv::MSER::create(options.mser_delta, options.mser_min_area, options.mser_max_area, options.mser_max_variation);
+    std::vector<std::vector<cv::Point>> regions;
+    std::vector<cv::Rect> boxes;
+    mser->detectRegions(gray, regions, boxes);
+    std::vector<cv::KeyPoint> centres;
+    for (const auto& region : regions) {
+      cv::Point2d sum(0, 0);
+      for (const auto& p : region) sum += cv::Point2d(p.x, p.y);
+      const cv::Point2f centre(static_cast<float>(sum.x / region.size()), static_cast<float>(sum.y / region.size()));
+      if (!inside.contains(cv::Point(static_cast<int>(centre.x), static_cast<int>(centre.y)))) continue;
+      const float size =
+          std::min(options.mser_max_size,
+                   std::max(options.harris_size, static_cast<float>(2.0 * std::sqrt(region.size() / M_PI))));
+      bool duplicate = false;
+      for (const auto& c : centres) {
+        const float dx = c.pt.x - centre.x, dy = c.pt.y - centre.y;
+        if (dx * dx + dy * dy < options.mser_merge_distance * options.mser_merge_distance) {
+          duplicate = true;
+          break;
+        }
+      }
+      if (!duplicate) centres.emplace_back(centre, size, -1.f, 0.f, 0, static_cast<int>(PointSource::kMser));
+    }
+    out.insert(out.end(), centres.begin(), centres.end());
+  }
+  return out;
+}
+
+void AssignSiftOctaves(std::vector<cv::KeyPoint>& keypoints) {
+  // SIFT's keypoint size is twice the scale sigma (in image pixels); octave o, layer l of its
+  // pyramid (3 layers per octave, base sigma 1.6) holds sigma = 1.6 * 2^(o + l/3).
+  for (auto& k : keypoints) {
+    const double sigma = std::max(1.6, 0.5 * k.size);
+    int octave = static_cast<int>(std::floor(std::log2(sigma / 1.6)));
+    octave = std::clamp(octave, 0, 5);
+    int layer = static_cast<int>(std::lround(3.0 * std::log2(sigma / (1.6 * (1 << octave)))));
+    layer = std::clamp(layer, 0, 3);
+    k.octave = (octave & 255) | ((layer & 255) << 8);
+    k.angle = 0.f;
+  }
+}
+
+FeatureSet ExtractFeatures(const cv::Mat& image, const InterestPointOptions& options) {
+  if (image.empty()) throw std::invalid_argument("features: the image is empty");
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    throw std::invalid_argument("features: expected an 8-bit grey or BGR image");
+  }
+  FeatureSet f;
+  if (image.channels() == 3) {
+    f.color = image;
+    cv::cvtColor(image, f.gray, cv::COLOR_BGR2GRAY);
+  } else {
+    f.gray = image;
+  }
+  const auto t0 = Clock::now();
+  f.keypoints = DetectInterestPoints(f.gray, options);
+  const auto t1 = Clock::now();
+  AssignSiftOctaves(f.keypoints);
+  if (!f.keypoints.empty()) {
+    static thread_local cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+    sift->compute(f.gray, f.keypoints, f.descriptors);
+  } else {
+    f.descriptors = cv::Mat(0, 128, CV_32F);
+  }
+  f.detect_ms = Ms(t0, t1);
+  f.describe_ms = Ms(t1, Clock::now());
+  return f;
+}
+
+}  // namespace saccade

@@ -1,0 +1,59 @@
+#pragma once
+// Interest points and descriptors (the paper's section III.A): Harris corners, which sit on
+// textured parts, and the centres of maximally stable extremal regions (MSER), which balance them
+// on less textured parts; SIFT descriptors computed at those points.
+//
+// Harris: Harris & Stephens 1988 via cv::goodFeaturesToTrack, refined to sub-pixel positions.
+// MSER: Matas et al. 2002 via cv::MSER::detectRegions (about 8x faster than MSER::detect); a
+// region becomes a point at its centroid, with a scale from its area.
+// SIFT: Lowe 2004 via cv::SIFT::compute at the given points, upright (angle 0: stereo pairs and
+// small object rotations need no rotation invariance). Each point is assigned the pyramid octave
+// and layer that match its scale, as SIFT's own detector does, so that large MSER regions are
+// described on downsampled octaves instead of full-resolution windows hundreds of pixels wide.
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace saccade {
+
+enum class PointSource : int { kHarris = 0, kMser = 1 };
+
+struct InterestPointOptions {
+  int harris_max_corners = 1500;    ///< at most this many corners per image
+  double harris_quality = 0.002;    ///< minimum corner response relative to the strongest
+  double harris_min_distance = 4;   ///< pixels between corners
+  int harris_block_size = 3;        ///< neighbourhood of the structure tensor
+  double harris_k = 0.04;           ///< Harris detector free parameter
+  float harris_size = 8.0f;         ///< descriptor scale (SIFT keypoint size) at a corner, pixels
+  bool use_mser = true;             ///< add MSER centres
+  int mser_delta = 5;               ///< MSER stability step (grey levels)
+  int mser_min_area = 30;           ///< pixels
+  int mser_max_area = 6000;         ///< pixels
+  double mser_max_variation = 0.2;  ///< MSER maximal relative area variation
+  float mser_max_size = 48.0f;      ///< cap on an MSER point's descriptor scale, pixels
+  double mser_merge_distance = 2;   ///< centres of nested regions closer than this are one point
+  int border = 8;                   ///< pixels at the image border without points
+  void Check() const;
+};
+
+/// Harris corners and MSER centres of a grey image, as keypoints (class_id = PointSource).
+std::vector<cv::KeyPoint> DetectInterestPoints(const cv::Mat& gray, const InterestPointOptions& options);
+
+/// Features of one image: points, their SIFT descriptors (CV_32F, one row each) and the grey
+/// image they came from (kept for patch correlation).
+struct FeatureSet {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  cv::Mat gray;
+  cv::Mat color;  ///< BGR, for the colour of triangulated points (may be empty)
+  double detect_ms = 0, describe_ms = 0;
+};
+
+/// Detects interest points and computes their SIFT descriptors. `image` is BGR or grey, 8-bit.
+/// Throws std::invalid_argument for an empty image or one of another type.
+FeatureSet ExtractFeatures(const cv::Mat& image, const InterestPointOptions& options);
+
+/// Sets each keypoint's SIFT octave/layer from its size (see the comment above).
+void AssignSiftOctaves(std::vector<cv::KeyPoint>& keypoints);
+
+}  // namespace saccade

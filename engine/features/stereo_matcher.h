@@ -1,0 +1,77 @@
+#pragma once
+// Stereo correspondences between the interest points of a calibrated pair, constrained by the
+// epipolar geometry (the paper's section III.A), and their triangulation to 3-D points.
+//
+// A left point's candidates are the right points near the segment of its epipolar line that
+// corresponds to depths in [min_depth, max_depth] (the left ray between those depths projected
+// into the right image, in undistorted coordinates): this uses the calibration directly and works
+// for verging, unrectified pairs as well as rectified ones. Among the candidates, the SIFT
+// descriptor distance decides, with Lowe's ratio test and a mutual (one-to-one) check. Each match
+// is then verified by the zero-mean normalised cross-correlation (ZNCC) of small patches and
+// refined to sub-pixel precision along the epipolar line (parabola through the ZNCC peak), and
+// triangulated; a point whose reprojection error is too large is dropped.
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "engine/features/features.h"
+#include "engine/geometry/stereo.h"
+
+namespace saccade {
+
+struct StereoMatchOptions {
+  double epipolar_band = 1.0;            ///< pixels: largest distance of a candidate to the epipolar line
+  double min_depth = 0.2;                ///< metres along the left camera's axis
+  double max_depth = 6.0;                ///< metres
+  double ratio = 0.8;                    ///< Lowe's ratio: best distance < ratio * second best
+  double max_descriptor_distance = 350;  ///< SIFT L2 distance above which nothing matches
+  bool mutual = true;                    ///< keep a match only if each point is the other's best candidate
+  bool zncc_check = true;                ///< verify matches by patch correlation
+  int zncc_half_window = 3;              ///< patch of (2h+1)^2 pixels
+  double min_zncc = 0.85;                ///< smallest accepted correlation
+  bool subpixel = true;                  ///< refine the right point along the epipolar line
+  /// Depth-edge check: the best offsets along the epipolar line of the two halves of a
+  /// (2 * edge_half_window + 1)^2 patch, split across the line, must agree within
+  /// `max_half_disagreement` pixels. At an occlusion contour each half follows its own surface and
+  /// the "corner" seen there is no point of either; such matches are dropped. 0 disables it.
+  int edge_half_window = 5;
+  double max_half_disagreement = 1.0;
+  double max_reprojection_error = 1.0;  ///< pixels, in either image, after triangulation
+  /// Disparity-gradient support (after Pollard, Mayhew & Frisby 1985): a match needs at least
+  /// `min_support` other matches within `support_radius` pixels whose disparity gradient with it,
+  /// |(r_i - l_i) - (r_j - l_j)| / |c_i - c_j| (c the cyclopean point between left and right),
+  /// is at most `disparity_gradient_limit`. Isolated false matches fail; a true match at a depth
+  /// edge keeps the support of its own surface. 0 disables the check.
+  int min_support = 2;
+  double support_radius = 40;  ///< pixels
+  double disparity_gradient_limit = 0.2;
+  void Check() const;
+};
+
+struct StereoMatch {
+  int left = -1, right = -1;      ///< keypoint indices
+  cv::Point2f left_px, right_px;  ///< image positions (right one refined)
+  float descriptor_distance = 0;
+  float zncc = 0;
+  Eigen::Vector3d point_in_left = Eigen::Vector3d::Zero();   ///< triangulated, left camera frame
+  Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();  ///< world frame
+  cv::Vec3b color{0, 0, 0};                                  ///< BGR at the left point
+};
+
+struct StereoMatchReport {
+  int left_points = 0, right_points = 0;
+  int with_candidates = 0;  ///< left points with at least one epipolar candidate
+  int after_ratio = 0, after_mutual = 0, after_zncc = 0, triangulated = 0, supported = 0;
+  double ms = 0;
+  std::vector<StereoMatch> matches;
+};
+
+StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& geometry,
+                              const StereoMatchOptions& options);
+
+/// ZNCC of (2h+1)^2 patches centred at sub-pixel positions of two grey images; -1 if a patch
+/// leaves its image.
+double PatchZncc(const cv::Mat& a, cv::Point2f pa, const cv::Mat& b, cv::Point2f pb, int half_window);
+
+}  // namespace saccade

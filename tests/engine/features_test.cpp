@@ -1,0 +1,179 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "engine/features/stereo_matcher.h"
+
+namespace saccade {
+namespace {
+
+/// A richly textured grey image: blobs, lines and text, deterministic.
+cv::Mat Texture(cv::Size size, unsigned seed) {
+  cv::RNG rng(seed);
+  cv::Mat img(size, CV_8UC3, cv::Scalar(120, 120, 120));
+  cv::Mat noise(size.height / 16, size.width / 16, CV_8UC3);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::resize(noise, noise, size, 0, 0, cv::INTER_CUBIC);
+  cv::GaussianBlur(noise, img, cv::Size(0, 0), 4);
+  for (int i = 0; i < 150; ++i) {
+    const cv::Point p(rng.uniform(0, size.width), rng.uniform(0, size.height));
+    const cv::Scalar c(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255));
+    if (i % 3 == 0) cv::circle(img, p, rng.uniform(3, 15), c, cv::FILLED, cv::LINE_AA);
+    if (i % 3 == 1) cv::rectangle(img, p, p + cv::Point(rng.uniform(4, 30), rng.uniform(4, 30)), c, cv::FILLED);
+    if (i % 3 == 2)
+      cv::putText(img, std::to_string(rng.uniform(10, 999)), p, cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2, cv::LINE_AA);
+  }
+  return img;
+}
+
+CameraIntrinsics Intrinsics(double f) {
+  CameraIntrinsics k;
+  k.width = 640;
+  k.height = 480;
+  k.fx = k.fy = f;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  return k;
+}
+
+/// Right view of a fronto-parallel textured plane at depth `depth` in the left camera, through
+/// the plane-induced homography H = K_r (R + t n^T / d) K_l^-1 with n = (0, 0, -1)... written out
+/// for the plane z = depth: a left ray x maps to X = depth * K_l^-1 x, then to K_r (R X + t).
+cv::Mat RightView(const cv::Mat& left, const StereoGeometry& g, double depth) {
+  const CameraIntrinsics& kl = g.left.intrinsics();
+  const CameraIntrinsics& kr = g.right.intrinsics();
+  Eigen::Matrix3d Kl, Kr;
+  Kl << kl.fx, 0, kl.cx, 0, kl.fy, kl.cy, 0, 0, 1;
+  Kr << kr.fx, 0, kr.cx, 0, kr.fy, kr.cy, 0, 0, 1;
+  const Eigen::Matrix3d R = g.right_from_left.linear();
+  const Eigen::Vector3d t = g.right_from_left.translation();
+  const Eigen::Matrix3d H = Kr * (R + t * Eigen::RowVector3d(0, 0, 1.0 / depth)) * Kl.inverse();
+  cv::Mat h(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) h.at<double>(r, c) = H(r, c);
+  cv::Mat right;
+  cv::warpPerspective(left, right, h, left.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  return right;
+}
+
+TEST(InterestPoints, HarrisFindsCheckerboardCornersAtSubPixelPositions) {
+  cv::Mat img(240, 320, CV_8U, cv::Scalar(255));
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 6; ++x)
+      if ((x + y) % 2) cv::rectangle(img, cv::Rect(40 + 40 * x, 40 + 40 * y, 40, 40), cv::Scalar(0), cv::FILLED);
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 1.0);
+  InterestPointOptions options;
+  options.use_mser = false;
+  const auto points = DetectInterestPoints(img, options);
+  int inner = 0;
+  for (int y = 1; y < 4; ++y) {
+    for (int x = 1; x < 6; ++x) {
+      const cv::Point2f corner(40.f + 40 * x - 0.5f, 40.f + 40 * y - 0.5f);  // between pixels
+      double best = 1e9;
+      for (const auto& k : points) best = std::min(best, cv::norm(k.pt - corner));
+      EXPECT_LT(best, 0.3) << "corner " << x << "," << y;
+      inner += best < 0.3;
+    }
+  }
+  EXPECT_EQ(inner, 15);
+  for (const auto& k : points) EXPECT_EQ(k.class_id, static_cast<int>(PointSource::kHarris));
+}
+
+TEST(InterestPoints, MserFindsBlobCentres) {
+  cv::Mat img(240, 320, CV_8U, cv::Scalar(200));
+  const std::vector<cv::Point2f> centres = {{60.f, 60.f}, {160.f, 120.f}, {250.f, 180.f}};
+  for (const auto& c : centres)
+    cv::circle(img, cv::Point(static_cast<int>(c.x), static_cast<int>(c.y)), 12, cv::Scalar(40), cv::FILLED);
+  InterestPointOptions options;
+  options.harris_max_corners = 0;
+  const auto points = DetectInterestPoints(img, options);
+  for (const auto& c : centres) {
+    double best = 1e9;
+    float size = 0;
+    for (const auto& k : points) {
+      if (cv::norm(k.pt - c) < best) {
+        best = cv::norm(k.pt - c);
+        size = k.size;
+      }
+    }
+    EXPECT_LT(best, 0.6);
+    EXPECT_NEAR(size, 24.f, 3.f);  // the circle's diameter
+  }
+}
+
+TEST(SiftOctaves, LargerPointsAreDescribedOnCoarserOctaves) {
+  std::vector<cv::KeyPoint> k = {cv::KeyPoint({10, 10}, 4), cv::KeyPoint({10, 10}, 8), cv::KeyPoint({10, 10}, 16),
+                                 cv::KeyPoint({10, 10}, 48)};
+  AssignSiftOctaves(k);
+  int previous = -1;
+  for (const auto& p : k) {
+    const int octave = p.octave & 255;
+    EXPECT_GE(octave, previous);
+    previous = octave;
+  }
+  EXPECT_EQ(k.front().octave & 255, 0);
+  EXPECT_GE(k.back().octave & 255, 3);
+}
+
+TEST(Triangulation, MidpointRecoversPointsAndRefusesParallelRays) {
+  const Isometry3d right_from_left = MakeIsometry({-0.093, 0.001, 0.0}, 0.0, -0.05, 0.01);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.3, 0.3), z(0.4, 2.0);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d p(u(rng), u(rng), z(rng));
+    const Eigen::Vector3d q = right_from_left * p;
+    const auto t = TriangulateMidpoint(p.head<2>() / p.z(), q.head<2>() / q.z(), right_from_left);
+    ASSERT_TRUE(t.has_value());
+    EXPECT_LT((*t - p).norm(), 1e-9);
+  }
+  EXPECT_FALSE(TriangulateMidpoint({0.1, 0.0}, {0.1, 0.0}, Isometry3d::Identity()).has_value());
+}
+
+TEST(StereoMatcher, MatchesAVergingPairAndTriangulatesTheTrueDepth) {
+  StereoGeometry g;
+  g.left = PinholeCamera(Intrinsics(533));
+  g.right = PinholeCamera(Intrinsics(533));
+  // Eyes 93 mm apart, each turned 2.7 degrees inwards: unrectified.
+  g.right_from_left = MakeIsometry({0, 0, 0}, 0, 0, 0);
+  const double verge = 0.047;
+  const Eigen::Matrix3d r_right = Eigen::AngleAxisd(-verge, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d r_left = Eigen::AngleAxisd(verge, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  Isometry3d world_from_left = Isometry3d::Identity(), world_from_right = Isometry3d::Identity();
+  world_from_left.linear() = r_left;
+  world_from_left.translation() = Eigen::Vector3d(-0.0465, 0, 0);
+  world_from_right.linear() = r_right;
+  world_from_right.translation() = Eigen::Vector3d(0.0465, 0, 0);
+  g.right_from_left = world_from_right.inverse() * world_from_left;
+  const double depth = 1.0;
+  const cv::Mat left = Texture({640, 480}, 3);
+  const cv::Mat right = RightView(left, g, depth);
+  const FeatureSet fl = ExtractFeatures(left, {}), fr = ExtractFeatures(right, {});
+  StereoMatchOptions options;
+  const StereoMatchReport report = MatchStereo(fl, fr, g, options);
+  ASSERT_GT(report.matches.size(), 150u);
+  int correct = 0;
+  for (const auto& m : report.matches) {
+    // The left ray meets the plane z = depth (left frame) where the truth lies.
+    const Eigen::Vector2d n = g.left.PixelToNormalized({m.left_px.x, m.left_px.y});
+    const Eigen::Vector3d truth(n.x() * depth, n.y() * depth, depth);
+    correct += (m.point_in_left - truth).norm() < 0.01 * depth;
+  }
+  EXPECT_GE(correct, 0.98 * report.matches.size()) << correct << " of " << report.matches.size();
+  EXPECT_LE(report.after_mutual, report.after_ratio);
+  EXPECT_LE(report.triangulated, report.after_zncc);
+}
+
+TEST(StereoMatcher, RefusesImagesThatDoNotFitTheCalibration) {
+  StereoGeometry g;
+  g.left = PinholeCamera(Intrinsics(533));
+  g.right = PinholeCamera(Intrinsics(533));
+  g.right_from_left.translation() = Eigen::Vector3d(-0.093, 0, 0);
+  const cv::Mat small = Texture({320, 240}, 1);
+  const FeatureSet f = ExtractFeatures(small, {});
+  EXPECT_THROW(MatchStereo(f, f, g, {}), std::invalid_argument);
+  EXPECT_THROW(ExtractFeatures(cv::Mat(), {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace saccade
