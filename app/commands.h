@@ -14,6 +14,7 @@ struct Command {
   std::function<void()> run;
 };
 
+void RegisterEngineCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands);
 
 }  // namespace saccade::app

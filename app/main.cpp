@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   std::vector<saccade::app::Command> commands;
+  saccade::app::RegisterEngineCommands(app, commands);
 #ifdef SACCADE_HAVE_SIM
   saccade::app::RegisterSimCommands(app, commands);
 #endif

@@ -6,6 +6,7 @@ add_library(saccade_engine STATIC
   geometry/head_model.cpp
   geometry/rigid.cpp
   geometry/stereo.cpp
+  geometry/stereo_calibrator.cpp
   features/features.cpp
   features/stereo_matcher.cpp
   util/pfm.cpp

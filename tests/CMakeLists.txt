@@ -10,7 +10,7 @@ endfunction()
 
 saccade_test(saccade_engine_tests
   SOURCES engine/camera_test.cpp engine/calibration_io_test.cpp engine/head_model_test.cpp
-          engine/stereo_middlebury_test.cpp engine/features_test.cpp
+          engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/stereo_calibrator_test.cpp
   LIBS saccade_engine LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
@@ -18,6 +18,10 @@ add_test(NAME layering.engine_has_no_ui_or_device_dependencies
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 set_tests_properties(layering.engine_has_no_ui_or_device_dependencies PROPERTIES LABELS engine)
+
+add_test(NAME cli.calibrate_and_stereo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_engine_test.sh
+                                               $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
+set_tests_properties(cli.calibrate_and_stereo PROPERTIES LABELS app)
 
 if(SACCADE_BUILD_DEVICES)
   saccade_test(saccade_sim_tests
