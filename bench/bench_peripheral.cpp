@@ -1,0 +1,108 @@
+// The peripheral stage for one stereo pair (interest points, SIFT descriptors, epipolar matching,
+// triangulation) beside OpenCV's plain SIFT detectAndCompute on the same two images, in the same
+// run. Images: the Middlebury Adirondack pair (real data, SACCADE_DATA_DIR). The stage's counter
+// `ratio_to_sift` is its time over the SIFT baseline's, measured in the same process.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/features/stereo_matcher.h"
+#include "engine/util/data_dir.h"
+
+namespace saccade {
+namespace {
+
+struct Pair {
+  cv::Mat left, right, left_gray, right_gray;
+  MiddleburyCalibration calib;
+  std::string error;
+  Pair() {
+    const auto dir = FindData("middlebury/Adirondack");
+    if (!dir) {
+      error = "Middlebury data not found under " + DataDir();
+      return;
+    }
+    left = cv::imread(*dir + "/im0.png");
+    right = cv::imread(*dir + "/im1.png");
+    cv::cvtColor(left, left_gray, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(right, right_gray, cv::COLOR_BGR2GRAY);
+    calib = ReadMiddleburyCalibration(*dir + "/calib.txt");
+  }
+};
+
+const Pair& Data() {
+  static const Pair pair;
+  return pair;
+}
+
+double SiftOnce(const Pair& p) {
+  auto sift = cv::SIFT::create();
+  std::vector<cv::KeyPoint> k;
+  cv::Mat d;
+  const auto t0 = std::chrono::steady_clock::now();
+  sift->detectAndCompute(p.left_gray, cv::noArray(), k, d);
+  sift->detectAndCompute(p.right_gray, cv::noArray(), k, d);
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BM_OpenCvSiftDetectAndComputeOnThePair(benchmark::State& state) {
+  const Pair& p = Data();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  auto sift = cv::SIFT::create();
+  size_t n = 0;
+  for (auto _ : state) {
+    std::vector<cv::KeyPoint> kl, kr;
+    cv::Mat dl, dr;
+    sift->detectAndCompute(p.left_gray, cv::noArray(), kl, dl);
+    sift->detectAndCompute(p.right_gray, cv::noArray(), kr, dr);
+    n = kl.size() + kr.size();
+    benchmark::DoNotOptimize(dl.data);
+  }
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+
+void BM_PeripheralStageOnThePair(benchmark::State& state) {
+  const Pair& p = Data();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const StereoGeometry g = StereoGeometry::FromCalibration(p.calib.stereo);
+  StereoMatchOptions options;
+  options.min_depth = 0.95 * p.calib.Depth(p.calib.ndisp);
+  options.max_depth = 1.05 * p.calib.Depth(0);
+  double features = 0, matching = 0, total = 0;
+  size_t matches = 0;
+  int64_t runs = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const FeatureSet fl = ExtractFeatures(p.left, {}), fr = ExtractFeatures(p.right, {});
+    const StereoMatchReport r = MatchStereo(fl, fr, g, options);
+    total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    features += fl.detect_ms + fl.describe_ms + fr.detect_ms + fr.describe_ms;
+    matching += r.ms;
+    matches = r.matches.size();
+    ++runs;
+  }
+  double sift = 0;
+  for (int i = 0; i < 5; ++i) sift += SiftOnce(p) / 5;
+  state.counters["features_ms"] = features / static_cast<double>(runs);
+  state.counters["matching_ms"] = matching / static_cast<double>(runs);
+  state.counters["matches"] = static_cast<double>(matches);
+  state.counters["sift_pair_ms"] = sift;
+  state.counters["ratio_to_sift"] = total / static_cast<double>(runs) / sift;
+}
+
+BENCHMARK(BM_OpenCvSiftDetectAndComputeOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PeripheralStageOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+}  // namespace saccade
+
+BENCHMARK_MAIN();
