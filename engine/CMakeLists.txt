@@ -9,6 +9,9 @@ add_library(saccade_engine STATIC
   geometry/stereo_calibrator.cpp
   features/features.cpp
   features/stereo_matcher.cpp
+  hypotheses/surfaces.cpp
+  hypotheses/xmeans.cpp
+  hypotheses/hypotheses.cpp
   util/pfm.cpp
   util/data_dir.cpp
 )

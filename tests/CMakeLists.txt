@@ -11,6 +11,7 @@ endfunction()
 saccade_test(saccade_engine_tests
   SOURCES engine/camera_test.cpp engine/calibration_io_test.cpp engine/head_model_test.cpp
           engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/stereo_calibrator_test.cpp
+          engine/hypotheses_test.cpp
   LIBS saccade_engine LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.

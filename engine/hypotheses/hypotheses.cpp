@@ -1,0 +1,250 @@
+#include "engine/hypotheses/hypotheses.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+namespace saccade {
+
+const char* SurfaceName(SurfaceKind kind) {
+  switch (kind) {
+    case SurfaceKind::kPlane:
+      return "plane";
+    case SurfaceKind::kSphere:
+      return "sphere";
+    case SurfaceKind::kCylinder:
+      return "cylinder";
+    case SurfaceKind::kCluster:
+      return "cluster";
+    case SurfaceKind::kFoveal:
+      return "foveal";
+  }
+  return "?";
+}
+
+void HypothesisOptions::Check() const {
+  if (!(up.norm() > 0.5)) throw std::invalid_argument("hypotheses: up must be a direction");
+  if (!(surface_threshold > 0) || !(table_threshold > 0))
+    throw std::invalid_argument("hypotheses: thresholds must be > 0");
+  if (min_surface_points < 3 || min_table_points < 1)
+    throw std::invalid_argument("hypotheses: point minimums too small");
+  if (ransac_trials < 1) throw std::invalid_argument("hypotheses: ransac_trials must be >= 1");
+  if (!(connect_radius > 0)) throw std::invalid_argument("hypotheses: connect_radius must be > 0");
+  if (min_cluster_points < 1 || min_part_points < 1)
+    throw std::invalid_argument("hypotheses: point minimums must be >= 1");
+  if (min_cluster_density < 0) throw std::invalid_argument("hypotheses: min_cluster_density must be >= 0");
+  xmeans.Check();
+}
+
+namespace {
+
+Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3d>& cloud, const std::vector<int>& idx) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : idx) c += cloud[static_cast<size_t>(i)];
+  return idx.empty() ? c : Eigen::Vector3d(c / static_cast<double>(idx.size()));
+}
+
+double Density(const std::vector<Eigen::Vector3d>& cloud, const std::vector<int>& idx) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (int i : idx) {
+    lo = lo.cwiseMin(cloud[static_cast<size_t>(i)]);
+    hi = hi.cwiseMax(cloud[static_cast<size_t>(i)]);
+  }
+  const Eigen::Vector3d extent = (hi - lo).cwiseMax(0.0) + Eigen::Vector3d::Constant(0.01);
+  return static_cast<double>(idx.size()) / extent.prod();
+}
+
+/// The largest group of `members` (indices into `pts`) connected by steps <= radius.
+std::vector<int> LargestComponent(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& members,
+                                  double radius) {
+  const size_t n = members.size();
+  std::vector<int> component(n, -1);
+  std::vector<int> best;
+  const double r2 = radius * radius;
+  for (size_t seed = 0; seed < n; ++seed) {
+    if (component[seed] >= 0) continue;
+    std::vector<size_t> stack = {seed}, group;
+    component[seed] = static_cast<int>(seed);
+    while (!stack.empty()) {
+      const size_t a = stack.back();
+      stack.pop_back();
+      group.push_back(a);
+      for (size_t b = 0; b < n; ++b) {
+        if (component[b] < 0 &&
+            (pts[static_cast<size_t>(members[a])] - pts[static_cast<size_t>(members[b])]).squaredNorm() <= r2) {
+          component[b] = static_cast<int>(seed);
+          stack.push_back(b);
+        }
+      }
+    }
+    if (group.size() > best.size()) {
+      best.clear();
+      for (size_t g : group) best.push_back(members[g]);
+    }
+  }
+  return best;
+}
+
+template <typename Estimator>
+RansacReport<typename Estimator::Model> Fit(const Estimator& e, const std::vector<Eigen::Vector3d>& pts,
+                                            double threshold, int min_inliers, int trials, uint64_t seed) {
+  RansacOptions o;
+  o.inlier_threshold = threshold;
+  o.min_inliers = min_inliers;
+  o.max_trials = trials;
+  o.min_trials = std::min(trials, 200);
+  o.seed = seed;
+  return Ransac(e, pts, o);
+}
+
+}  // namespace
+
+HypothesisReport GenerateHypotheses(const std::vector<Eigen::Vector3d>& cloud, const HypothesisOptions& options) {
+  options.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  HypothesisReport report;
+  const Eigen::Vector3d up = options.up.normalized();
+  std::vector<int> active(cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) active[i] = static_cast<int>(i);
+  auto subset = [&](const std::vector<int>& idx) {
+    std::vector<Eigen::Vector3d> out;
+    out.reserve(idx.size());
+    for (int i : idx) out.push_back(cloud[static_cast<size_t>(i)]);
+    return out;
+  };
+
+  // 1. The supporting table.
+  {
+    HorizontalPlaneEstimator horizontal;
+    horizontal.up = up;
+    const auto fit = Fit(horizontal, cloud, options.table_threshold, options.min_table_points, 200, options.seed);
+    if (fit.success) {
+      report.table.found = true;
+      report.table.plane = fit.model;
+      std::vector<char> table(cloud.size(), 0);
+      for (int i : fit.inliers) table[static_cast<size_t>(i)] = 1;
+      report.table.points = fit.inliers;
+      std::vector<int> rest;
+      for (int i : active) {
+        const double height = up.dot(cloud[static_cast<size_t>(i)]) - fit.model.offset;
+        if (!table[static_cast<size_t>(i)] && height > -options.below_table_margin) rest.push_back(i);
+      }
+      active = std::move(rest);
+    }
+  }
+
+  // 2. Surfaces, largest consensus first, until none has enough inliers.
+  std::vector<Hypothesis> surfaces;
+  PlaneEstimator plane;
+  SphereEstimator sphere;
+  UprightCylinderEstimator cylinder;
+  cylinder.up = up;
+  for (int round = 0; static_cast<int>(active.size()) >= options.min_surface_points; ++round) {
+    const std::vector<Eigen::Vector3d> pts = subset(active);
+    const uint64_t seed = options.seed * 7919 + static_cast<uint64_t>(round);
+    const auto p = Fit(plane, pts, options.surface_threshold, options.min_surface_points, options.ransac_trials, seed);
+    const auto s =
+        Fit(sphere, pts, options.surface_threshold, options.min_surface_points, options.ransac_trials, seed + 1);
+    const auto c =
+        Fit(cylinder, pts, options.surface_threshold, options.min_surface_points, options.ransac_trials, seed + 2);
+    ++report.surface_rounds;
+    const std::vector<int> pc =
+        p.success ? LargestComponent(pts, p.inliers, options.connect_radius) : std::vector<int>();
+    const std::vector<int> sc =
+        s.success ? LargestComponent(pts, s.inliers, options.connect_radius) : std::vector<int>();
+    const std::vector<int> cc =
+        c.success ? LargestComponent(pts, c.inliers, options.connect_radius) : std::vector<int>();
+    Hypothesis h;
+    const std::vector<int>* inliers = nullptr;
+    // A curved model must explain clearly more than the plane (a large cylinder or sphere also
+    // fits a flat face within the threshold): the simpler model wins near-ties.
+    const double plane_bar = 1.1 * static_cast<double>(pc.size());
+    if (static_cast<double>(cc.size()) > plane_bar && cc.size() >= sc.size()) {
+      h.kind = SurfaceKind::kCylinder;
+      h.cylinder = c.model;
+      inliers = &cc;
+    } else if (static_cast<double>(sc.size()) > plane_bar) {
+      h.kind = SurfaceKind::kSphere;
+      h.sphere = s.model;
+      inliers = &sc;
+    } else {
+      h.kind = SurfaceKind::kPlane;
+      h.plane = p.model;
+      inliers = &pc;
+    }
+    if (static_cast<int>(inliers->size()) < options.min_surface_points) break;
+    std::vector<char> taken(active.size(), 0);
+    for (int k : *inliers) {
+      taken[static_cast<size_t>(k)] = 1;
+      h.points.push_back(active[static_cast<size_t>(k)]);
+    }
+    std::vector<int> rest;
+    for (size_t k = 0; k < active.size(); ++k) {
+      if (!taken[k]) rest.push_back(active[k]);
+    }
+    active = std::move(rest);
+    surfaces.push_back(std::move(h));
+  }
+
+  // 3. Clusters of what no surface explains.
+  std::vector<Hypothesis> all;
+  if (!active.empty()) {
+    const Clustering clusters = XMeans(subset(active), options.xmeans);
+    std::vector<std::vector<int>> members(static_cast<size_t>(clusters.size()));
+    for (size_t k = 0; k < active.size(); ++k) members[static_cast<size_t>(clusters.labels[k])].push_back(active[k]);
+    for (auto& m : members) {
+      if (static_cast<int>(m.size()) >= options.min_cluster_points &&
+          Density(cloud, m) >= options.min_cluster_density) {
+        Hypothesis h;
+        h.kind = SurfaceKind::kCluster;
+        h.points = std::move(m);
+        all.push_back(std::move(h));
+      } else {
+        report.unassigned.insert(report.unassigned.end(), m.begin(), m.end());
+      }
+    }
+  }
+
+  // 4. Split every surface hypothesis where X-means finds several clusters.
+  for (auto& h : surfaces) {
+    if (!options.split_surfaces) {
+      all.push_back(std::move(h));
+      continue;
+    }
+    const Clustering parts = XMeans(subset(h.points), options.xmeans);
+    std::vector<std::vector<int>> members(static_cast<size_t>(parts.size()));
+    for (size_t k = 0; k < h.points.size(); ++k) members[static_cast<size_t>(parts.labels[k])].push_back(h.points[k]);
+    for (auto& m : members) {
+      if (static_cast<int>(m.size()) >= options.min_part_points) {
+        Hypothesis part = h;
+        part.points = std::move(m);
+        all.push_back(std::move(part));
+      } else {
+        report.unassigned.insert(report.unassigned.end(), m.begin(), m.end());
+      }
+    }
+  }
+
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Hypothesis& a, const Hypothesis& b) { return a.points.size() > b.points.size(); });
+  for (size_t k = 0; k < all.size(); ++k) {
+    all[k].id = static_cast<int>(k);
+    std::sort(all[k].points.begin(), all[k].points.end());
+    all[k].centroid = Centroid(cloud, all[k].points);
+  }
+  std::sort(report.unassigned.begin(), report.unassigned.end());
+  report.hypotheses = std::move(all);
+  report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+Hypothesis FovealHypothesis(const std::vector<Eigen::Vector3d>& points) {
+  Hypothesis h;
+  h.id = 0;
+  h.kind = SurfaceKind::kFoveal;
+  for (size_t i = 0; i < points.size(); ++i) h.points.push_back(static_cast<int>(i));
+  h.centroid = Centroid(points, h.points);
+  return h;
+}
+
+}  // namespace saccade
