@@ -12,6 +12,8 @@
 #include "devices/sim/scene.h"
 #include "devices/sim/teacher.h"
 #include "engine/geometry/head_model.h"
+#include "engine/geometry/stereo.h"
+#include "engine/hypotheses/perception.h"
 #include "engine/util/data_dir.h"
 
 namespace saccade::app {
@@ -153,6 +155,119 @@ void RunMove(const std::string& scene_path, const std::string& object, uint64_t 
               move.after.x, move.after.y, out_path.c_str());
 }
 
+cv::Scalar HypothesisColour(int id) {
+  // Well-separated hues, full saturation, as BGR.
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((id * 47) % 180, 230, 255)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
+}
+
+json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+json HypothesisJson(const Hypothesis& h, const StereoMatchReport& stereo) {
+  json points = json::array();
+  for (int i : h.points) {
+    const StereoMatch& m = stereo.matches[static_cast<size_t>(i)];
+    points.push_back({{"left_px", {m.left_px.x, m.left_px.y}},
+                      {"right_px", {m.right_px.x, m.right_px.y}},
+                      {"world", Vec(m.point_in_world)}});
+  }
+  json j = {{"id", h.id}, {"kind", SurfaceName(h.kind)}, {"centroid", Vec(h.centroid)}, {"points", points}};
+  if (h.kind == SurfaceKind::kPlane) j["plane"] = {{"normal", Vec(h.plane.normal)}, {"offset", h.plane.offset}};
+  if (h.kind == SurfaceKind::kSphere) j["sphere"] = {{"centre", Vec(h.sphere.centre)}, {"radius", h.sphere.radius}};
+  if (h.kind == SurfaceKind::kCylinder) {
+    j["cylinder"] = {{"point_on_axis", Vec(h.cylinder.point_on_axis)},
+                     {"axis", Vec(h.cylinder.axis)},
+                     {"radius", h.cylinder.radius}};
+  }
+  return j;
+}
+
+/// Points of a cloud drawn over an image: hypotheses in colour with their ids at the projected
+/// centroid, table points grey, the rest white.
+cv::Mat DrawHypotheses(const cv::Mat& image, const StereoMatchReport& stereo, const std::vector<Hypothesis>& hypotheses,
+                       const std::vector<int>& table, const PinholeCamera& camera,
+                       const Isometry3d& world_from_camera) {
+  cv::Mat out = image.clone();
+  for (int i : table)
+    cv::circle(out, stereo.matches[static_cast<size_t>(i)].left_px, 2, {150, 150, 150}, cv::FILLED, cv::LINE_AA);
+  std::vector<char> in_hypothesis(stereo.matches.size(), 0);
+  for (const auto& h : hypotheses)
+    for (int i : h.points) in_hypothesis[static_cast<size_t>(i)] = 1;
+  for (size_t i = 0; i < stereo.matches.size(); ++i) {
+    if (!in_hypothesis[i]) cv::circle(out, stereo.matches[i].left_px, 2, {255, 255, 255}, 1, cv::LINE_AA);
+  }
+  for (const auto& h : hypotheses) {
+    const cv::Scalar colour = h.kind == SurfaceKind::kFoveal ? cv::Scalar(0, 255, 255) : HypothesisColour(h.id);
+    for (int i : h.points) {
+      cv::circle(out, stereo.matches[static_cast<size_t>(i)].left_px, 3, colour, cv::FILLED, cv::LINE_AA);
+      cv::circle(out, stereo.matches[static_cast<size_t>(i)].left_px, 3, {0, 0, 0}, 1, cv::LINE_AA);
+    }
+  }
+  for (const auto& h : hypotheses) {
+    const auto c = camera.Project(world_from_camera.inverse() * h.centroid);
+    if (!c) continue;
+    const cv::Point at(static_cast<int>(c->x()), static_cast<int>(c->y()));
+    const std::string label = h.kind == SurfaceKind::kFoveal ? "foveal" : std::to_string(h.id);
+    cv::putText(out, label, at, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 4, cv::LINE_AA);
+    cv::putText(out, label, at, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 1, cv::LINE_AA);
+  }
+  return out;
+}
+
+void RunHypotheses(const std::string& scene_path, const std::string& joints, const std::string& head_dir,
+                   const std::string& out_dir) {
+  Head head = LoadHead(head_dir);
+  sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
+  JointState q = scene.scene.joints;
+  if (!joints.empty()) {
+    q = ParseJoints(joints);
+    head.model.CheckJointState(q);
+  }
+  sim::SceneRenderer renderer(scene, head);
+  const sim::RenderedFrames frames = renderer.Render(q, false);
+  head.world_from_base = scene.scene.WorldFromHeadBase();
+  const PerceptionOptions options;
+  const StereoGeometry peripheral = HeadStereo(head, q, false), foveal = HeadStereo(head, q, true);
+  const auto& cams = frames.cameras;
+  const PeripheralPerception p = PerceivePeripheral(cams[Index(CameraId::kPeripheralLeft)].color,
+                                                    cams[Index(CameraId::kPeripheralRight)].color, peripheral, options);
+  const FovealPerception f = PerceiveFoveal(cams[Index(CameraId::kFovealLeft)].color,
+                                            cams[Index(CameraId::kFovealRight)].color, foveal, options);
+  fs::create_directories(out_dir);
+  WritePng(fs::path(out_dir) / "peripheral_left_hypotheses.png",
+           DrawHypotheses(cams[Index(CameraId::kPeripheralLeft)].color, p.cloud.stereo, p.hypotheses.hypotheses,
+                          p.hypotheses.table.points, peripheral.left, peripheral.world_from_left));
+  WritePng(fs::path(out_dir) / "foveal_left_hypothesis.png",
+           DrawHypotheses(cams[Index(CameraId::kFovealLeft)].color, f.cloud.stereo, {f.hypothesis}, {}, foveal.left,
+                          foveal.world_from_left));
+  json hyps = json::array();
+  for (const auto& h : p.hypotheses.hypotheses) hyps.push_back(HypothesisJson(h, p.cloud.stereo));
+  const json doc = {{"scene", scene_path},
+                    {"joints", q},
+                    {"frame", "world: x forward from the head, y left, z up, table top at z = 0; metres"},
+                    {"table",
+                     {{"found", p.hypotheses.table.found},
+                      {"normal", Vec(p.hypotheses.table.plane.normal)},
+                      {"offset", p.hypotheses.table.plane.offset},
+                      {"points", p.hypotheses.table.points.size()}}},
+                    {"peripheral",
+                     {{"points", p.cloud.stereo.matches.size()},
+                      {"hypotheses", hyps},
+                      {"unassigned", p.hypotheses.unassigned.size()},
+                      {"ms", p.ms}}},
+                    {"foveal",
+                     {{"points", f.cloud.stereo.matches.size()},
+                      {"hypothesis", HypothesisJson(f.hypothesis, f.cloud.stereo)},
+                      {"ms", f.ms}}}};
+  std::ofstream(fs::path(out_dir) / "hypotheses.json") << doc.dump(1) << "\n";
+  std::printf("peripheral: %zu points, %zu hypotheses%s; foveal: %zu points; images and hypotheses.json in %s\n",
+              p.cloud.stereo.matches.size(), p.hypotheses.hypotheses.size(),
+              p.hypotheses.table.found ? " (table found)" : " (no table)", f.cloud.stereo.matches.size(),
+              fs::absolute(out_dir).string().c_str());
+}
+
 }  // namespace
 
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
@@ -167,6 +282,19 @@ void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
     sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
     sub->add_option("--out", *out, "output directory")->capture_default_str();
     commands.push_back({sub, [=] { RunRender(*scene, *joints, *head, *out); }});
+  }
+  {
+    auto* sub =
+        app.add_subcommand("hypotheses", "Object hypotheses in the peripheral and foveal views of a simulated scene");
+    auto scene = std::make_shared<std::string>(DefaultScene());
+    auto joints = std::make_shared<std::string>();
+    auto head = std::make_shared<std::string>(DefaultHeadDirectory());
+    auto out = std::make_shared<std::string>("saccade-hypotheses");
+    sub->add_option("--scene", *scene, "scene file (JSON)")->capture_default_str();
+    sub->add_option("--joints", *joints, "7 joint angles in radians, comma-separated (default: the scene's)");
+    sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
+    sub->add_option("--out", *out, "output directory")->capture_default_str();
+    commands.push_back({sub, [=] { RunHypotheses(*scene, *joints, *head, *out); }});
   }
   {
     auto* sub = app.add_subcommand("move", "Let the simulated teacher move one object; write the new scene");

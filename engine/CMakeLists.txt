@@ -12,6 +12,7 @@ add_library(saccade_engine STATIC
   hypotheses/surfaces.cpp
   hypotheses/xmeans.cpp
   hypotheses/hypotheses.cpp
+  hypotheses/perception.cpp
   util/pfm.cpp
   util/data_dir.cpp
 )

@@ -29,7 +29,7 @@ if(SACCADE_BUILD_DEVICES)
     SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/sim_head_test.cpp
     LIBS saccade_sim_core LABELS devices)
   saccade_test(saccade_render_tests
-    SOURCES devices/renderer_test.cpp
+    SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp
     LIBS saccade_sim LABELS display)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})

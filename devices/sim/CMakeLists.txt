@@ -7,6 +7,7 @@ add_library(saccade_sim_core STATIC
   scene.cpp
   teacher.cpp
   sim_head.cpp
+  random_scene.cpp
 )
 target_link_libraries(saccade_sim_core PUBLIC saccade_engine nlohmann_json::nlohmann_json)
 saccade_warnings(saccade_sim_core)

@@ -502,12 +502,23 @@ cv::Mat MakeWoodTexture(int size, unsigned seed) {
   cv::Mat out(size, size, CV_8UC3);
   for (int y = 0; y < size; ++y) {
     for (int x = 0; x < size; ++x) {
+      // Grain, knots of darker rings and board seams: enough structure for interest points, as a
+      // real table top has.
       const double rings = std::sin(0.06 * y + 1.5 * grain.at<float>(y, x));
-      const double board = (y / (size / 4)) % 2 ? 0.04 : -0.02;  // four boards per tile
-      const double v = 0.80 + 0.06 * rings + board + 0.02 * fine.at<float>(y, x);
+      const double board = (y / (size / 4)) % 2 ? 0.05 : -0.03;  // four boards per tile
+      const double seam = (y % (size / 4)) < 3 ? -0.35 : 0.0;
+      const double v = 0.78 + 0.12 * rings + board + seam + 0.04 * fine.at<float>(y, x);
       const double b = std::clamp(60.0 * v, 0.0, 255.0), g = std::clamp(115.0 * v, 0.0, 255.0),
                    r = std::clamp(165.0 * v, 0.0, 255.0);
       out.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(b), static_cast<uchar>(g), static_cast<uchar>(r));
+    }
+  }
+  for (int k = 0; k < 14; ++k) {  // knots
+    const cv::Point c(rng.uniform(0, size), rng.uniform(0, size));
+    const int r = rng.uniform(size / 120, size / 40);
+    for (int ring = 0; ring < 4; ++ring) {
+      cv::ellipse(out, c, cv::Size(r * (ring + 1) * 2, r * (ring + 1)), 0, 0, 360, cv::Scalar(25, 55, 85),
+                  std::max(1, r / 3), cv::LINE_AA);
     }
   }
   return out;

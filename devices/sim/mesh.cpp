@@ -80,13 +80,13 @@ struct Cursor {
     while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
     return s.empty();
   }
-  bool Float(float& out) {
+  bool Float(float& out, bool allow_non_finite = false) {
     if (Done()) return false;
     const char* end = s.data() + s.size();
     auto [ptr, ec] = std::from_chars(s.data(), end, out);
     if (ec != std::errc()) return false;
     s.remove_prefix(static_cast<size_t>(ptr - s.data()));
-    return std::isfinite(out);
+    return allow_non_finite || std::isfinite(out);
   }
   bool Int(long& out) {
     const char* end = s.data() + s.size();
@@ -226,8 +226,14 @@ TexturedMesh LoadObj(const std::string& obj_path, const MeshLoadOptions& options
       if (!c.Float(t.x()) || !c.Float(t.y())) FailAt(obj_path, line, "bad texture coordinate");
       vt.push_back(t);
     } else if (tag == "vn") {
+      // Real scans carry the odd "vn nan nan nan" of a degenerate face: such a normal is recomputed
+      // from the faces around its vertex.
       Eigen::Vector3f n;
-      if (!c.Float(n.x()) || !c.Float(n.y()) || !c.Float(n.z())) FailAt(obj_path, line, "bad normal");
+      if (!c.Float(n.x(), true) || !c.Float(n.y(), true) || !c.Float(n.z(), true)) FailAt(obj_path, line, "bad normal");
+      if (!n.allFinite() || n.norm() < 1e-12f) {
+        n.setZero();
+        missing_normals = true;
+      }
       vn.push_back(n);
     } else if (tag == "f") {
       std::vector<uint32_t> face;
@@ -259,10 +265,11 @@ TexturedMesh LoadObj(const std::string& obj_path, const MeshLoadOptions& options
           mesh.positions.push_back(v[static_cast<size_t>(key.v)]);
           mesh.uvs.push_back(key.t >= 0 ? vt[static_cast<size_t>(key.t)] : Eigen::Vector2f::Zero());
           if (key.n >= 0) {
-            mesh.normals.push_back(vn[static_cast<size_t>(key.n)].normalized());
+            const Eigen::Vector3f& n = vn[static_cast<size_t>(key.n)];
+            mesh.normals.push_back(n.isZero() ? Eigen::Vector3f::Zero() : Eigen::Vector3f(n.normalized()));
           } else {
             missing_normals = true;
-            mesh.normals.push_back(Eigen::Vector3f::UnitZ());
+            mesh.normals.push_back(Eigen::Vector3f::Zero());
           }
         }
         face.push_back(it->second);
@@ -274,7 +281,14 @@ TexturedMesh LoadObj(const std::string& obj_path, const MeshLoadOptions& options
     }
   });
   if (mesh.triangles.empty()) throw MeshError(obj_path + ": mesh has no faces");
-  if (missing_normals) mesh.ComputeNormals();
+  if (missing_normals) {
+    // Fill in only the normals the file did not give (or gave as NaN).
+    const std::vector<Eigen::Vector3f> given = mesh.normals;
+    mesh.ComputeNormals();
+    for (size_t i = 0; i < given.size(); ++i) {
+      if (!given[i].isZero()) mesh.normals[i] = given[i];
+    }
+  }
   if (mtllib.empty()) throw MeshError(obj_path + ": no material library (mtllib); the texture cannot be found");
   const std::string mtl_path = (fs::path(obj_path).parent_path() / mtllib).string();
   if (!fs::exists(mtl_path)) throw MeshError(obj_path + ": material library '" + mtl_path + "' does not exist");

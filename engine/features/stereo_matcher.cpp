@@ -45,16 +45,20 @@ double Zncc(const cv::Mat& a, const cv::Mat& b) {
 }
 
 /// Offset (pixels, along `dir`) in [-range, range] at which a half patch of the left image best
-/// matches the right image, by ZNCC at half-pixel steps. `side` selects the half across `dir`:
-/// the half patch is the set of pixels (u, v) of the window with side * v > 0, where v is the
-/// coordinate across the epipolar direction.
+/// matches the right image, by ZNCC at half-pixel steps. The half patch is the set of window
+/// pixels (u, v) (u along the epipolar direction, v across it) with side * v > 0 when
+/// `split_across`, else side * u > 0.
 double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr, cv::Point2f dir,
-                       int h, int side, double range) {
+                       int h, int side, bool split_across, double range) {
   const cv::Point2f across(-dir.y, dir.x);
   std::vector<cv::Point2f> offsets;
-  for (int v = 1; v <= h; ++v)
-    for (int u = -h; u <= h; ++u)
-      offsets.push_back(static_cast<float>(u) * dir + static_cast<float>(side * v) * across);
+  for (int v = -h; v <= h; ++v) {
+    for (int u = -h; u <= h; ++u) {
+      if ((split_across ? side * v : side * u) > 0) {
+        offsets.push_back(static_cast<float>(u) * dir + static_cast<float>(v) * across);
+      }
+    }
+  }
   auto sample = [](const cv::Mat& img, cv::Point2f p) {
     const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
     if (x < 0 || y < 0 || x + 1 >= img.cols || y + 1 >= img.rows) return -1.0f;
@@ -249,11 +253,16 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     }
     if (options.max_half_disagreement > 0 && options.edge_half_window > 0) {
       const cv::Point2f dir(static_cast<float>(bi.direction.x()), static_cast<float>(bi.direction.y()));
-      const double a =
-          HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, options.edge_half_window, 1, 3.0);
-      const double b =
-          HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, options.edge_half_window, -1, 3.0);
-      if (std::abs(a - b) > options.max_half_disagreement) continue;
+      // Halves on either side of a depth edge follow different surfaces: split the patch both
+      // along the epipolar line (for an edge across it, like an object's side) and across it.
+      const int hw = options.edge_half_window;
+      bool edge = false;
+      for (bool split_across : {false, true}) {
+        const double a = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, 1, split_across, 3.0);
+        const double b = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, -1, split_across, 3.0);
+        edge = edge || std::abs(a - b) > options.max_half_disagreement;
+      }
+      if (edge) continue;
     }
     ++report.after_zncc;
     const Eigen::Vector2d rn = g.right.PixelToNormalized({m.right_px.x, m.right_px.y});

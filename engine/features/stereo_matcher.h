@@ -29,7 +29,7 @@ struct StereoMatchOptions {
   bool mutual = true;                    ///< keep a match only if each point is the other's best candidate
   bool zncc_check = true;                ///< verify matches by patch correlation
   int zncc_half_window = 3;              ///< patch of (2h+1)^2 pixels
-  double min_zncc = 0.85;                ///< smallest accepted correlation
+  double min_zncc = 0.8;                 ///< smallest accepted correlation
   bool subpixel = true;                  ///< refine the right point along the epipolar line
   /// Depth-edge check: the best offsets along the epipolar line of the two halves of a
   /// (2 * edge_half_window + 1)^2 patch, split across the line, must agree within

@@ -10,6 +10,17 @@ StereoGeometry StereoGeometry::FromCalibration(const StereoCalibration& c) {
   return g;
 }
 
+StereoGeometry HeadStereo(const Head& head, const JointState& q, bool foveal) {
+  const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
+  const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
+  StereoGeometry g;
+  g.left = head.Camera(l);
+  g.right = head.Camera(r);
+  g.world_from_left = head.WorldFromCamera(l, q);
+  g.right_from_left = head.WorldFromCamera(r, q).inverse() * g.world_from_left;
+  return g;
+}
+
 std::optional<Eigen::Vector3d> TriangulateMidpoint(const Eigen::Vector2d& left_normalized,
                                                    const Eigen::Vector2d& right_normalized,
                                                    const Isometry3d& right_from_left) {

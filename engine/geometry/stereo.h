@@ -7,6 +7,7 @@
 
 #include "engine/geometry/calibration_io.h"
 #include "engine/geometry/camera.h"
+#include "engine/geometry/head_model.h"
 #include "engine/geometry/rigid.h"
 
 namespace saccade {
@@ -19,6 +20,9 @@ struct StereoGeometry {
   static StereoGeometry FromCalibration(const StereoCalibration& calibration);
   double Baseline() const { return right_from_left.translation().norm(); }
 };
+
+/// The peripheral or foveal pair of a head at joint state q (poses from forward kinematics).
+StereoGeometry HeadStereo(const Head& head, const JointState& q, bool foveal);
 
 /// Triangulates a point from normalised (undistorted) image coordinates in both cameras by the
 /// midpoint of the two rays' closest approach. Returns the point in the left camera's frame, or

@@ -1,5 +1,6 @@
 #include "engine/hypotheses/hypotheses.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
@@ -33,6 +34,7 @@ void HypothesisOptions::Check() const {
   if (min_cluster_points < 1 || min_part_points < 1)
     throw std::invalid_argument("hypotheses: point minimums must be >= 1");
   if (min_cluster_density < 0) throw std::invalid_argument("hypotheses: min_cluster_density must be >= 0");
+  if (!(min_table_extent >= 0)) throw std::invalid_argument("hypotheses: min_table_extent must be >= 0");
   xmeans.Check();
 }
 
@@ -54,33 +56,40 @@ double Density(const std::vector<Eigen::Vector3d>& cloud, const std::vector<int>
   return static_cast<double>(idx.size()) / extent.prod();
 }
 
-/// The largest group of `members` (indices into `pts`) connected by steps <= radius.
-std::vector<int> LargestComponent(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& members,
-                                  double radius) {
+/// Groups of `members` (indices into `pts`) connected by steps of at most `radius`.
+std::vector<std::vector<int>> ConnectedGroups(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& members,
+                                              double radius) {
   const size_t n = members.size();
-  std::vector<int> component(n, -1);
-  std::vector<int> best;
+  std::vector<char> seen(n, 0);
+  std::vector<std::vector<int>> groups;
   const double r2 = radius * radius;
   for (size_t seed = 0; seed < n; ++seed) {
-    if (component[seed] >= 0) continue;
-    std::vector<size_t> stack = {seed}, group;
-    component[seed] = static_cast<int>(seed);
+    if (seen[seed]) continue;
+    std::vector<size_t> stack = {seed};
+    std::vector<int> group;
+    seen[seed] = 1;
     while (!stack.empty()) {
       const size_t a = stack.back();
       stack.pop_back();
-      group.push_back(a);
+      group.push_back(members[a]);
       for (size_t b = 0; b < n; ++b) {
-        if (component[b] < 0 &&
+        if (!seen[b] &&
             (pts[static_cast<size_t>(members[a])] - pts[static_cast<size_t>(members[b])]).squaredNorm() <= r2) {
-          component[b] = static_cast<int>(seed);
+          seen[b] = 1;
           stack.push_back(b);
         }
       }
     }
-    if (group.size() > best.size()) {
-      best.clear();
-      for (size_t g : group) best.push_back(members[g]);
-    }
+    groups.push_back(std::move(group));
+  }
+  return groups;
+}
+
+std::vector<int> LargestComponent(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& members,
+                                  double radius) {
+  std::vector<int> best;
+  for (auto& g : ConnectedGroups(pts, members, radius)) {
+    if (g.size() > best.size()) best = std::move(g);
   }
   return best;
 }
@@ -113,21 +122,53 @@ HypothesisReport GenerateHypotheses(const std::vector<Eigen::Vector3d>& cloud, c
     return out;
   };
 
-  // 1. The supporting table.
+  // 1. The supporting table: horizontal planes by decreasing consensus, the lowest wide one wins.
   {
     HorizontalPlaneEstimator horizontal;
     horizontal.up = up;
-    const auto fit = Fit(horizontal, cloud, options.table_threshold, options.min_table_points, 200, options.seed);
-    if (fit.success) {
-      report.table.found = true;
-      report.table.plane = fit.model;
-      std::vector<char> table(cloud.size(), 0);
-      for (int i : fit.inliers) table[static_cast<size_t>(i)] = 1;
-      report.table.points = fit.inliers;
+    Eigen::Vector3d u =
+        (std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(up).normalized();
+    const Eigen::Vector3d v = up.cross(u);
+    std::vector<int> candidates = active;
+    for (int attempt = 0; attempt < 6 && static_cast<int>(candidates.size()) >= options.min_table_points; ++attempt) {
+      const auto fit = Fit(horizontal, subset(candidates), options.table_threshold, options.min_table_points, 200,
+                           options.seed + static_cast<uint64_t>(attempt));
+      if (!fit.success) break;
+      double ulo = 1e9, uhi = -1e9, vlo = 1e9, vhi = -1e9;
+      std::vector<int> inliers;
+      for (int k : fit.inliers) {
+        const Eigen::Vector3d& x = cloud[static_cast<size_t>(candidates[static_cast<size_t>(k)])];
+        ulo = std::min(ulo, u.dot(x));
+        uhi = std::max(uhi, u.dot(x));
+        vlo = std::min(vlo, v.dot(x));
+        vhi = std::max(vhi, v.dot(x));
+        inliers.push_back(candidates[static_cast<size_t>(k)]);
+      }
+      const bool wide = uhi - ulo >= options.min_table_extent && vhi - vlo >= options.min_table_extent;
+      if (wide && (!report.table.found || fit.model.offset < report.table.plane.offset)) {
+        report.table.found = true;
+        report.table.plane = fit.model;
+        report.table.points = inliers;
+      }
+      std::vector<char> out(cloud.size(), 0);
+      for (int i2 : inliers) out[static_cast<size_t>(i2)] = 1;
       std::vector<int> rest;
-      for (int i : active) {
-        const double height = up.dot(cloud[static_cast<size_t>(i)]) - fit.model.offset;
-        if (!table[static_cast<size_t>(i)] && height > -options.below_table_margin) rest.push_back(i);
+      for (int i2 : candidates)
+        if (!out[static_cast<size_t>(i2)]) rest.push_back(i2);
+      candidates = std::move(rest);
+    }
+    if (report.table.found) {
+      std::vector<char> table(cloud.size(), 0);
+      for (int i2 : report.table.points) table[static_cast<size_t>(i2)] = 1;
+      std::vector<int> rest;
+      for (int i2 : active) {
+        const double height = up.dot(cloud[static_cast<size_t>(i2)]) - report.table.plane.offset;
+        if (table[static_cast<size_t>(i2)]) continue;
+        if (height > -options.below_table_margin) {
+          rest.push_back(i2);
+        } else {
+          report.unassigned.push_back(i2);  // below the table: not an object on it
+        }
       }
       active = std::move(rest);
     }
@@ -192,15 +233,19 @@ HypothesisReport GenerateHypotheses(const std::vector<Eigen::Vector3d>& cloud, c
     const Clustering clusters = XMeans(subset(active), options.xmeans);
     std::vector<std::vector<int>> members(static_cast<size_t>(clusters.size()));
     for (size_t k = 0; k < active.size(); ++k) members[static_cast<size_t>(clusters.labels[k])].push_back(active[k]);
-    for (auto& m : members) {
-      if (static_cast<int>(m.size()) >= options.min_cluster_points &&
-          Density(cloud, m) >= options.min_cluster_density) {
-        Hypothesis h;
-        h.kind = SurfaceKind::kCluster;
-        h.points = std::move(m);
-        all.push_back(std::move(h));
-      } else {
-        report.unassigned.insert(report.unassigned.end(), m.begin(), m.end());
+    // A cluster is judged by its spatially connected parts: X-means may lump an object's points
+    // with a few distant background points, which would spoil the point-per-volume ratio.
+    for (const auto& cluster : members) {
+      for (auto& m : ConnectedGroups(cloud, cluster, options.connect_radius)) {
+        if (static_cast<int>(m.size()) >= options.min_cluster_points &&
+            Density(cloud, m) >= options.min_cluster_density) {
+          Hypothesis h;
+          h.kind = SurfaceKind::kCluster;
+          h.points = std::move(m);
+          all.push_back(std::move(h));
+        } else {
+          report.unassigned.insert(report.unassigned.end(), m.begin(), m.end());
+        }
       }
     }
   }

@@ -8,9 +8,10 @@
 // hypothesis too. Every surface hypothesis is split again by X-means where the BIC says it spans
 // several clusters (planes through the fronts of objects standing in a row, for instance).
 //
-// The supporting table is recognised first and never reported as an object: it is the horizontal
-// plane (normal along the world's vertical, known from the head's kinematics) with the largest
-// consensus; its inliers and every point below it are removed before the search.
+// The supporting table is recognised first and never reported as an object: it is the lowest
+// horizontal plane (normal along the world's vertical, known from the head's kinematics) with
+// enough inliers spread wider than any object; its inliers and every point below it are removed
+// before the search. Without such a plane no table is assumed and nothing is removed.
 //
 // Foveal view: the whole foveal point cloud is one hypothesis (the paper's section III.B).
 
@@ -46,13 +47,16 @@ struct HypothesisOptions {
   /// metres, and the models compete by that group's size: a plane that cuts through the fronts of
   /// two objects far apart must not outbid the surface of either.
   double connect_radius = 0.04;
-  double table_threshold = 0.012;    ///< metres: inlier distance to the table plane
-  int min_table_points = 25;         ///< fewer and no table is assumed
+  double table_threshold = 0.012;  ///< metres: inlier distance to the table plane
+  int min_table_points = 25;       ///< fewer and no table is assumed
+  /// The table's inliers must span at least this much (metres) along both horizontal axes, which
+  /// the top of an object does not; the lowest such horizontal plane is the table.
+  double min_table_extent = 0.3;
   double below_table_margin = 0.01;  ///< points this far below the table are dropped
   XMeansOptions xmeans;
-  int min_cluster_points = 8;         ///< smallest cluster that is a hypothesis
+  int min_cluster_points = 6;         ///< smallest cluster that is a hypothesis
   double min_cluster_density = 3000;  ///< points per cubic metre of the cluster's bounding box
-  int min_part_points = 6;            ///< a part of a split surface smaller than this is dropped
+  int min_part_points = 4;            ///< a part of a split surface smaller than this is dropped
   bool split_surfaces = true;
   uint64_t seed = 1;
   void Check() const;

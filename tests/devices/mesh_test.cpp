@@ -45,6 +45,20 @@ TEST(ObjLoader, ReadsQuadsCrlfNegativeIndicesAndTrailingSpaceInMtl) {
   EXPECT_NEAR(mesh.normals[0].norm(), 1.0, 1e-6);  // computed: the file has none
 }
 
+TEST(ObjLoader, RecomputesNormalsGivenAsNan) {
+  const fs::path dir = TempDir("nan_normal");
+  std::ofstream(dir / "textured.obj") << "mtllib textured.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"
+                                         "vn nan nan nan\nvn 0 0 1\nf 1/1/1 2/1/2 3/1/2\n";
+  std::ofstream(dir / "textured.mtl") << "newmtl m\nmap_Kd tex.png\n";
+  cv::imwrite((dir / "tex.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
+  const TexturedMesh mesh = LoadObjectFolder(dir.string());
+  ASSERT_EQ(mesh.normals.size(), 3u);
+  for (const auto& n : mesh.normals) {
+    EXPECT_TRUE(n.allFinite());
+    EXPECT_NEAR(n.z(), 1.0f, 1e-6f);
+  }
+}
+
 TEST(ObjLoader, MissingTextureIsAnErrorNamingIt) {
   try {
     LoadObjectFolder(WriteSquare("no_texture", false).string());

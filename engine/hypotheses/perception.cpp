@@ -1,0 +1,57 @@
+#include "engine/hypotheses/perception.h"
+
+#include <chrono>
+
+namespace saccade {
+namespace {
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+void PerceptionOptions::Check() const {
+  points.Check();
+  matching.Check();
+  hypotheses.Check();
+}
+
+std::vector<Eigen::Vector3d> StereoCloud::Points() const {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(stereo.matches.size());
+  for (const auto& m : stereo.matches) out.push_back(m.point_in_world);
+  return out;
+}
+
+StereoCloud ComputeStereoCloud(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& geometry,
+                               const PerceptionOptions& options) {
+  options.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  StereoCloud cloud;
+  cloud.left = ExtractFeatures(left, options.points);
+  cloud.right = ExtractFeatures(right, options.points);
+  cloud.stereo = MatchStereo(cloud.left, cloud.right, geometry, options.matching);
+  cloud.ms = Since(t0);
+  return cloud;
+}
+
+PeripheralPerception PerceivePeripheral(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& geometry,
+                                        const PerceptionOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PeripheralPerception p;
+  p.cloud = ComputeStereoCloud(left, right, geometry, options);
+  p.hypotheses = GenerateHypotheses(p.cloud.Points(), options.hypotheses);
+  p.ms = Since(t0);
+  return p;
+}
+
+FovealPerception PerceiveFoveal(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& geometry,
+                                const PerceptionOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FovealPerception f;
+  f.cloud = ComputeStereoCloud(left, right, geometry, options);
+  f.hypothesis = FovealHypothesis(f.cloud.Points());
+  f.ms = Since(t0);
+  return f;
+}
+
+}  // namespace saccade
