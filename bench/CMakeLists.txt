@@ -3,6 +3,8 @@ target_link_libraries(saccade_bench_peripheral PRIVATE saccade_engine benchmark:
 saccade_warnings(saccade_bench_peripheral)
 
 if(SACCADE_BUILD_DEVICES)
+  target_link_libraries(saccade_bench_peripheral PRIVATE saccade_sim)
+  target_compile_definitions(saccade_bench_peripheral PRIVATE SACCADE_HAVE_SIM=1)
   add_executable(saccade_bench_render bench_render.cpp)
   target_link_libraries(saccade_bench_render PRIVATE saccade_sim benchmark::benchmark)
   saccade_warnings(saccade_bench_render)

@@ -10,7 +10,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/features/stereo_matcher.h"
+#include "engine/hypotheses/perception.h"
 #include "engine/util/data_dir.h"
+#ifdef SACCADE_HAVE_SIM
+#include "devices/sim/renderer.h"
+#endif
 
 namespace saccade {
 namespace {
@@ -101,6 +105,92 @@ void BM_PeripheralStageOnThePair(benchmark::State& state) {
 
 BENCHMARK(BM_OpenCvSiftDetectAndComputeOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PeripheralStageOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+#ifdef SACCADE_HAVE_SIM
+// The whole peripheral stage of the head, hypotheses included, on the peripheral pair of the
+// simulated 5-object YCB scene (needs an X display and the YCB data), beside OpenCV's SIFT on
+// the same two images.
+struct SimPair {
+  cv::Mat left, right;
+  StereoGeometry geometry;
+  std::string error;
+  SimPair() {
+    if (!sim::HaveDisplay() || !FindData("ycb")) {
+      error = "needs an X display and the YCB data";
+      return;
+    }
+    Head head = LoadHead(DefaultHeadDirectory());
+    const sim::LoadedScene scene = sim::LoadSceneFile(AssetsDir() + "/scenes/ycb_five.json", head.model);
+    sim::SceneRenderer renderer(scene, head);
+    const sim::RenderedFrames f = renderer.Render(scene.scene.joints, false);
+    left = f.cameras[Index(CameraId::kPeripheralLeft)].color;
+    right = f.cameras[Index(CameraId::kPeripheralRight)].color;
+    head.world_from_base = scene.scene.WorldFromHeadBase();
+    geometry = HeadStereo(head, scene.scene.joints, false);
+  }
+};
+
+const SimPair& Sim() {
+  static const SimPair pair;
+  return pair;
+}
+
+double SiftOnPair(const cv::Mat& a, const cv::Mat& b) {
+  auto sift = cv::SIFT::create();
+  cv::Mat ga, gb, d;
+  cv::cvtColor(a, ga, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(b, gb, cv::COLOR_BGR2GRAY);
+  std::vector<cv::KeyPoint> k;
+  const auto t0 = std::chrono::steady_clock::now();
+  sift->detectAndCompute(ga, cv::noArray(), k, d);
+  sift->detectAndCompute(gb, cv::noArray(), k, d);
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BM_OpenCvSiftOnTheSimulatedPeripheralPair(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(SiftOnPair(p.left, p.right));
+}
+
+void BM_PeripheralStageWithHypothesesOnTheSimulatedPair(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const PerceptionOptions options;
+  double features = 0, matching = 0, hypotheses = 0, total = 0;
+  size_t points = 0, count = 0;
+  int64_t runs = 0;
+  for (auto _ : state) {
+    const PeripheralPerception r = PerceivePeripheral(p.left, p.right, p.geometry, options);
+    features += r.cloud.left.detect_ms + r.cloud.left.describe_ms + r.cloud.right.detect_ms + r.cloud.right.describe_ms;
+    matching += r.cloud.stereo.ms;
+    hypotheses += r.hypotheses.ms;
+    total += r.ms;
+    points = r.cloud.stereo.matches.size();
+    count = r.hypotheses.hypotheses.size();
+    ++runs;
+  }
+  double sift = 0;
+  for (int i = 0; i < 5; ++i) sift += SiftOnPair(p.left, p.right) / 5;
+  const double n = static_cast<double>(runs);
+  state.counters["features_ms"] = features / n;
+  state.counters["matching_ms"] = matching / n;
+  state.counters["hypotheses_ms"] = hypotheses / n;
+  state.counters["points"] = static_cast<double>(points);
+  state.counters["hypotheses"] = static_cast<double>(count);
+  state.counters["sift_pair_ms"] = sift;
+  state.counters["ratio_to_sift"] = total / n / sift;
+}
+
+BENCHMARK(BM_OpenCvSiftOnTheSimulatedPeripheralPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PeripheralStageWithHypothesesOnTheSimulatedPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+#endif
 
 }  // namespace
 }  // namespace saccade
