@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "app/commands.h"
 #include "devices/sim/renderer.h"
@@ -271,30 +272,21 @@ void RunHypotheses(const std::string& scene_path, const std::string& joints, con
 }  // namespace
 
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
-  {
-    auto* sub = app.add_subcommand("render", "Render the four cameras of the simulated head, with ground truth");
+  for (const auto& [name, help, out_dir, run] :
+       {std::tuple{"render", "Render the four cameras of the simulated head, with ground truth", "saccade-render",
+                   &RunRender},
+        std::tuple{"hypotheses", "Object hypotheses in the peripheral and foveal views of a simulated scene",
+                   "saccade-hypotheses", &RunHypotheses}}) {
+    auto* sub = app.add_subcommand(name, help);
     auto scene = std::make_shared<std::string>(DefaultScene());
     auto joints = std::make_shared<std::string>();
     auto head = std::make_shared<std::string>(DefaultHeadDirectory());
-    auto out = std::make_shared<std::string>("saccade-render");
+    auto out = std::make_shared<std::string>(out_dir);
     sub->add_option("--scene", *scene, "scene file (JSON)")->capture_default_str();
     sub->add_option("--joints", *joints, "7 joint angles in radians, comma-separated (default: the scene's)");
     sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
     sub->add_option("--out", *out, "output directory")->capture_default_str();
-    commands.push_back({sub, [=] { RunRender(*scene, *joints, *head, *out); }});
-  }
-  {
-    auto* sub =
-        app.add_subcommand("hypotheses", "Object hypotheses in the peripheral and foveal views of a simulated scene");
-    auto scene = std::make_shared<std::string>(DefaultScene());
-    auto joints = std::make_shared<std::string>();
-    auto head = std::make_shared<std::string>(DefaultHeadDirectory());
-    auto out = std::make_shared<std::string>("saccade-hypotheses");
-    sub->add_option("--scene", *scene, "scene file (JSON)")->capture_default_str();
-    sub->add_option("--joints", *joints, "7 joint angles in radians, comma-separated (default: the scene's)");
-    sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
-    sub->add_option("--out", *out, "output directory")->capture_default_str();
-    commands.push_back({sub, [=] { RunHypotheses(*scene, *joints, *head, *out); }});
+    commands.push_back({sub, [=, fn = run] { fn(*scene, *joints, *head, *out); }});
   }
   {
     auto* sub = app.add_subcommand("move", "Let the simulated teacher move one object; write the new scene");

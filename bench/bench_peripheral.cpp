@@ -42,13 +42,16 @@ const Pair& Data() {
   return pair;
 }
 
-double SiftOnce(const Pair& p) {
+/// OpenCV's plain SIFT (detection and description) on both images of a pair, milliseconds.
+double SiftOnPair(const cv::Mat& a, const cv::Mat& b) {
   auto sift = cv::SIFT::create();
+  cv::Mat ga, gb, d;
+  cv::cvtColor(a, ga, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(b, gb, cv::COLOR_BGR2GRAY);
   std::vector<cv::KeyPoint> k;
-  cv::Mat d;
   const auto t0 = std::chrono::steady_clock::now();
-  sift->detectAndCompute(p.left_gray, cv::noArray(), k, d);
-  sift->detectAndCompute(p.right_gray, cv::noArray(), k, d);
+  sift->detectAndCompute(ga, cv::noArray(), k, d);
+  sift->detectAndCompute(gb, cv::noArray(), k, d);
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -95,7 +98,7 @@ void BM_PeripheralStageOnThePair(benchmark::State& state) {
     ++runs;
   }
   double sift = 0;
-  for (int i = 0; i < 5; ++i) sift += SiftOnce(p) / 5;
+  for (int i = 0; i < 5; ++i) sift += SiftOnPair(p.left, p.right) / 5;
   state.counters["features_ms"] = features / static_cast<double>(runs);
   state.counters["matching_ms"] = matching / static_cast<double>(runs);
   state.counters["matches"] = static_cast<double>(matches);
@@ -133,18 +136,6 @@ struct SimPair {
 const SimPair& Sim() {
   static const SimPair pair;
   return pair;
-}
-
-double SiftOnPair(const cv::Mat& a, const cv::Mat& b) {
-  auto sift = cv::SIFT::create();
-  cv::Mat ga, gb, d;
-  cv::cvtColor(a, ga, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(b, gb, cv::COLOR_BGR2GRAY);
-  std::vector<cv::KeyPoint> k;
-  const auto t0 = std::chrono::steady_clock::now();
-  sift->detectAndCompute(ga, cv::noArray(), k, d);
-  sift->detectAndCompute(gb, cv::noArray(), k, d);
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void BM_OpenCvSiftOnTheSimulatedPeripheralPair(benchmark::State& state) {

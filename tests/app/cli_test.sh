@@ -60,6 +60,27 @@ PY
 if "$saccade" move --object nobody --out "$work/m3.json" >"$work/err.txt" 2>&1; then fail "unknown object accepted"; fi
 grep -q "nobody" "$work/err.txt" || fail "unknown object not named"
 
+# hypotheses: overlays and the JSON of every hypothesis.
+"$saccade" hypotheses --scene "$src/assets/scenes/default.json" --out "$work/hyp" >"$work/out.txt" 2>&1 ||
+  fail "hypotheses failed: $(cat "$work/out.txt")"
+[ -s "$work/hyp/peripheral_left_hypotheses.png" ] && [ -s "$work/hyp/foveal_left_hypothesis.png" ] || fail "hypotheses images missing"
+python3 - "$work/hyp/hypotheses.json" <<'PY' || fail "hypotheses.json is wrong"
+import json, sys
+d = json.load(open(sys.argv[1]))
+hyps = d["peripheral"]["hypotheses"]
+assert len(hyps) >= 3, len(hyps)
+for h in hyps:
+    assert h["kind"] in ("plane", "sphere", "cylinder", "cluster")
+    assert len(h["points"]) >= 4
+    c = [sum(p["world"][k] for p in h["points"]) / len(h["points"]) for k in range(3)]
+    assert all(abs(a - b) < 1e-6 for a, b in zip(c, h["centroid"])), (c, h["centroid"])
+    for p in h["points"]:
+        assert len(p["left_px"]) == 2 and len(p["right_px"]) == 2
+assert d["foveal"]["hypothesis"]["kind"] == "foveal"
+assert d["foveal"]["points"] > d["peripheral"]["points"] * 0.5
+PY
+if "$saccade" hypotheses --scene "$work/broken.json" --out "$work/bad" >"$work/err.txt" 2>&1; then fail "broken scene accepted by hypotheses"; fi
+
 "$saccade" --version | grep -q "saccade" || fail "--version"
 if [ "$failures" -eq 0 ]; then echo "cli tests: all passed"; exit 0; fi
 echo "cli tests: $failures failed"
