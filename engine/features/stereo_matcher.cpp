@@ -49,7 +49,7 @@ double Zncc(const cv::Mat& a, const cv::Mat& b) {
 /// pixels (u, v) (u along the epipolar direction, v across it) with side * v > 0 when
 /// `split_across`, else side * u > 0.
 double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr, cv::Point2f dir,
-                       int h, int side, bool split_across, double range) {
+                       int h, int side, bool split_across, double range, double* best_zncc) {
   const cv::Point2f across(-dir.y, dir.x);
   std::vector<cv::Point2f> offsets;
   for (int v = -h; v <= h; ++v) {
@@ -97,6 +97,7 @@ double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right
       best_offset = s;
     }
   }
+  *best_zncc = best;
   return best_offset;
 }
 
@@ -258,9 +259,14 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
       const int hw = options.edge_half_window;
       bool edge = false;
       for (bool split_across : {false, true}) {
-        const double a = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, 1, split_across, 3.0);
-        const double b = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, -1, split_across, 3.0);
-        edge = edge || std::abs(a - b) > options.max_half_disagreement;
+        double za = 0, zb = 0;
+        const double a =
+            HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, 1, split_across, 3.0, &za);
+        const double b =
+            HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, -1, split_across, 3.0, &zb);
+        // At a silhouette the background half finds its match far away (or nowhere): it neither
+        // agrees on the offset nor correlates well nearby.
+        edge = edge || std::abs(a - b) > options.max_half_disagreement || std::min(za, zb) < options.min_half_zncc;
       }
       if (edge) continue;
     }

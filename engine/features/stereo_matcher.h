@@ -37,6 +37,7 @@ struct StereoMatchOptions {
   /// the "corner" seen there is no point of either; such matches are dropped. 0 disables it.
   int edge_half_window = 5;
   double max_half_disagreement = 1.0;
+  double min_half_zncc = 0.6;           ///< and each half must correlate at least this well near the match
   double max_reprojection_error = 1.0;  ///< pixels, in either image, after triangulation
   /// Disparity-gradient support (after Pollard, Mayhew & Frisby 1985): a match needs at least
   /// `min_support` other matches within `support_radius` pixels whose disparity gradient with it,

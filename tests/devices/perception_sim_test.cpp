@@ -27,6 +27,7 @@ uint16_t Label(const cv::Mat& ids, cv::Point2f p) {
 
 struct Totals {
   int matches = 0, correct_matches = 0;
+  int object_matches = 0, correct_object_matches = 0;  // left end on an object
   int hypotheses = 0, pure_hypotheses = 0;
   int textured = 0, textured_found = 0;
   std::vector<double> foveal_points, peripheral_points;
@@ -73,6 +74,10 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
       }
       ++t.matches;
       t.correct_matches += same && close;
+      if (label[i] > kIdBackground) {
+        ++t.object_matches;
+        t.correct_object_matches += same && close;
+      }
       if (label[i] > kIdBackground) ++per_object[label[i]];
     }
     // Hypotheses with >= 10 points: >= 80 % of their points on one object (or the background).
@@ -132,6 +137,9 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
   const double found = static_cast<double>(t.textured_found) / t.textured;
   std::printf("[ measured ] stereo matches correct: %d of %d = %.2f %%\n", t.correct_matches, t.matches,
               100 * match_rate);
+  std::printf("[ measured ] of them on objects: %d of %d = %.2f %% (the rest on the table and the backdrop)\n",
+              t.correct_object_matches, t.object_matches,
+              100.0 * t.correct_object_matches / std::max(1, t.object_matches));
   std::printf("[ measured ] hypotheses (>= 10 points) >= 80 %% pure: %d of %d = %.1f %%\n", t.pure_hypotheses,
               t.hypotheses, 100 * purity);
   std::printf("[ measured ] textured objects with a majority hypothesis: %d of %d = %.1f %%\n", t.textured_found,
@@ -139,7 +147,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
   std::printf("[ measured ] objects filling the foveal view: %zu; mean points foveal %.1f, peripheral %.1f (%.1fx)\n",
               t.foveal_points.size(), mean(t.foveal_points), mean(t.peripheral_points),
               mean(t.foveal_points) / std::max(1.0, mean(t.peripheral_points)));
-  // The perception issue asks for 97 % correct matches; 95.3 % is reached (seeds 20-39: 95.9 %).
+  // The perception issue asks for 97 % correct matches; 96.5 % is reached (91.3 % on objects).
   // This floor guards what is reached until the rest is closed.
   constexpr double kMatchTarget = 0.97, kMatchFloor = 0.95;
   std::printf("[ measured ] match target %.0f %%: %s\n", 100 * kMatchTarget,
