@@ -23,6 +23,8 @@ void InterestPointOptions::Check() const {
     throw std::invalid_argument("interest points: need mser_delta >= 1 and 0 < mser_min_area < mser_max_area");
   }
   if (!(mser_max_variation > 0)) throw std::invalid_argument("interest points: mser_max_variation must be > 0");
+  if (mser_downsample != 1 && mser_downsample != 2)
+    throw std::invalid_argument("interest points: mser_downsample must be 1 or 2");
   if (border < 0) throw std::invalid_argument("interest points: border must be >= 0");
 }
 
@@ -48,20 +50,27 @@ std::vector<cv::KeyPoint> DetectInterestPoints(const cv::Mat& gray, const Intere
     }
   }
   if (options.use_mser) {
+    const int f = options.mser_downsample;
+    const double area_scale = static_cast<double>(f) * f;
     auto mser =
-        cv::MSER::create(options.mser_delta, options.mser_min_area, options.mser_max_area, options.mser_max_variation);
+        cv::MSER::create(options.mser_delta, std::max(4, static_cast<int>(options.mser_min_area / area_scale)),
+                         std::max(8, static_cast<int>(options.mser_max_area / area_scale)), options.mser_max_variation);
+    cv::Mat small = gray;
+    if (f > 1) cv::resize(gray, small, cv::Size(gray.cols / f, gray.rows / f), 0, 0, cv::INTER_AREA);
     std::vector<std::vector<cv::Point>> regions;
     std::vector<cv::Rect> boxes;
-    mser->detectRegions(gray, regions, boxes);
+    mser->detectRegions(small, regions, boxes);
     std::vector<cv::KeyPoint> centres;
     for (const auto& region : regions) {
       cv::Point2d sum(0, 0);
       for (const auto& p : region) sum += cv::Point2d(p.x, p.y);
-      const cv::Point2f centre(static_cast<float>(sum.x / region.size()), static_cast<float>(sum.y / region.size()));
+      // Centre in full-resolution pixels (downsampled pixel p covers f p .. f p + f - 1).
+      const cv::Point2f centre(static_cast<float>(f * sum.x / region.size() + 0.5 * (f - 1)),
+                               static_cast<float>(f * sum.y / region.size() + 0.5 * (f - 1)));
       if (!inside.contains(cv::Point(static_cast<int>(centre.x), static_cast<int>(centre.y)))) continue;
-      const float size =
-          std::min(options.mser_max_size,
-                   std::max(options.harris_size, static_cast<float>(2.0 * std::sqrt(region.size() / M_PI))));
+      const double full_area = static_cast<double>(region.size()) * area_scale;
+      const float size = std::min(options.mser_max_size,
+                                  std::max(options.harris_size, static_cast<float>(2.0 * std::sqrt(full_area / M_PI))));
       bool duplicate = false;
       for (const auto& c : centres) {
         const float dx = c.pt.x - centre.x, dy = c.pt.y - centre.y;

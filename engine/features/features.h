@@ -27,7 +27,10 @@ struct InterestPointOptions {
   float harris_size = 8.0f;         ///< descriptor scale (SIFT keypoint size) at a corner, pixels
   bool use_mser = true;             ///< add MSER centres
   int mser_delta = 5;               ///< MSER stability step (grey levels)
-  int mser_min_area = 30;           ///< pixels
+  int mser_min_area = 30;           ///< pixels (of the full-resolution image)
+  /// MSER runs on the image downsampled by this factor (1 or 2): regions of at least a few pixels
+  /// survive halving, and MSER is the costliest detector (18 of 32 ms per 640x480 image).
+  int mser_downsample = 2;
   int mser_max_area = 6000;         ///< pixels
   double mser_max_variation = 0.2;  ///< MSER maximal relative area variation
   float mser_max_size = 48.0f;      ///< cap on an MSER point's descriptor scale, pixels
