@@ -19,15 +19,15 @@ namespace saccade {
 enum class PointSource : int { kHarris = 0, kMser = 1 };
 
 struct InterestPointOptions {
-  int harris_max_corners = 2000;    ///< at most this many corners per image
-  double harris_quality = 0.0015;   ///< minimum corner response relative to the strongest
-  double harris_min_distance = 4;   ///< pixels between corners
-  int harris_block_size = 3;        ///< neighbourhood of the structure tensor
-  double harris_k = 0.04;           ///< Harris detector free parameter
-  float harris_size = 8.0f;         ///< descriptor scale (SIFT keypoint size) at a corner, pixels
-  bool use_mser = true;             ///< add MSER centres
-  int mser_delta = 5;               ///< MSER stability step (grey levels)
-  int mser_min_area = 30;           ///< pixels (of the full-resolution image)
+  int harris_max_corners = 2000;   ///< at most this many corners per image
+  double harris_quality = 0.0015;  ///< minimum corner response relative to the strongest
+  double harris_min_distance = 4;  ///< pixels between corners
+  int harris_block_size = 3;       ///< neighbourhood of the structure tensor
+  double harris_k = 0.04;          ///< Harris detector free parameter
+  float harris_size = 8.0f;        ///< descriptor scale (SIFT keypoint size) at a corner, pixels
+  bool use_mser = true;            ///< add MSER centres
+  int mser_delta = 5;              ///< MSER stability step (grey levels)
+  int mser_min_area = 30;          ///< pixels (of the full-resolution image)
   /// MSER runs on the image downsampled by this factor (1 or 2): regions of at least a few pixels
   /// survive halving, and MSER is the costliest detector (18 of 32 ms per 640x480 image).
   int mser_downsample = 2;
