@@ -47,6 +47,14 @@ JointState ParseJoints(const std::string& text) {
   return q;
 }
 
+/// The --joints given (checked against the limits), or the scene's joint state.
+JointState ChosenJoints(const std::string& joints, const sim::Scene& scene, const HeadModel& model) {
+  if (joints.empty()) return scene.joints;
+  const JointState q = ParseJoints(joints);
+  model.CheckJointState(q);
+  return q;
+}
+
 void WritePng(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write image");
 }
@@ -81,11 +89,7 @@ void RunRender(const std::string& scene_path, const std::string& joints, const s
                const std::string& out_dir) {
   const Head head = LoadHead(head_dir);
   sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
-  JointState q = scene.scene.joints;
-  if (!joints.empty()) {
-    q = ParseJoints(joints);
-    head.model.CheckJointState(q);
-  }
+  const JointState q = ChosenJoints(joints, scene.scene, head.model);
   sim::SceneRenderer renderer(scene, head);
   const sim::RenderedFrames frames = renderer.Render(q, true);
   fs::create_directories(out_dir);
@@ -221,11 +225,7 @@ void RunHypotheses(const std::string& scene_path, const std::string& joints, con
                    const std::string& out_dir) {
   Head head = LoadHead(head_dir);
   sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
-  JointState q = scene.scene.joints;
-  if (!joints.empty()) {
-    q = ParseJoints(joints);
-    head.model.CheckJointState(q);
-  }
+  const JointState q = ChosenJoints(joints, scene.scene, head.model);
   sim::SceneRenderer renderer(scene, head);
   const sim::RenderedFrames frames = renderer.Render(q, false);
   head.world_from_base = scene.scene.WorldFromHeadBase();
