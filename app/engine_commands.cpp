@@ -48,13 +48,6 @@ cv::Mat ReadImage(const std::string& path) {
   return image;
 }
 
-bool IsMiddlebury(const std::string& path) {
-  std::ifstream in(path);
-  std::string first;
-  std::getline(in, first);
-  return first.find("cam0") != std::string::npos && first.find('=') != std::string::npos;
-}
-
 json Points(const FeatureSet& f) {
   json out = json::array();
   for (const auto& k : f.keypoints) {
@@ -70,7 +63,7 @@ void RunStereo(const std::string& left_path, const std::string& right_path, cons
                double min_depth, double max_depth, const std::string& out) {
   StereoMatchOptions options;
   StereoCalibration calibration;
-  if (IsMiddlebury(calib_path)) {
+  if (IsMiddleburyCalibration(calib_path)) {
     const MiddleburyCalibration mb = ReadMiddleburyCalibration(calib_path);
     calibration = mb.stereo;
     options.min_depth = 0.95 * mb.Depth(mb.ndisp);

@@ -8,7 +8,7 @@
 set -euo pipefail
 
 engine_pkgs=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git python3
   libopencv-dev libeigen3-dev libsqlite3-dev
   liburdfdom-dev liborocos-kdl-dev
   libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev

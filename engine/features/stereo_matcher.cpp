@@ -118,10 +118,6 @@ void StereoMatchOptions::Check() const {
     throw std::invalid_argument("stereo matching: disparity_gradient_limit must be > 0");
 }
 
-double PatchZncc(const cv::Mat& a, cv::Point2f pa, const cv::Mat& b, cv::Point2f pb, int half_window) {
-  return Zncc(Patch(a, pa, half_window), Patch(b, pb, half_window));
-}
-
 StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
                               const StereoMatchOptions& options) {
   options.Check();

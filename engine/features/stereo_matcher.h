@@ -71,8 +71,4 @@ struct StereoMatchReport {
 StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& geometry,
                               const StereoMatchOptions& options);
 
-/// ZNCC of (2h+1)^2 patches centred at sub-pixel positions of two grey images; -1 if a patch
-/// leaves its image.
-double PatchZncc(const cv::Mat& a, cv::Point2f pa, const cv::Mat& b, cv::Point2f pb, int half_window);
-
 }  // namespace saccade

@@ -217,17 +217,18 @@ MiddleburyCalibration ReadMiddleburyCalibration(const std::string& path) {
   return out;
 }
 
-StereoCalibration ReadAnyStereoCalibration(const std::string& path) {
+bool IsMiddleburyCalibration(const std::string& path) {
   std::ifstream in(path);
-  if (!in) Fail(path, "", "file does not exist or cannot be read");
   std::string first;
   while (std::getline(in, first)) {
     if (first.find_first_not_of(" \t\r") != std::string::npos) break;
   }
-  if (first.find("cam0") != std::string::npos && first.find('=') != std::string::npos) {
-    return ReadMiddleburyCalibration(path).stereo;
-  }
-  return ReadStereoCalibration(path);
+  return first.find("cam0") != std::string::npos && first.find('=') != std::string::npos;
+}
+
+StereoCalibration ReadAnyStereoCalibration(const std::string& path) {
+  if (!std::filesystem::exists(path)) Fail(path, "", "file does not exist or cannot be read");
+  return IsMiddleburyCalibration(path) ? ReadMiddleburyCalibration(path).stereo : ReadStereoCalibration(path);
 }
 
 }  // namespace saccade

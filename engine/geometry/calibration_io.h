@@ -49,6 +49,9 @@ struct MiddleburyCalibration {
 
 MiddleburyCalibration ReadMiddleburyCalibration(const std::string& path);
 
+/// True when the file is a Middlebury calib.txt (its first non-empty line is "cam0=...").
+bool IsMiddleburyCalibration(const std::string& path);
+
 /// Reads a stereo calibration in either format: OpenCV YAML/XML, or Middlebury calib.txt
 /// (recognised by its "cam0=" line).
 StereoCalibration ReadAnyStereoCalibration(const std::string& path);
