@@ -20,7 +20,7 @@ enum class PointSource : int { kHarris = 0, kMser = 1 };
 
 struct InterestPointOptions {
   int harris_max_corners = 2000;   ///< at most this many corners per image
-  double harris_quality = 0.0015;  ///< minimum corner response relative to the strongest
+  double harris_quality = 0.0008;  ///< minimum corner response relative to the strongest
   double harris_min_distance = 4;  ///< pixels between corners
   int harris_block_size = 3;       ///< neighbourhood of the structure tensor
   double harris_k = 0.04;          ///< Harris detector free parameter

@@ -45,11 +45,13 @@ double Zncc(const cv::Mat& a, const cv::Mat& b) {
 }
 
 /// Offset (pixels, along `dir`) in [-range, range] at which a half patch of the left image best
-/// matches the right image, by ZNCC at half-pixel steps. The half patch is the set of window
+/// matches the right image, by ZNCC at half-pixel steps; `peak_margin` is how much that best
+/// correlation exceeds the best one at least `peak_distance` pixels away from it. The half patch is the set of window
 /// pixels (u, v) (u along the epipolar direction, v across it) with side * v > 0 when
 /// `split_across`, else side * u > 0.
 double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr, cv::Point2f dir,
-                       int h, int side, bool split_across, double range, double* best_zncc) {
+                       int h, int side, bool split_across, double range, double peak_distance, double* best_zncc,
+                       double* peak_margin) {
   const cv::Point2f across(-dir.y, dir.x);
   std::vector<cv::Point2f> offsets;
   for (int v = -h; v <= h; ++v) {
@@ -75,6 +77,7 @@ double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right
   double va = 0;
   for (float v : a) va += (v - ma) * (v - ma);
   double best = -2, best_offset = 0;
+  std::vector<std::pair<double, double>> profile;
   for (double s = -range; s <= range + 1e-9; s += 0.5) {
     const cv::Point2f c = pr + static_cast<float>(s) * dir;
     double mb = 0;
@@ -92,12 +95,17 @@ double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right
       cov += (a[k] - ma) * (b[k] - mb);
     }
     const double z = va > 1e-6 && vb > 1e-6 ? cov / std::sqrt(va * vb) : -1;
+    profile.emplace_back(s, z);
     if (z > best) {
       best = z;
       best_offset = s;
     }
   }
   *best_zncc = best;
+  double second = -2;
+  for (auto [s, z] : profile)
+    if (std::abs(s - best_offset) >= peak_distance) second = std::max(second, z);
+  *peak_margin = best - second;
   return best_offset;
 }
 
@@ -111,6 +119,10 @@ void StereoMatchOptions::Check() const {
   if (zncc_half_window < 1 || zncc_half_window > 15)
     throw std::invalid_argument("stereo matching: zncc_half_window in [1, 15]");
   if (!(min_zncc >= -1 && min_zncc <= 1)) throw std::invalid_argument("stereo matching: min_zncc in [-1, 1]");
+  if (!(min_half_peak_margin >= 0 && min_half_peak_margin < 2))
+    throw std::invalid_argument("stereo matching: min_half_peak_margin in [0, 2)");
+  if (!(half_peak_distance > 0 && half_peak_distance <= 3))
+    throw std::invalid_argument("stereo matching: half_peak_distance in (0, 3]");
   if (!(max_reprojection_error > 0)) throw std::invalid_argument("stereo matching: max_reprojection_error must be > 0");
   if (min_support < 0) throw std::invalid_argument("stereo matching: min_support must be >= 0");
   if (!(support_radius > 0)) throw std::invalid_argument("stereo matching: support_radius must be > 0");
@@ -161,6 +173,7 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     int index = -1;
     float d1 = std::numeric_limits<float>::max(), d2 = std::numeric_limits<float>::max();
     Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  // epipolar direction in the right image
+    Eigen::Vector2d origin = Eigen::Vector2d::Zero();      // a point of the epipolar line (undistorted)
   };
   std::vector<Best> best(left.keypoints.size());
   std::vector<float> right_best(right.keypoints.size(), std::numeric_limits<float>::max());
@@ -183,6 +196,7 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     const auto hi = std::upper_bound(sorted_y.begin(), sorted_y.end(), yhi);
     Best& bi = best[i];
     bi.direction = dir;
+    bi.origin = a;
     bool any = false;
     const float* dl = left.descriptors.ptr<float>(static_cast<int>(i));
     for (auto it = lo; it != hi; ++it) {
@@ -221,6 +235,14 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     m.right = bi.index;
     m.left_px = left.keypoints[i].pt;
     m.right_px = right.keypoints[static_cast<size_t>(bi.index)].pt;
+    if (options.snap_to_epipolar) {
+      // The right point as detected lies up to epipolar_band off the line; only points on the line
+      // are images of the left point's ray, so the refinement starts from the foot of the perpendicular.
+      const Eigen::Vector2d& ru = right_u[static_cast<size_t>(bi.index)];
+      const Eigen::Vector2d foot = bi.origin + bi.direction * (ru - bi.origin).dot(bi.direction);
+      const auto px = g.right.Project({(foot.x() - kr.cx) / kr.fx, (foot.y() - kr.cy) / kr.fy, 1.0});
+      if (px) m.right_px = cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()));
+    }
     m.descriptor_distance = bi.d1;
     if (options.zncc_check || options.subpixel) {
       const cv::Mat lp = Patch(left.gray, m.left_px, h);
@@ -255,11 +277,15 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
       const int hw = options.edge_half_window;
       bool edge = false;
       for (bool split_across : {false, true}) {
-        double za = 0, zb = 0;
-        const double a =
-            HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, 1, split_across, 3.0, &za);
-        const double b =
-            HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, -1, split_across, 3.0, &zb);
+        double za = 0, zb = 0, da = 0, db = 0;
+        const double a = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, 1, split_across, 3.0,
+                                         options.half_peak_distance, &za, &da);
+        const double b = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, -1, split_across, 3.0,
+                                         options.half_peak_distance, &zb, &db);
+        // A half whose correlation has no distinct peak along the line (an edge parallel to it, or
+        // no texture: the aperture problem) cannot vouch for the disparity; at a T-junction of an
+        // object's outline with a background edge it is the background half.
+        edge = edge || std::min(da, db) < options.min_half_peak_margin;
         // At a silhouette the background half finds its match far away (or nowhere): it neither
         // agrees on the offset nor correlates well nearby.
         edge = edge || std::abs(a - b) > options.max_half_disagreement || std::min(za, zb) < options.min_half_zncc;

@@ -7,9 +7,11 @@
 // into the right image, in undistorted coordinates): this uses the calibration directly and works
 // for verging, unrectified pairs as well as rectified ones. Among the candidates, the SIFT
 // descriptor distance decides, with Lowe's ratio test and a mutual (one-to-one) check. Each match
-// is then verified by the zero-mean normalised cross-correlation (ZNCC) of small patches and
-// refined to sub-pixel precision along the epipolar line (parabola through the ZNCC peak), and
-// triangulated; a point whose reprojection error is too large is dropped.
+// is then moved onto the epipolar line (the detected right point lies up to the band off it),
+// verified by the zero-mean normalised cross-correlation (ZNCC) of small patches, refined to
+// sub-pixel precision along the line (parabola through the ZNCC peak), checked for a depth edge
+// (the two halves of a patch must each pin the same disparity) and triangulated; a point whose
+// reprojection error is too large is dropped.
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -31,13 +33,21 @@ struct StereoMatchOptions {
   int zncc_half_window = 3;              ///< patch of (2h+1)^2 pixels
   double min_zncc = 0.8;                 ///< smallest accepted correlation
   bool subpixel = true;                  ///< refine the right point along the epipolar line
+  bool snap_to_epipolar = true;          ///< start that refinement on the line, not at the detected point
   /// Depth-edge check: the best offsets along the epipolar line of the two halves of a
   /// (2 * edge_half_window + 1)^2 patch, split across the line, must agree within
   /// `max_half_disagreement` pixels. At an occlusion contour each half follows its own surface and
   /// the "corner" seen there is no point of either; such matches are dropped. 0 disables it.
   int edge_half_window = 5;
   double max_half_disagreement = 1.0;
-  double min_half_zncc = 0.6;           ///< and each half must correlate at least this well near the match
+  double min_half_zncc = 0.6;  ///< and each half must correlate at least this well near the match
+  /// and each half's correlation peak must stand `min_half_peak_margin` above its best correlation
+  /// `half_peak_distance` or more pixels away along the line (the search spans +-3 pixels): a half
+  /// whose correlation is flat along the line (an edge parallel to it, or no texture: the aperture
+  /// problem) cannot pin the disparity and does not vouch for the match. At the T-junction of an
+  /// object's outline with a background edge that runs along the line, it is the background half.
+  double min_half_peak_margin = 0.05;
+  double half_peak_distance = 2.5;      ///< pixels
   double max_reprojection_error = 1.0;  ///< pixels, in either image, after triangulation
   /// Disparity-gradient support (after Pollard, Mayhew & Frisby 1985): a match needs at least
   /// `min_support` other matches within `support_radius` pixels whose disparity gradient with it,

@@ -147,12 +147,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
   std::printf("[ measured ] objects filling the foveal view: %zu; mean points foveal %.1f, peripheral %.1f (%.1fx)\n",
               t.foveal_points.size(), mean(t.foveal_points), mean(t.peripheral_points),
               mean(t.foveal_points) / std::max(1.0, mean(t.peripheral_points)));
-  // The perception issue asks for 97 % correct matches; 96.3 % is reached (91.2 % on objects).
-  // This floor guards what is reached until the rest is closed.
-  constexpr double kMatchTarget = 0.97, kMatchFloor = 0.95;
-  std::printf("[ measured ] match target %.0f %%: %s\n", 100 * kMatchTarget,
-              match_rate >= kMatchTarget ? "met" : "NOT met");
-  EXPECT_GE(match_rate, kMatchFloor);
+  EXPECT_GE(match_rate, 0.97);
   EXPECT_GE(purity, 0.90);
   EXPECT_GE(found, 0.85);
   EXPECT_GE(t.foveal_points.size(), 6u);

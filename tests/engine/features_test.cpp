@@ -164,6 +164,103 @@ TEST(StereoMatcher, MatchesAVergingPairAndTriangulatesTheTrueDepth) {
   EXPECT_LE(report.triangulated, report.after_zncc);
 }
 
+/// The verging pair of the test above: eyes 93 mm apart, each turned 2.7 degrees inwards.
+StereoGeometry VergingPair() {
+  StereoGeometry g;
+  g.left = PinholeCamera(Intrinsics(533));
+  g.right = PinholeCamera(Intrinsics(533));
+  Isometry3d world_from_left = Isometry3d::Identity(), world_from_right = Isometry3d::Identity();
+  world_from_left.linear() = Eigen::AngleAxisd(0.047, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  world_from_left.translation() = Eigen::Vector3d(-0.0465, 0, 0);
+  world_from_right.linear() = Eigen::AngleAxisd(-0.047, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  world_from_right.translation() = Eigen::Vector3d(0.0465, 0, 0);
+  g.right_from_left = world_from_right.inverse() * world_from_left;
+  return g;
+}
+
+TEST(StereoMatcher, RightPointsLieOnTheEpipolarLinesOfTheirLeftPoints) {
+  // The detected right corner may lie up to the epipolar band off the line; the matcher moves it
+  // onto the line before refining, so that both ends are images of one ray.
+  const StereoGeometry g = VergingPair();
+  const cv::Mat left = Texture({640, 480}, 5);
+  const cv::Mat right = RightView(left, g, 0.9);
+  const StereoMatchReport report = MatchStereo(ExtractFeatures(left, {}), ExtractFeatures(right, {}), g, {});
+  ASSERT_GT(report.matches.size(), 150u);
+  const Eigen::Vector3d t = g.right_from_left.translation();
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  const Eigen::Matrix3d essential = tx * g.right_from_left.linear();
+  double worst = 0;
+  for (const auto& m : report.matches) {
+    const Eigen::Vector2d nl = g.left.PixelToNormalized({m.left_px.x, m.left_px.y});
+    const Eigen::Vector2d nr = g.right.PixelToNormalized({m.right_px.x, m.right_px.y});
+    const Eigen::Vector3d line = essential * Eigen::Vector3d(nl.x(), nl.y(), 1);  // in the right image
+    const double pixels = 533 * std::abs(line.dot(Eigen::Vector3d(nr.x(), nr.y(), 1))) / line.head<2>().norm();
+    worst = std::max(worst, pixels);
+  }
+  EXPECT_LT(worst, 0.02) << "pixels off the epipolar line";
+}
+
+TEST(StereoMatcher, DropsJunctionsOfAnOutlineWithABackgroundEdgeAlongTheEpipolarLine) {
+  // A textured board at 0.8 m in front of a backdrop of horizontal stripes at 1.6 m, rectified.
+  // Where the board's vertical sides cross a stripe edge, Harris finds T-junctions: the board
+  // half of their patch pins the board's disparity, the stripe half fits any shift along the line
+  // and so cannot confirm it. Such a "corner" is a point of neither surface, and it slides along
+  // the outline when the board moves: the matcher must drop it.
+  StereoGeometry g;
+  g.left = PinholeCamera(Intrinsics(533));
+  g.right = PinholeCamera(Intrinsics(533));
+  g.right_from_left.translation() = Eigen::Vector3d(-0.093, 0, 0);
+  const cv::Size size(640, 480);
+  cv::Mat backdrop(size, CV_8UC3);
+  std::vector<int> stripe_edges;
+  cv::RNG rng(7);
+  for (int y = 0, k = 0; y < size.height; ++k) {
+    const int h = rng.uniform(14, 30);
+    backdrop.rowRange(y, std::min(y + h, size.height))
+        .setTo(cv::Scalar::all(k % 2 ? 60 + rng.uniform(0, 40) : 170 + rng.uniform(0, 50)));
+    y += h;
+    stripe_edges.push_back(y);
+  }
+  const cv::Mat board = Texture({240, 300}, 11);
+  const int x0 = 200, y0 = 90;
+  const double disparity = 533 * 0.093 / 0.8;  // 62 px; the stripes look the same at any disparity
+  auto view = [&](double shift) {
+    cv::Mat img = backdrop.clone();
+    cv::Mat moved;
+    const cv::Mat a = (cv::Mat_<double>(2, 3) << 1, 0, x0 - shift, 0, 1, y0);
+    cv::warpAffine(board, img, a, size, cv::INTER_CUBIC, cv::BORDER_TRANSPARENT);
+    return img;
+  };
+  const cv::Mat left = view(0), right = view(disparity);
+  const FeatureSet fl = ExtractFeatures(left, {}), fr = ExtractFeatures(right, {});
+  auto junctions = [&](const StereoMatchOptions& options, int* board_matches) {
+    int n = 0;
+    *board_matches = 0;
+    for (const auto& m : MatchStereo(fl, fr, g, options).matches) {
+      const bool on_side = std::abs(m.left_px.x - (x0 - 0.5f)) < 1.5f || std::abs(m.left_px.x - (x0 + 239.5f)) < 1.5f;
+      bool at_edge = false;
+      for (int e : stripe_edges) at_edge = at_edge || std::abs(m.left_px.y - (e - 0.5f)) < 2.5f;
+      n += on_side && at_edge && m.left_px.y > y0 && m.left_px.y < y0 + 300;
+      *board_matches +=
+          m.left_px.x > x0 + 3 && m.left_px.x < x0 + 237 && std::abs((m.left_px.x - m.right_px.x) - disparity) < 1.0;
+    }
+    return n;
+  };
+  StereoMatchOptions without;
+  without.min_half_peak_margin = 0;
+  int board_without = 0, board_with = 0;
+  const int kept_without = junctions(without, &board_without);
+  const int kept_with = junctions({}, &board_with);
+  EXPECT_GE(kept_without, 4) << "the scene must produce junction matches for this test to mean anything";
+  EXPECT_LE(kept_with, kept_without / 10) << kept_without << " without the check";
+  // The board's own texture is still matched. The check has a price: points of this smooth,
+  // blurred texture with a half whose correlation is nearly flat over +-3 px are refused too
+  // (about a quarter of them here).
+  EXPECT_GE(board_with, 0.7 * board_without);
+  EXPECT_GT(board_with, 100);
+}
+
 TEST(StereoMatcher, RefusesImagesThatDoNotFitTheCalibration) {
   StereoGeometry g;
   g.left = PinholeCamera(Intrinsics(533));
