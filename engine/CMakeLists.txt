@@ -4,6 +4,7 @@ add_library(saccade_engine STATIC
   geometry/camera.cpp
   geometry/calibration_io.cpp
   geometry/head_model.cpp
+  geometry/gaze.cpp
   geometry/rigid.cpp
   geometry/stereo.cpp
   geometry/stereo_calibrator.cpp
@@ -13,6 +14,7 @@ add_library(saccade_engine STATIC
   hypotheses/xmeans.cpp
   hypotheses/hypotheses.cpp
   hypotheses/perception.cpp
+  session/look.cpp
   util/pfm.cpp
   util/data_dir.cpp
 )

@@ -146,6 +146,22 @@ Isometry3d HeadModel::BaseFromLink(const std::string& link, const JointState& q)
   return t;
 }
 
+Isometry3d HeadModel::BaseFromLink(const std::string& link, const JointState& q,
+                                   std::vector<JointAxisInBase>* axes) const {
+  auto it = chains_.find(link);
+  if (it == chains_.end()) throw HeadModelError("head model has no link '" + link + "'");
+  axes->clear();
+  Isometry3d t = Isometry3d::Identity();
+  for (const Step& step : it->second) {
+    t = t * step.origin;
+    if (step.joint >= 0) {
+      axes->push_back({step.joint, t.linear() * step.axis, t.translation()});
+      t = t * Eigen::AngleAxisd(q[static_cast<size_t>(step.joint)], step.axis);
+    }
+  }
+  return t;
+}
+
 Isometry3d HeadModel::BaseFromCamera(CameraId camera, const JointState& q) const {
   return BaseFromLink(CameraLinkName(camera), q);
 }
@@ -167,7 +183,7 @@ Head LoadHead(const std::string& directory) {
   if (!fs::is_directory(directory)) {
     throw HeadModelError(directory + ": head description directory does not exist");
   }
-  Head head{HeadModel::FromUrdfFile((fs::path(directory) / "head.urdf").string()), {}, {}};
+  Head head{HeadModel::FromUrdfFile((fs::path(directory) / "head.urdf").string()), {}, Isometry3d::Identity()};
   for (CameraId c : kAllCameras) {
     head.intrinsics[static_cast<size_t>(Index(c))] =
         ReadCameraCalibration((fs::path(directory) / (CameraName(c) + ".yml")).string());

@@ -49,6 +49,13 @@ class JointLimitError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// A revolute joint of a chain, expressed in the root frame at some joint state.
+struct JointAxisInBase {
+  int joint = -1;                                    ///< index into JointState
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   ///< unit rotation axis
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< a point on the axis
+};
+
 struct JointLimit {
   double lower = 0;     ///< radians
   double upper = 0;     ///< radians
@@ -76,6 +83,9 @@ class HeadModel {
   /// Pose of a link (e.g. a camera optical frame) in the root frame for joint state q.
   /// Does not check limits. Throws HeadModelError for an unknown link.
   Isometry3d BaseFromLink(const std::string& link, const JointState& q) const;
+  /// The same, and the moving joints of the chain from the root to `link` (root first), for
+  /// Jacobians: a joint turning by dq moves a point p of the link by dq * axis x (p - origin).
+  Isometry3d BaseFromLink(const std::string& link, const JointState& q, std::vector<JointAxisInBase>* axes) const;
   Isometry3d BaseFromCamera(CameraId camera, const JointState& q) const;
   std::array<Isometry3d, kNumCameras> BaseFromCameras(const JointState& q) const;
 

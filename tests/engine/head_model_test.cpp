@@ -182,6 +182,10 @@ TEST(HeadModel, ModelCamerasAreWideAndNarrow) {
   EXPECT_NEAR(head.intrinsics[Index(CameraId::kFovealRight)].fx, 1600, 1);
   EXPECT_EQ(head.intrinsics[Index(CameraId::kFovealRight)].width, 640);
   EXPECT_EQ(head.intrinsics[Index(CameraId::kFovealRight)].height, 480);
+  // A loaded head stands at the world origin until placed (the pose was once left uninitialised).
+  EXPECT_TRUE(head.world_from_base.isApprox(Isometry3d::Identity()));
+  EXPECT_TRUE(
+      head.WorldFromCamera(CameraId::kFovealLeft, {}).isApprox(head.model.BaseFromCamera(CameraId::kFovealLeft, {})));
 }
 
 std::string UrdfWithout(const std::string& joint, const std::string& link = "") {

@@ -1,0 +1,42 @@
+#pragma once
+// One saccade of the teaching procedure (the paper's section IV): from the head's current posture,
+// solve the gaze that centres a target in both foveal cameras, move the head there and grab the
+// four images again. The target is a world point or a hypothesis's centroid (the paper's eq. 1).
+// Works over the ports only, so the same code drives the simulated head and a real one.
+
+#include <string>
+
+#include "engine/geometry/gaze.h"
+#include "engine/hypotheses/hypotheses.h"
+#include "engine/session/ports.h"
+
+namespace saccade {
+
+struct LookOptions {
+  GazeOptions gaze;
+  /// When the target cannot be centred, still move to the best posture found if the target is in
+  /// front of both foveal cameras there (it is then near the centre); otherwise stay.
+  bool move_when_unreachable = true;
+};
+
+struct LookReport {
+  bool ok = false;                                   ///< the target was centred and the new frames were grabbed
+  std::string error;                                 ///< why not (unreachable target, refused move, lost camera)
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< world frame
+  JointState before{};                               ///< posture before the saccade
+  GazeSolution gaze;                                 ///< the solved posture and its residual
+  bool moved = false;                                ///< the head was commanded (and reached gaze.joints)
+  HeadMoveResult move;                               ///< duration of the saccade (by the head's velocity limits)
+  FrameResult frames;                                ///< the four images after the saccade (when grabbed)
+};
+
+/// Saccade to a world point.
+LookReport LookAt(const Head& head, HeadActuator& actuator, FrameSource& cameras, const Eigen::Vector3d& target,
+                  const LookOptions& options = {});
+
+/// Saccade to the centroid of the hypothesis with id `hypothesis_id`; a missing id is reported
+/// in the error, naming the ids there are.
+LookReport LookAtHypothesis(const Head& head, HeadActuator& actuator, FrameSource& cameras,
+                            const HypothesisReport& hypotheses, int hypothesis_id, const LookOptions& options = {});
+
+}  // namespace saccade
