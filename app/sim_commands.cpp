@@ -5,16 +5,20 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <tuple>
 
 #include "app/commands.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
 #include "devices/sim/teacher.h"
 #include "engine/geometry/head_model.h"
 #include "engine/geometry/stereo.h"
 #include "engine/hypotheses/perception.h"
+#include "engine/session/look.h"
 #include "engine/util/data_dir.h"
 
 namespace saccade::app {
@@ -269,6 +273,127 @@ void RunHypotheses(const std::string& scene_path, const std::string& joints, con
               fs::absolute(out_dir).string().c_str());
 }
 
+Eigen::Vector3d ParsePoint(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--at: '" + item + "' is not a number");
+    }
+  }
+  if (v.size() != 3) throw std::invalid_argument("--at: expected X,Y,Z in metres (world frame)");
+  const Eigen::Vector3d p(v[0], v[1], v[2]);
+  if (!p.allFinite()) throw std::invalid_argument("--at: the point must be finite");
+  return p;
+}
+
+/// An image with the gaze target marked: a cross at the principal point (where the target
+/// should be), a ring at the target's projection and the distance between them.
+cv::Mat MarkTarget(const cv::Mat& image, const Head& head, CameraId camera, const JointState& q,
+                   const Eigen::Vector3d& target) {
+  cv::Mat out = image.clone();
+  const auto& k = head.intrinsics[static_cast<size_t>(Index(camera))];
+  const cv::Point2d centre(k.cx, k.cy);
+  cv::drawMarker(out, centre, {255, 255, 0}, cv::MARKER_CROSS, 24, 1, cv::LINE_AA);
+  const auto px = head.Camera(camera).Project(head.WorldFromCamera(camera, q).inverse() * target, 1e-6);
+  std::string text = "target behind the camera";
+  if (px) {
+    const cv::Point2d at(px->x(), px->y());
+    cv::circle(out, at, 9, {0, 0, 0}, 3, cv::LINE_AA);
+    cv::circle(out, at, 9, {0, 0, 255}, 1, cv::LINE_AA);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "target %.2f px from centre", cv::norm(at - centre));
+    text = buf;
+  }
+  cv::putText(out, CameraName(camera) + ": " + text, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 3, cv::LINE_AA);
+  cv::putText(out, CameraName(camera) + ": " + text, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1,
+              cv::LINE_AA);
+  return out;
+}
+
+void RunLook(const std::string& scene_path, const std::string& joints, const std::string& head_dir,
+             const std::string& at, int hypothesis_id, const std::string& out_dir) {
+  if (at.empty() == (hypothesis_id < 0))
+    throw std::invalid_argument("give exactly one of --at X,Y,Z and --hypothesis N");
+  const std::optional<Eigen::Vector3d> point = at.empty() ? std::nullopt : std::optional(ParsePoint(at));
+  Head head = LoadHead(head_dir);
+  sim::LoadedScene scene = sim::LoadSceneFile(scene_path, head.model);
+  const JointState start = ChosenJoints(joints, scene.scene, head.model);
+  head.world_from_base = scene.scene.WorldFromHeadBase();
+  sim::SceneRenderer renderer(scene, head);
+  sim::SimHead actuator(head.model, start);
+  sim::SimCameras cameras(renderer, actuator, false);
+  fs::create_directories(out_dir);
+  const FrameResult before = cameras.Grab();
+  if (!before.ok) throw std::runtime_error(before.error);
+  const auto& images = before.frames.images;
+  LookReport look;
+  json hypothesis_json = nullptr;
+  if (hypothesis_id >= 0) {
+    const StereoGeometry peripheral = HeadStereo(head, start, false);
+    const PeripheralPerception p = PerceivePeripheral(images[Index(CameraId::kPeripheralLeft)],
+                                                      images[Index(CameraId::kPeripheralRight)], peripheral, {});
+    WritePng(fs::path(out_dir) / "peripheral_left_before.png",
+             DrawHypotheses(images[Index(CameraId::kPeripheralLeft)], p.cloud.stereo, p.hypotheses.hypotheses,
+                            p.hypotheses.table.points, peripheral.left, peripheral.world_from_left));
+    look = LookAtHypothesis(head, actuator, cameras, p.hypotheses, hypothesis_id);
+    for (const auto& h : p.hypotheses.hypotheses)
+      if (h.id == hypothesis_id) hypothesis_json = HypothesisJson(h, p.cloud.stereo);
+    if (hypothesis_json.is_null()) throw std::invalid_argument(scene_path + ": " + look.error);
+  } else {
+    const Eigen::Vector3d target = *point;
+    WritePng(fs::path(out_dir) / "peripheral_left_before.png",
+             MarkTarget(images[Index(CameraId::kPeripheralLeft)], head, CameraId::kPeripheralLeft, start, target));
+    look = LookAt(head, actuator, cameras, target);
+  }
+  // The views where the head ended: after the saccade, or where it stayed.
+  const FrameResult& after = look.frames.ok ? look.frames : before;
+  json target_px = json::object();
+  for (CameraId c : kAllCameras) {
+    WritePng(fs::path(out_dir) / (CameraName(c) + ".png"),
+             MarkTarget(after.frames.images[static_cast<size_t>(Index(c))], head, c, actuator.State(), look.target));
+    const auto px = head.Camera(c).Project(head.WorldFromCamera(c, actuator.State()).inverse() * look.target, 1e-6);
+    target_px[CameraName(c)] = px ? json{px->x(), px->y()} : json(nullptr);
+  }
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  const json doc = {{"scene", scene_path},
+                    {"frame", "world: x forward from the head, y left, z up, table top at z = 0; metres"},
+                    {"target", Vec(look.target)},
+                    {"hypothesis", hypothesis_json},
+                    {"joint_names", JointNames()},
+                    {"joints_before", look.before},
+                    {"joints_solved", look.gaze.joints},
+                    {"joints_after", actuator.State()},
+                    {"reachable", look.gaze.reachable},
+                    {"moved", look.moved},
+                    {"message", look.error},
+                    {"residual_px",
+                     {{"foveal_left", finite_or_null(look.gaze.residual_px[0])},
+                      {"foveal_right", finite_or_null(look.gaze.residual_px[1])}}},
+                    {"target_px", target_px},
+                    {"saccade_duration_s", look.move.duration_s},
+                    {"solve_ms", look.gaze.ms},
+                    {"iterations", look.gaze.iterations}};
+  std::ofstream(fs::path(out_dir) / "look.json") << doc.dump(1) << "\n";
+  if (!look.gaze.reachable) {
+    throw std::runtime_error("target (" + std::to_string(look.target.x()) + ", " + std::to_string(look.target.y()) +
+                             ", " + std::to_string(look.target.z()) + ") is unreachable: " + look.error +
+                             (look.moved ? "; the head moved to the best posture found" : "; the head did not move") +
+                             " (see " + (fs::path(out_dir) / "look.json").string() + ")");
+  }
+  if (!look.ok) throw std::runtime_error(look.error);
+  std::printf(
+      "looked at (%.3f, %.3f, %.3f): %.3f / %.3f px from the foveal centres, saccade %.0f ms, IK %.2f ms; "
+      "images and look.json in %s\n",
+      look.target.x(), look.target.y(), look.target.z(), look.gaze.residual_px[0], look.gaze.residual_px[1],
+      1000 * look.move.duration_s, look.gaze.ms, fs::absolute(out_dir).string().c_str());
+}
+
 }  // namespace
 
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
@@ -301,6 +426,24 @@ void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
     sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
     sub->add_option("--out", *out, "scene file to write")->required();
     commands.push_back({sub, [=] { RunMove(*scene, *object, *seed, *head, *out); }});
+  }
+  {
+    auto* sub = app.add_subcommand("look", "Saccade: centre a point or a hypothesis in both foveal cameras");
+    auto scene = std::make_shared<std::string>(DefaultScene());
+    auto joints = std::make_shared<std::string>();
+    auto head = std::make_shared<std::string>(DefaultHeadDirectory());
+    auto at = std::make_shared<std::string>();
+    auto hypothesis = std::make_shared<int>(-1);
+    auto out = std::make_shared<std::string>("saccade-look");
+    sub->add_option("--scene", *scene, "scene file (JSON)")->capture_default_str();
+    sub->add_option("--joints", *joints, "7 joint angles in radians to start from (default: the scene's)");
+    sub->add_option("--head", *head, "head description directory (URDF + calibration)")->capture_default_str();
+    auto* at_opt = sub->add_option("--at", *at, "target X,Y,Z in metres, world frame");
+    sub->add_option("--hypothesis", *hypothesis, "id of a peripheral hypothesis (see `saccade hypotheses`)")
+        ->excludes(at_opt)
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--out", *out, "output directory")->capture_default_str();
+    commands.push_back({sub, [=] { RunLook(*scene, *joints, *head, *at, *hypothesis, *out); }});
   }
 }
 

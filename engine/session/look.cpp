@@ -11,8 +11,7 @@ LookReport LookAt(const Head& head, HeadActuator& actuator, FrameSource& cameras
   report.target = target;
   report.before = actuator.State();
   report.gaze = SolveGaze(head, report.before, target, options.gaze);
-  const bool usable =
-      report.gaze.reachable || (options.move_when_unreachable && std::isfinite(report.gaze.max_residual_px));
+  const bool usable = report.gaze.reachable || report.gaze.max_residual_px <= options.move_when_unreachable_within_px;
   if (!report.gaze.reachable) report.error = report.gaze.message;
   if (!usable) return report;
   report.move = actuator.MoveTo(report.gaze.joints);

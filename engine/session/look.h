@@ -14,9 +14,10 @@ namespace saccade {
 
 struct LookOptions {
   GazeOptions gaze;
-  /// When the target cannot be centred, still move to the best posture found if the target is in
-  /// front of both foveal cameras there (it is then near the centre); otherwise stay.
-  bool move_when_unreachable = true;
+  /// When the target cannot be centred, still move to the best posture found if it brings the
+  /// target within this many pixels of both foveal centres (inside the foveal images, so the
+  /// object is seen there); otherwise stay. 0 never moves for an unreachable target.
+  double move_when_unreachable_within_px = 200;
 };
 
 struct LookReport {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end test of `saccade render` and `saccade move`: outputs exist and make sense, bad
+# End-to-end test of `saccade render`, `move`, `hypotheses` and `look`: outputs exist and make sense, bad
 # input gives a clear message and a non-zero exit. Usage: cli_test.sh SACCADE_BINARY SOURCE_DIR
 set -u
 saccade="$1"
@@ -80,6 +80,47 @@ assert d["foveal"]["hypothesis"]["kind"] == "foveal"
 assert d["foveal"]["points"] > d["peripheral"]["points"] * 0.5
 PY
 if "$saccade" hypotheses --scene "$work/broken.json" --out "$work/bad" >"$work/err.txt" 2>&1; then fail "broken scene accepted by hypotheses"; fi
+
+# look: a saccade to a point and to a hypothesis; the target ends at both foveal centres.
+"$saccade" look --scene "$src/assets/scenes/default.json" --at 0.9,0.1,0.08 --out "$work/look" >"$work/out.txt" 2>&1 ||
+  fail "look --at failed: $(cat "$work/out.txt")"
+for cam in peripheral_left_before peripheral_left peripheral_right foveal_left foveal_right; do
+  [ -s "$work/look/$cam.png" ] || fail "look: missing $cam.png"
+done
+python3 - "$work/look/look.json" <<'PY' || fail "look.json is wrong"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["reachable"] and d["moved"], d
+assert d["target"] == [0.9, 0.1, 0.08]
+for cam in ("foveal_left", "foveal_right"):
+    assert d["residual_px"][cam] < 0.5, d["residual_px"]
+    x, y = d["target_px"][cam]
+    assert abs(x - 319.5) < 0.5 and abs(y - 239.5) < 0.5, (x, y)
+assert d["joints_after"] == d["joints_solved"] and d["joints_after"] != d["joints_before"]
+assert 0 < d["saccade_duration_s"] < 2
+PY
+"$saccade" hypotheses --scene "$src/assets/scenes/default.json" --out "$work/hyp2" >/dev/null 2>&1
+first=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['peripheral']['hypotheses'][0]['id'])" "$work/hyp2/hypotheses.json")
+"$saccade" look --scene "$src/assets/scenes/default.json" --hypothesis "$first" --out "$work/lookh" >"$work/out.txt" 2>&1 ||
+  fail "look --hypothesis failed: $(cat "$work/out.txt")"
+python3 - "$work/lookh/look.json" "$work/hyp2/hypotheses.json" "$first" <<'PY' || fail "look --hypothesis did not look at the centroid"
+import json, sys
+d, h = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+hyp = [x for x in h["peripheral"]["hypotheses"] if x["id"] == int(sys.argv[3])][0]
+assert d["hypothesis"]["id"] == hyp["id"]
+assert all(abs(a - b) < 1e-9 for a, b in zip(d["target"], hyp["centroid"])), (d["target"], hyp["centroid"])
+assert d["reachable"] and d["residual_px"]["foveal_left"] < 0.5
+PY
+# Unreachable (behind the head): reported, non-zero exit, the JSON says so.
+if "$saccade" look --at -1,0.3,0.5 --out "$work/lookbad" >"$work/err.txt" 2>&1; then fail "unreachable target accepted"; fi
+grep -q "unreachable" "$work/err.txt" || fail "unreachable target not reported: $(cat "$work/err.txt")"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert not d['reachable'] and not d['moved']" \
+  "$work/lookbad/look.json" || fail "look.json of an unreachable target is wrong"
+if "$saccade" look --hypothesis 999 --out "$work/lookbad" >"$work/err.txt" 2>&1; then fail "missing hypothesis accepted"; fi
+grep -q "no hypothesis 999" "$work/err.txt" || fail "missing hypothesis not reported: $(cat "$work/err.txt")"
+if "$saccade" look --at 1,2 --out "$work/lookbad" >"$work/err.txt" 2>&1; then fail "--at 1,2 accepted"; fi
+grep -q "X,Y,Z" "$work/err.txt" || fail "--at message: $(cat "$work/err.txt")"
+if "$saccade" look --out "$work/lookbad" >"$work/err.txt" 2>&1; then fail "look without a target accepted"; fi
 
 "$saccade" --version | grep -q "saccade" || fail "--version"
 if [ "$failures" -eq 0 ]; then echo "cli tests: all passed"; exit 0; fi

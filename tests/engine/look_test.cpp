@@ -112,6 +112,35 @@ TEST(Look, StaysForATargetBehindTheHeadAndReportsIt) {
   EXPECT_EQ(actuator.State(), rig.start);
 }
 
+TEST(Look, MovesToTheBestPostureOnlyWhenItBringsTheTargetNearTheFovealCentres) {
+  const Rig rig;
+  {
+    // Behind and to the left: the best posture leaves the target far outside the foveal images.
+    FakeHead actuator(rig.head.model, rig.start);
+    FakeCameras cameras(actuator);
+    const LookReport r = LookAt(rig.head, actuator, cameras, {-1.0, 0.3, 0.5});
+    EXPECT_FALSE(r.ok);
+    EXPECT_GT(r.gaze.max_residual_px, 200);
+    EXPECT_FALSE(r.moved);
+    EXPECT_EQ(actuator.moves, 0);
+  }
+  {
+    // Three solver iterations and an impossible tolerance: unreachable, but nearly centred.
+    FakeHead actuator(rig.head.model, rig.start);
+    FakeCameras cameras(actuator);
+    LookOptions options;
+    options.gaze.max_iterations = 3;
+    options.gaze.tolerance_px = options.gaze.reachable_px = 1e-12;
+    const LookReport r = LookAt(rig.head, actuator, cameras, {0.9, 0.3, 0.05}, options);
+    EXPECT_FALSE(r.ok);
+    EXPECT_FALSE(r.gaze.reachable);
+    EXPECT_LT(r.gaze.max_residual_px, 200);
+    EXPECT_TRUE(r.moved);
+    EXPECT_EQ(cameras.grabs, 1);
+    EXPECT_NE(r.error, "");
+  }
+}
+
 TEST(Look, ReportsARefusedMoveAndALostCamera) {
   const Rig rig;
   FakeHead actuator(rig.head.model, rig.start);
