@@ -15,6 +15,7 @@ add_library(saccade_engine STATIC
   hypotheses/hypotheses.cpp
   hypotheses/perception.cpp
   session/look.cpp
+  validation/validation.cpp
   util/pfm.cpp
   util/data_dir.cpp
 )

@@ -12,7 +12,7 @@ saccade_test(saccade_engine_tests
   SOURCES engine/camera_test.cpp engine/calibration_io_test.cpp engine/head_model_test.cpp
           engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/stereo_calibrator_test.cpp
           engine/hypotheses_test.cpp engine/gaze_test.cpp
-          engine/look_test.cpp
+          engine/look_test.cpp engine/validation_test.cpp
   LIBS saccade_engine LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
@@ -31,6 +31,7 @@ if(SACCADE_BUILD_DEVICES)
     LIBS saccade_sim_core LABELS devices)
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
+            devices/validation_sim_test.cpp
     LIBS saccade_sim LABELS display)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})

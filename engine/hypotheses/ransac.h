@@ -2,10 +2,11 @@
 // RANSAC (Fischler & Bolles 1981) over small estimator classes, in the manner of COLMAP's
 // estimators/ and PCL's sample_consensus models. An estimator declares
 //   using Model = ...;
+//   using Datum = ...;                                      // optional; Eigen::Vector3d if absent
 //   static constexpr int kSampleSize;                       // minimal sample
-//   bool Fit(const std::array<Eigen::Vector3d, kSampleSize>&, Model*) const;   // false: degenerate
-//   double Residual(const Model&, const Eigen::Vector3d&) const;               // metres
-//   bool Refine(const std::vector<Eigen::Vector3d>& inliers, Model*) const;    // least squares
+//   bool Fit(const std::array<Datum, kSampleSize>&, Model*) const;   // false: degenerate
+//   double Residual(const Model&, const Datum&) const;               // metres
+//   bool Refine(const std::vector<Datum>& inliers, Model*) const;    // least squares
 // and Ransac() returns the model with the largest consensus, refined on all its inliers.
 // The number of trials adapts to the inlier ratio found so far (for the requested confidence).
 
@@ -39,6 +40,17 @@ struct RansacOptions {
   }
 };
 
+/// The data an estimator fits: its `Datum` type, or a 3-D point.
+template <typename Estimator>
+struct RansacDatum {
+  using type = Eigen::Vector3d;
+};
+template <typename Estimator>
+requires requires { typename Estimator::Datum; }
+struct RansacDatum<Estimator> {
+  using type = typename Estimator::Datum;
+};
+
 template <typename Model>
 struct RansacReport {
   bool success = false;
@@ -49,10 +61,12 @@ struct RansacReport {
 };
 
 template <typename Estimator>
-RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator, const std::vector<Eigen::Vector3d>& points,
+RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator,
+                                               const std::vector<typename RansacDatum<Estimator>::type>& points,
                                                const RansacOptions& options) {
   options.Check();
   using Model = typename Estimator::Model;
+  using Datum = typename RansacDatum<Estimator>::type;
   constexpr int k = Estimator::kSampleSize;
   const auto t0 = std::chrono::steady_clock::now();
   RansacReport<Model> report;
@@ -73,7 +87,7 @@ RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator, const
         for (int j = 0; j < i; ++j) fresh = fresh && index[static_cast<size_t>(j)] != index[static_cast<size_t>(i)];
       }
     }
-    std::array<Eigen::Vector3d, k> sample;
+    std::array<Datum, k> sample;
     for (int i = 0; i < k; ++i)
       sample[static_cast<size_t>(i)] = points[static_cast<size_t>(index[static_cast<size_t>(i)])];
     Model model;
@@ -87,7 +101,7 @@ RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator, const
       // while that gains inliers; a minimal sample of noisy points rarely fits a curved surface
       // well enough on its own.
       for (int step = 0; step < options.local_optimisation_steps; ++step) {
-        std::vector<Eigen::Vector3d> in;
+        std::vector<Datum> in;
         in.reserve(inliers.size());
         for (int i : inliers) in.push_back(points[static_cast<size_t>(i)]);
         Model refined = model;
@@ -113,7 +127,7 @@ RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator, const
   }
   if (static_cast<int>(best_inliers.size()) < options.min_inliers) return report;
   // Refine on the inliers, then re-collect them once with the refined model.
-  std::vector<Eigen::Vector3d> in;
+  std::vector<Datum> in;
   for (int i : best_inliers) in.push_back(points[static_cast<size_t>(i)]);
   Model refined = best;
   if (estimator.Refine(in, &refined)) {

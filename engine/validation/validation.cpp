@@ -1,0 +1,264 @@
+#include "engine/validation/validation.h"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <limits>
+#include <opencv2/features2d.hpp>
+#include <stdexcept>
+
+#include "engine/hypotheses/perception.h"
+
+namespace saccade {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
+
+bool UmeyamaFit(const std::vector<const PointPair*>& pairs, Isometry3d* motion) {
+  if (pairs.size() < 3) return false;
+  Eigen::Matrix3Xd src(3, pairs.size()), dst(3, pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    src.col(static_cast<Eigen::Index>(i)) = pairs[i]->before;
+    dst.col(static_cast<Eigen::Index>(i)) = pairs[i]->after;
+  }
+  const Eigen::Matrix4d m = Eigen::umeyama(src, dst, false);
+  if (!m.allFinite()) return false;
+  motion->matrix() = m;
+  return true;
+}
+
+}  // namespace
+
+FeatureCloud FeatureCloud::FromStereo(const StereoCloud& cloud) {
+  FeatureCloud out;
+  const auto& matches = cloud.stereo.matches;
+  out.world.reserve(matches.size());
+  out.in_camera.reserve(matches.size());
+  out.image.reserve(matches.size());
+  out.descriptors.create(static_cast<int>(matches.size()), cloud.left.descriptors.cols, CV_32F);
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const StereoMatch& m = matches[i];
+    out.world.push_back(m.point_in_world);
+    out.in_camera.push_back(m.point_in_left);
+    out.image.push_back(m.left_px);
+    cloud.left.descriptors.row(m.left).copyTo(out.descriptors.row(static_cast<int>(i)));
+  }
+  return out;
+}
+
+void DescriptorMatchOptions::Check() const {
+  if (!(ratio > 0 && ratio <= 1)) throw std::invalid_argument("feature matching: ratio must be in (0, 1]");
+  if (!(max_descriptor_distance > 0)) throw std::invalid_argument("feature matching: max_descriptor_distance > 0");
+}
+
+std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& after, const std::vector<int>& subset,
+                                        const DescriptorMatchOptions& options) {
+  options.Check();
+  std::vector<FeatureMatch> out;
+  if (before.empty() || after.empty()) return out;
+  if (before.cols != after.cols || before.type() != CV_32F || after.type() != CV_32F)
+    throw std::invalid_argument("feature matching: descriptors must be CV_32F rows of equal length");
+  std::vector<int> rows = subset;
+  if (rows.empty()) {
+    rows.resize(static_cast<size_t>(before.rows));
+    for (int i = 0; i < before.rows; ++i) rows[static_cast<size_t>(i)] = i;
+  }
+  cv::Mat query(static_cast<int>(rows.size()), before.cols, CV_32F);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    if (rows[k] < 0 || rows[k] >= before.rows) throw std::out_of_range("feature matching: subset index out of range");
+    before.row(rows[k]).copyTo(query.row(static_cast<int>(k)));
+  }
+  cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<std::vector<cv::DMatch>> forward;  // knnMatch appends: fresh vectors
+  matcher.knnMatch(query, after, forward, 2);
+  std::vector<int> backward_best;
+  if (options.mutual) {
+    std::vector<cv::DMatch> backward;
+    matcher.match(after, query, backward);
+    backward_best.assign(static_cast<size_t>(after.rows), -1);
+    for (const auto& m : backward) backward_best[static_cast<size_t>(m.queryIdx)] = m.trainIdx;
+  }
+  for (const auto& candidates : forward) {
+    if (candidates.empty()) continue;
+    const cv::DMatch& best = candidates[0];
+    if (best.distance > options.max_descriptor_distance) continue;
+    if (candidates.size() > 1 && best.distance >= options.ratio * candidates[1].distance) continue;
+    if (options.mutual && backward_best[static_cast<size_t>(best.trainIdx)] != best.queryIdx) continue;
+    out.push_back({rows[static_cast<size_t>(best.queryIdx)], best.trainIdx, best.distance});
+  }
+  return out;
+}
+
+bool RigidMotionEstimator::Fit(const std::array<PointPair, 3>& s, Isometry3d* motion) const {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i + 1; j < 3; ++j) {
+      const double db = (s[static_cast<size_t>(i)].before - s[static_cast<size_t>(j)].before).norm();
+      const double da = (s[static_cast<size_t>(i)].after - s[static_cast<size_t>(j)].after).norm();
+      if (std::abs(db - da) > max_distance_change) return false;  // no rigid motion maps one onto the other
+    }
+  }
+  // Nearly collinear samples leave the rotation about their line undetermined.
+  const double area = 0.5 * (s[1].before - s[0].before).cross(s[2].before - s[0].before).norm();
+  if (area < 1e-5) return false;  // m^2: e.g. a triangle of 1 cm height over a 2 cm base
+  if (!UmeyamaFit({&s[0], &s[1], &s[2]}, motion)) return false;
+  double moved = 0;
+  for (const auto& p : s) moved += ((*motion) * p.before - p.before).norm();
+  return moved / 3 >= min_motion;  // the static background is no object motion
+}
+
+double RigidMotionEstimator::Residual(const Isometry3d& motion, const PointPair& p) const {
+  return (motion * p.before - p.after).norm();
+}
+
+bool RigidMotionEstimator::Refine(const std::vector<PointPair>& inliers, Isometry3d* motion) const {
+  std::vector<const PointPair*> ptrs;
+  ptrs.reserve(inliers.size());
+  for (const auto& p : inliers) ptrs.push_back(&p);
+  Isometry3d m;
+  if (!UmeyamaFit(ptrs, &m)) return false;
+  double moved = 0;
+  for (const auto& p : inliers) moved += (m * p.before - p.before).norm();
+  if (moved / static_cast<double>(inliers.size()) < min_motion) return false;
+  *motion = m;
+  return true;
+}
+
+RansacOptions RigidMotionOptions::DefaultRansac() {
+  RansacOptions r;
+  r.inlier_threshold = 0.01;
+  r.max_trials = 1000;
+  r.min_trials = 50;
+  r.min_inliers = 5;
+  r.local_optimisation_steps = 3;
+  return r;
+}
+
+void RigidMotionOptions::Check() const {
+  ransac.Check();
+  if (!(min_motion >= 0)) throw std::invalid_argument("rigid motion: min_motion must be >= 0");
+}
+
+RigidMotionReport EstimateRigidMotion(const std::vector<PointPair>& pairs, const RigidMotionOptions& options) {
+  options.Check();
+  const auto t0 = Clock::now();
+  RigidMotionEstimator estimator;
+  estimator.min_motion = options.min_motion;
+  estimator.max_distance_change = 2 * options.ransac.inlier_threshold;
+  const auto r = Ransac(estimator, pairs, options.ransac);
+  RigidMotionReport report;
+  report.trials = r.trials;
+  if (r.success) {
+    double sq = 0, moved = 0;
+    for (int i : r.inliers) {
+      const PointPair& p = pairs[static_cast<size_t>(i)];
+      sq += (r.model * p.before - p.after).squaredNorm();
+      moved += (p.after - p.before).norm();
+    }
+    const double n = static_cast<double>(r.inliers.size());
+    report.rms = std::sqrt(sq / n);
+    report.mean_displacement = moved / n;
+    report.motion = r.model;
+    report.inliers = r.inliers;
+    report.found = report.mean_displacement >= options.min_motion;
+  }
+  report.ms = Ms(t0);
+  return report;
+}
+
+const char* FilterName(ValidationFilter filter) {
+  return filter == ValidationFilter::kRigidBodyMotion ? "rbmf" : "sff";
+}
+
+void ValidationOptions::Check() const {
+  matching.Check();
+  rigid.Check();
+  if (!(sff_epsilon > 0)) throw std::invalid_argument("validation: sff_epsilon must be > 0");
+  if (!(sff_max_motion > sff_epsilon))
+    throw std::invalid_argument("validation: sff_max_motion must exceed sff_epsilon");
+  if (min_confirmed < 1) throw std::invalid_argument("validation: min_confirmed must be >= 1");
+  if (min_hypothesis_support < 1) throw std::invalid_argument("validation: min_hypothesis_support must be >= 1");
+}
+
+ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
+                                    const FeatureCloud& after, ValidationFilter filter,
+                                    const Isometry3d& after_from_before_camera, const ValidationOptions& options) {
+  options.Check();
+  ValidationReport report;
+  report.filter = filter;
+  report.hypothesis_features = static_cast<int>(hypothesis.size());
+  if (hypothesis.empty()) {
+    report.reason = "the hypothesis has no features";
+    return report;
+  }
+  std::vector<char> in_hypothesis(before.size(), 0);
+  for (int i : hypothesis) {
+    if (i < 0 || static_cast<size_t>(i) >= before.size()) throw std::out_of_range("validation: hypothesis index");
+    in_hypothesis[static_cast<size_t>(i)] = 1;
+  }
+  auto t0 = Clock::now();
+  // RBMF: the whole cloud is matched, so that the features of the rest of the cloud that follow
+  // the object's motion can become candidates (and an object split over several hypotheses moves
+  // as one); SFF: the hypothesis only.
+  const std::vector<FeatureMatch> matches =
+      MatchFeatures(before.descriptors, after.descriptors,
+                    filter == ValidationFilter::kRigidBodyMotion ? std::vector<int>{} : hypothesis, options.matching);
+  for (const auto& m : matches) report.matched += in_hypothesis[static_cast<size_t>(m.before)];
+  report.match_ms = Ms(t0);
+  t0 = Clock::now();
+  if (filter == ValidationFilter::kRigidBodyMotion) {
+    // RANSAC over the hypothesis's matches (the paper's RBMF); the rest of the cloud then tells
+    // which other features follow the same motion.
+    std::vector<PointPair> pairs, own;
+    pairs.reserve(matches.size());
+    for (const auto& m : matches) {
+      pairs.push_back({before.world[static_cast<size_t>(m.before)], after.world[static_cast<size_t>(m.after)]});
+      if (in_hypothesis[static_cast<size_t>(m.before)]) own.push_back(pairs.back());
+    }
+    RigidMotionOptions rigid = options.rigid;
+    rigid.ransac.min_inliers = options.min_hypothesis_support;
+    const RigidMotionReport motion = EstimateRigidMotion(own, rigid);
+    if (!motion.found) {
+      report.reason = "no rigid motion of at least " + std::to_string(options.min_hypothesis_support) + " of the " +
+                      std::to_string(own.size()) + " matched features of the hypothesis (did the object move?)";
+      report.filter_ms = Ms(t0);
+      return report;
+    }
+    report.motion = motion.motion;
+    const double threshold = options.rigid.ransac.inlier_threshold;
+    for (size_t k = 0; k < matches.size(); ++k) {
+      if ((motion.motion * pairs[k].before - pairs[k].after).norm() > threshold) continue;
+      (in_hypothesis[static_cast<size_t>(matches[k].before)] ? report.confirmed : report.candidates)
+          .push_back(matches[k]);
+    }
+    report.validated = static_cast<int>(report.confirmed.size()) >= options.min_hypothesis_support &&
+                       static_cast<int>(report.confirmed.size() + report.candidates.size()) >= options.min_confirmed;
+    if (!report.validated) {
+      report.reason = "only " + std::to_string(report.confirmed.size()) + " + " +
+                      std::to_string(report.candidates.size()) +
+                      " features (hypothesis + rest of the cloud) follow the motion found (at least " +
+                      std::to_string(options.min_hypothesis_support) + " + " + std::to_string(options.min_confirmed) +
+                      " in all needed)";
+      report.confirmed.clear();
+      report.candidates.clear();
+    }
+  } else {
+    for (const auto& m : matches) {
+      const Eigen::Vector3d& x = before.in_camera[static_cast<size_t>(m.before)];
+      const Eigen::Vector3d& y = after.in_camera[static_cast<size_t>(m.after)];
+      const double moved = (y - after_from_before_camera * x).norm();
+      if (moved >= options.sff_epsilon && moved <= options.sff_max_motion) report.confirmed.push_back(m);
+    }
+    report.validated = static_cast<int>(report.confirmed.size()) >= options.min_confirmed;
+    if (!report.validated) {
+      report.reason = std::to_string(report.confirmed.size()) + " of the " + std::to_string(matches.size()) +
+                      " matched features moved (at least " + std::to_string(options.min_confirmed) +
+                      " needed): nothing moved";
+      report.confirmed.clear();
+    }
+  }
+  report.filter_ms = Ms(t0);
+  return report;
+}
+
+}  // namespace saccade

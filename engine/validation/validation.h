@@ -1,0 +1,129 @@
+#pragma once
+// Validation of an object hypothesis after the teacher moved the object (the paper's section V).
+//
+// The hypothesis's features before the move are matched by their SIFT descriptors to the
+// features of the cloud after the move (ratio test, one-to-one). Then either
+// - the rigid body motion filter (RBMF): RANSAC over rigid motions fitted to 3 matched pairs
+//   (Umeyama's least squares; a motion that moves nothing is refused as degenerate), refined on
+//   all inliers, over the hypothesis's matches. The whole cloud is matched too: features of the
+//   rest of the cloud that follow the motion become candidates, to be confirmed by the next move
+//   (an object that the hypotheses split into pieces moves as one). The hypothesis is validated
+//   when at least `min_hypothesis_support` of its own features follow one motion (its confirmed
+//   features) and at least `min_confirmed` features follow it in all: three pairs always fit a
+//   rigid motion, so the others are what verifies it. A hypothesis that spans two objects keeps
+//   only the features of the one that moved;
+// - or the static feature filter (SFF): with R_V, t_V the known change of viewpoint of the
+//   camera (from the head's kinematics), a feature moved when ||x' - (R_V x + t_V)|| >= epsilon
+//   (x, x' in the camera frame before and after; the paper's eq. 3). The moved features are the
+//   confirmed ones; it assumes that the rest of the (foveal) view is static.
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/rigid.h"
+#include "engine/hypotheses/ransac.h"
+
+namespace saccade {
+
+struct StereoCloud;
+
+/// A point cloud as validation sees it: per point, its position in the world and in the left
+/// camera, its left image position and its SIFT descriptor.
+struct FeatureCloud {
+  std::vector<Eigen::Vector3d> world;
+  std::vector<Eigen::Vector3d> in_camera;  ///< left camera frame
+  std::vector<cv::Point2f> image;          ///< left image
+  cv::Mat descriptors;                     ///< CV_32F, one row per point
+  size_t size() const { return world.size(); }
+  /// The matches of a stereo cloud, with the descriptors of their left points.
+  static FeatureCloud FromStereo(const StereoCloud& cloud);
+};
+
+struct DescriptorMatchOptions {
+  double ratio = 0.8;                    ///< Lowe's ratio test
+  bool mutual = true;                    ///< each must be the other's best
+  double max_descriptor_distance = 300;  ///< SIFT L2 distance above which nothing matches
+  void Check() const;
+};
+
+struct FeatureMatch {
+  int before = -1, after = -1;  ///< point indices in the clouds before and after the move
+  float distance = 0;           ///< descriptor distance
+};
+
+/// Matches the rows of `before` (only those listed in `subset`, or all when it is empty) to the
+/// rows of `after`.
+std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& after, const std::vector<int>& subset,
+                                        const DescriptorMatchOptions& options);
+
+/// A 3-D point before and after a motion.
+struct PointPair {
+  Eigen::Vector3d before, after;
+};
+
+/// RANSAC estimator of a rigid motion after = R before + t from three pairs.
+struct RigidMotionEstimator {
+  using Model = Isometry3d;
+  using Datum = PointPair;
+  static constexpr int kSampleSize = 3;
+  double min_motion = 0.01;           ///< metres: motions that move every sample point less are refused
+  double max_distance_change = 0.02;  ///< metres: a rigid motion keeps distances; samples that do not are refused
+  bool Fit(const std::array<PointPair, 3>& sample, Isometry3d* motion) const;
+  double Residual(const Isometry3d& motion, const PointPair& p) const;
+  bool Refine(const std::vector<PointPair>& inliers, Isometry3d* motion) const;
+};
+
+struct RigidMotionOptions {
+  RansacOptions ransac = DefaultRansac();
+  double min_motion = 0.01;  ///< metres: the inliers must move at least this much on average ("something moved")
+  void Check() const;
+  static RansacOptions DefaultRansac();
+};
+
+struct RigidMotionReport {
+  bool found = false;
+  Isometry3d motion = Isometry3d::Identity();  ///< after = motion * before (world frame)
+  std::vector<int> inliers;                    ///< indices into the pairs
+  double rms = 0;                              ///< metres, over the inliers
+  double mean_displacement = 0;                ///< metres, of the inliers
+  int trials = 0;
+  double ms = 0;
+};
+
+RigidMotionReport EstimateRigidMotion(const std::vector<PointPair>& pairs, const RigidMotionOptions& options);
+
+enum class ValidationFilter { kRigidBodyMotion, kStaticFeature };
+const char* FilterName(ValidationFilter filter);  ///< "rbmf", "sff"
+
+struct ValidationOptions {
+  DescriptorMatchOptions matching;
+  RigidMotionOptions rigid;
+  double sff_epsilon = 0.01;       ///< metres: smallest displacement that means "moved"
+  double sff_max_motion = 0.3;     ///< metres: a larger displacement is a false match, not a push
+  int min_confirmed = 6;           ///< fewer features following the motion (hypothesis + candidates): not validated
+  int min_hypothesis_support = 3;  ///< RBMF: and at least this many of them from the hypothesis
+  void Check() const;
+};
+
+struct ValidationReport {
+  ValidationFilter filter = ValidationFilter::kRigidBodyMotion;
+  bool validated = false;
+  std::string reason;                          ///< why not (empty when validated)
+  int hypothesis_features = 0;                 ///< features of the hypothesis before the move
+  int matched = 0;                             ///< of them, matched after the move
+  Isometry3d motion = Isometry3d::Identity();  ///< RBMF: the object's motion in the world frame
+  std::vector<FeatureMatch> confirmed;         ///< hypothesis features that moved with the object
+  std::vector<FeatureMatch> candidates;        ///< RBMF: other features that moved the same way
+  double match_ms = 0, filter_ms = 0;
+};
+
+/// Validates the hypothesis (point indices of `before`) against the cloud after the move.
+/// `after_from_before_camera` is the change of viewpoint of the left camera (the SFF needs it;
+/// the RBMF works in the world frame and ignores it).
+ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
+                                    const FeatureCloud& after, ValidationFilter filter,
+                                    const Isometry3d& after_from_before_camera, const ValidationOptions& options);
+
+}  // namespace saccade

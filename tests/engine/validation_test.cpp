@@ -1,0 +1,171 @@
+// Validation filters on synthetic clouds with known ground truth: an object that moves rigidly,
+// a static background, descriptor noise and false matches.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "engine/validation/validation.h"
+
+namespace saccade {
+namespace {
+
+struct Scene {
+  FeatureCloud before, after;
+  std::vector<char> on_object;  // per point of `before`
+  Isometry3d motion = Isometry3d::Identity();
+};
+
+cv::Mat RandomDescriptor(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0, 60);
+  cv::Mat d(1, 128, CV_32F);
+  for (int k = 0; k < 128; ++k) d.at<float>(0, k) = u(rng);
+  return d;
+}
+
+/// 60 object points in a 12 cm box at 1 m, 120 static background points; the object moves by
+/// `motion`; the camera (identity in the world) moves by `camera_motion` between the views.
+Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_after, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> obj(-0.06, 0.06), bg(-0.5, 0.5), noise(-0.001, 0.001);
+  Scene s;
+  s.motion = motion;
+  const Eigen::Vector3d centre(1.0, 0.0, 0.1);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 60; ++i) {
+    points.push_back(centre + Eigen::Vector3d(obj(rng), obj(rng), obj(rng)));
+    s.on_object.push_back(1);
+  }
+  for (int i = 0; i < 120; ++i) {
+    points.push_back(Eigen::Vector3d(1.5 + 0.2 * bg(rng), bg(rng), 0.4 * bg(rng) + 0.2));
+    s.on_object.push_back(0);
+  }
+  s.before.descriptors.create(static_cast<int>(points.size()), 128, CV_32F);
+  s.after.descriptors.create(static_cast<int>(points.size()), 128, CV_32F);
+  std::normal_distribution<float> dnoise(0, 2);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const cv::Mat d = RandomDescriptor(rng);
+    d.copyTo(s.before.descriptors.row(static_cast<int>(i)));
+    cv::Mat d2 = d.clone();
+    for (int k = 0; k < 128; ++k) d2.at<float>(0, k) += dnoise(rng);
+    // The after cloud lists the points in reverse order, so indices differ.
+    const size_t j = points.size() - 1 - i;
+    d2.copyTo(s.after.descriptors.row(static_cast<int>(j)));
+    s.before.world.push_back(points[i]);
+    s.before.in_camera.push_back(points[i]);  // camera at the world origin before
+    s.before.image.emplace_back(0.f, 0.f);
+  }
+  s.after.world.resize(points.size());
+  s.after.in_camera.resize(points.size());
+  s.after.image.resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const size_t j = points.size() - 1 - i;
+    const Eigen::Vector3d moved =
+        (s.on_object[i] ? motion * points[i] : points[i]) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    s.after.world[j] = moved;
+    s.after.in_camera[j] = world_from_camera_after.inverse() * moved;
+  }
+  // Ten false matches: after-descriptors of ten background points swapped with object ones.
+  for (int k = 0; k < 10; ++k) {
+    const int a = static_cast<int>(points.size()) - 1 - k, b = static_cast<int>(points.size()) - 1 - (60 + k);
+    cv::Mat tmp = s.after.descriptors.row(a).clone();
+    s.after.descriptors.row(b).copyTo(s.after.descriptors.row(a));
+    tmp.copyTo(s.after.descriptors.row(b));
+  }
+  return s;
+}
+
+Isometry3d Push() {
+  Isometry3d m = Isometry3d::Identity();
+  // 15 degrees about the vertical through the object, then 6 cm sideways.
+  const Eigen::Vector3d c(1.0, 0.0, 0.1);
+  m.linear() = Eigen::AngleAxisd(0.26, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  m.translation() = c - m.linear() * c + Eigen::Vector3d(0.0, 0.06, 0.0);
+  return m;
+}
+
+TEST(RigidBodyMotionFilter, ConfirmsTheObjectFeaturesOfAHypothesisSpanningTwoThingsAndFindsCandidates) {
+  const Scene s = MakeScene(Push(), Isometry3d::Identity(), 1);
+  // The hypothesis: 40 of the object's points and 20 of the background's.
+  std::vector<int> hypothesis;
+  for (int i = 0; i < 40; ++i) hypothesis.push_back(i);
+  for (int i = 60; i < 80; ++i) hypothesis.push_back(i);
+  const ValidationReport r =
+      ValidateHypothesis(s.before, hypothesis, s.after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
+  ASSERT_TRUE(r.validated) << r.reason;
+  int correct = 0;
+  for (const auto& m : r.confirmed) correct += s.on_object[static_cast<size_t>(m.before)];
+  EXPECT_EQ(correct, static_cast<int>(r.confirmed.size())) << "a background feature was confirmed";
+  EXPECT_GE(r.confirmed.size(), 30u);  // of 40, less the ones with swapped descriptors
+  // The motion is recovered.
+  double error = 0;
+  for (int i = 0; i < 60; ++i) error += (r.motion * s.before.world[i] - s.motion * s.before.world[i]).norm() / 60;
+  EXPECT_LT(error, 0.002) << "metres, mean over the object's points";
+  EXPECT_LT(Eigen::AngleAxisd(r.motion.linear().transpose() * s.motion.linear()).angle(), 0.01);
+  // Candidates: object points outside the hypothesis (40..59) that moved with it.
+  int candidates_on_object = 0;
+  for (const auto& m : r.candidates) {
+    EXPECT_GE(m.before, 40);
+    candidates_on_object += s.on_object[static_cast<size_t>(m.before)];
+  }
+  EXPECT_EQ(candidates_on_object, static_cast<int>(r.candidates.size()));
+  EXPECT_GE(r.candidates.size(), 15u);
+}
+
+TEST(RigidBodyMotionFilter, DoesNotValidateWhenNothingMoved) {
+  const Scene s = MakeScene(Isometry3d::Identity(), Isometry3d::Identity(), 2);
+  std::vector<int> hypothesis;
+  for (int i = 0; i < 60; ++i) hypothesis.push_back(i);
+  const ValidationReport r =
+      ValidateHypothesis(s.before, hypothesis, s.after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
+  EXPECT_FALSE(r.validated);
+  EXPECT_NE(r.reason.find("move"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.confirmed.empty());
+}
+
+TEST(StaticFeatureFilter, ConfirmsWhatMovedBesidesTheKnownChangeOfViewpoint) {
+  // The camera turns 8 degrees and shifts 2 cm between the views (a saccade); the background is
+  // static, so it moves only by that change of viewpoint, which the filter undoes.
+  Isometry3d world_from_camera_after = Isometry3d::Identity();
+  world_from_camera_after.linear() = Eigen::AngleAxisd(0.14, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  world_from_camera_after.translation() = Eigen::Vector3d(0.0, 0.02, 0.0);
+  const Scene s = MakeScene(Push(), world_from_camera_after, 3);
+  const Isometry3d after_from_before = world_from_camera_after.inverse();  // camera before = world
+  std::vector<int> all;
+  for (size_t i = 0; i < s.before.size(); ++i) all.push_back(static_cast<int>(i));
+  const ValidationReport r =
+      ValidateHypothesis(s.before, all, s.after, ValidationFilter::kStaticFeature, after_from_before, {});
+  ASSERT_TRUE(r.validated) << r.reason;
+  int correct = 0;
+  for (const auto& m : r.confirmed) correct += s.on_object[static_cast<size_t>(m.before)];
+  EXPECT_EQ(correct, static_cast<int>(r.confirmed.size()));
+  EXPECT_GE(r.confirmed.size(), 45u);
+  // Without the change of viewpoint every background feature would seem to move.
+  const ValidationReport naive =
+      ValidateHypothesis(s.before, all, s.after, ValidationFilter::kStaticFeature, Isometry3d::Identity(), {});
+  EXPECT_GT(naive.confirmed.size(), r.confirmed.size() + 50);
+  // Nothing moved: not validated.
+  const Scene still = MakeScene(Isometry3d::Identity(), world_from_camera_after, 4);
+  const ValidationReport none =
+      ValidateHypothesis(still.before, all, still.after, ValidationFilter::kStaticFeature, after_from_before, {});
+  EXPECT_FALSE(none.validated);
+  EXPECT_NE(none.reason.find("nothing moved"), std::string::npos) << none.reason;
+}
+
+TEST(FeatureMatching, RatioTestAndMutualCheckRefuseAmbiguousMatches) {
+  std::mt19937 rng(5);
+  cv::Mat before(3, 128, CV_32F), after(4, 128, CV_32F);
+  for (int i = 0; i < 3; ++i) RandomDescriptor(rng).copyTo(before.row(i));
+  before.row(0).copyTo(after.row(0));
+  before.row(1).copyTo(after.row(1));
+  before.row(1).copyTo(after.row(2));  // two equally good answers for row 1
+  RandomDescriptor(rng).copyTo(after.row(3));
+  const auto m = MatchFeatures(before, after, {}, {});
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].before, 0);
+  EXPECT_EQ(m[0].after, 0);
+  EXPECT_THROW(MatchFeatures(before, after.colRange(0, 64).clone(), {}, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace saccade
