@@ -228,6 +228,9 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
     const double threshold = options.rigid.ransac.inlier_threshold;
     for (size_t k = 0; k < matches.size(); ++k) {
       if ((motion.motion * pairs[k].before - pairs[k].after).norm() > threshold) continue;
+      // A planar push turns the object about some vertical line; what stands near that line (a
+      // neighbouring object) fits the motion without moving. Only features that moved count.
+      if ((pairs[k].after - pairs[k].before).norm() < options.rigid.min_motion) continue;
       (in_hypothesis[static_cast<size_t>(matches[k].before)] ? report.confirmed : report.candidates)
           .push_back(matches[k]);
     }

@@ -77,7 +77,9 @@ struct RigidMotionEstimator {
 
 struct RigidMotionOptions {
   RansacOptions ransac = DefaultRansac();
-  double min_motion = 0.01;  ///< metres: the inliers must move at least this much on average ("something moved")
+  /// metres: the inliers must move at least this much on average ("something moved"), and a
+  /// feature that moved less is neither confirmed nor a candidate
+  double min_motion = 0.01;
   void Check() const;
   static RansacOptions DefaultRansac();
 };

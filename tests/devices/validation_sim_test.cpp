@@ -160,14 +160,14 @@ TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeature
   foveal_sff.Print("foveal SFF");
   std::printf("[ measured ] pushes in which nothing moved, validated: %d of %d\n", still_validated, still_trials);
   // The validation issue asks for >= 95 % of the pushes validated, RBMF precision >= 99 % and SFF
-  // >= 95 %. Reached so far: precision 100 % peripheral, 98 % SFF, 96.9 % foveal RBMF, but only
-  // about a third of the peripheral validations succeed (too few of a hypothesis's peripheral
-  // features are matched again after the push). These floors guard what is reached.
+  // >= 95 %. Reached so far: precision 100 % peripheral and foveal RBMF, 98 % SFF, but only about
+  // a third of the peripheral validations succeed (too few of a hypothesis's peripheral features
+  // are matched again after the push); that floor guards what is reached.
   EXPECT_GE(peripheral.pushes, 10);
   EXPECT_GE(peripheral.validated, 3);
   EXPECT_GE(peripheral.Precision(), 0.99);
   EXPECT_GE(foveal_rbmf.validated, 3);
-  EXPECT_GE(foveal_rbmf.Precision(), 0.95);
+  EXPECT_GE(foveal_rbmf.Precision(), 0.99);
   EXPECT_GE(foveal_sff.Precision(), 0.95);
   EXPECT_EQ(still_validated, 0);
 }

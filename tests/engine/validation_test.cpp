@@ -25,7 +25,9 @@ cv::Mat RandomDescriptor(std::mt19937& rng) {
 
 /// 60 object points in a 12 cm box at 1 m, 120 static background points; the object moves by
 /// `motion`; the camera (identity in the world) moves by `camera_motion` between the views.
-Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_after, unsigned seed) {
+/// With `at_pivot` > 0, that many background points stand on the vertical line that the planar
+/// motion leaves in place (its pivot), where a static neighbour fits the motion without moving.
+Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_after, unsigned seed, int at_pivot = 0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> obj(-0.06, 0.06), bg(-0.5, 0.5), noise(-0.001, 0.001);
   Scene s;
@@ -36,8 +38,18 @@ Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_af
     points.push_back(centre + Eigen::Vector3d(obj(rng), obj(rng), obj(rng)));
     s.on_object.push_back(1);
   }
+  Eigen::Vector2d pivot(0, 0);
+  if (at_pivot > 0) {
+    const Eigen::Matrix2d a = Eigen::Matrix2d::Identity() - motion.linear().topLeftCorner<2, 2>();
+    pivot = a.inverse() * motion.translation().head<2>();
+  }
   for (int i = 0; i < 120; ++i) {
-    points.push_back(Eigen::Vector3d(1.5 + 0.2 * bg(rng), bg(rng), 0.4 * bg(rng) + 0.2));
+    if (i >= 20 && i < 20 + at_pivot) {  // (the first ten get false matches below)
+      points.push_back(
+          Eigen::Vector3d(pivot.x() + 0.1 * noise(rng), pivot.y() + 0.1 * noise(rng), 0.3 * bg(rng) + 0.2));
+    } else {
+      points.push_back(Eigen::Vector3d(1.5 + 0.2 * bg(rng), bg(rng), 0.4 * bg(rng) + 0.2));
+    }
     s.on_object.push_back(0);
   }
   s.before.descriptors.create(static_cast<int>(points.size()), 128, CV_32F);
@@ -110,6 +122,20 @@ TEST(RigidBodyMotionFilter, ConfirmsTheObjectFeaturesOfAHypothesisSpanningTwoThi
   }
   EXPECT_EQ(candidates_on_object, static_cast<int>(r.candidates.size()));
   EXPECT_GE(r.candidates.size(), 15u);
+}
+
+TEST(RigidBodyMotionFilter, AStaticNeighbourAtThePivotOfThePushIsNoCandidate) {
+  // Ten static points on the vertical line about which the push turns the object: the motion
+  // maps them onto themselves, yet they did not move.
+  const Scene s = MakeScene(Push(), Isometry3d::Identity(), 6, 10);
+  std::vector<int> hypothesis;
+  for (int i = 0; i < 40; ++i) hypothesis.push_back(i);
+  const ValidationReport r =
+      ValidateHypothesis(s.before, hypothesis, s.after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
+  ASSERT_TRUE(r.validated) << r.reason;
+  for (const auto& m : r.candidates) EXPECT_TRUE(s.on_object[static_cast<size_t>(m.before)]) << m.before;
+  for (const auto& m : r.confirmed) EXPECT_TRUE(s.on_object[static_cast<size_t>(m.before)]) << m.before;
+  EXPECT_GE(r.candidates.size(), 10u);
 }
 
 TEST(RigidBodyMotionFilter, DoesNotValidateWhenNothingMoved) {
