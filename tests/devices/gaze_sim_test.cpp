@@ -15,29 +15,19 @@
 #include "engine/session/look.h"
 #include "engine/util/data_dir.h"
 #include "tests/support/test_data.h"
+#include "tests/support/ycb_scenes.h"
 
 namespace saccade::sim {
 namespace {
 namespace fs = std::filesystem;
 
-uint16_t LabelAt(const cv::Mat& ids, double x, double y) {
-  const int u = std::clamp(static_cast<int>(std::lround(x)), 0, ids.cols - 1);
-  const int v = std::clamp(static_cast<int>(std::lround(y)), 0, ids.rows - 1);
-  return ids.at<uint16_t>(v, u);
-}
-
 TEST(GazeOnSimulatedYcbScenes, TheMajorityObjectOfAHypothesisCoversBothFovealCentresAfterTheSaccade) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
-  std::vector<std::string> refs;
-  for (const auto& e : fs::directory_iterator(ycb)) {
-    if (fs::exists(e.path() / "textured.obj")) refs.push_back("data:ycb/" + e.path().filename().string());
-  }
-  std::sort(refs.begin(), refs.end());
-  const MeshLibrary library(refs);
-  Head head = LoadHead(DefaultHeadDirectory());
-  const Scene base = ReadSceneFile(AssetsDir() + "/scenes/ycb_five.json", head.model);
-  head.world_from_base = base.WorldFromHeadBase();
+  const test::YcbScenes setup(ycb);
+  const MeshLibrary& library = setup.library;
+  const Head& head = setup.head;
+  const Scene& base = setup.base;
   const PerceptionOptions options;
   int trials = 0, covered = 0, unreachable = 0;
   std::vector<double> durations, residuals;
@@ -56,7 +46,7 @@ TEST(GazeOnSimulatedYcbScenes, TheMajorityObjectOfAHypothesisCoversBothFovealCen
       std::map<uint16_t, int> count;
       for (int i : h.points) {
         const auto& m = p.cloud.stereo.matches[static_cast<size_t>(i)];
-        ++count[LabelAt(pl.ids, m.left_px.x, m.left_px.y)];
+        ++count[test::IdAt(pl.ids, m.left_px.x, m.left_px.y)];
       }
       const auto majority =
           std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
@@ -72,14 +62,14 @@ TEST(GazeOnSimulatedYcbScenes, TheMajorityObjectOfAHypothesisCoversBothFovealCen
       bool both = true;
       for (CameraId c : {CameraId::kFovealLeft, CameraId::kFovealRight}) {
         const auto& k = head.intrinsics[static_cast<size_t>(Index(c))];
-        both = both && LabelAt(after.cameras[static_cast<size_t>(Index(c))].ids, k.cx, k.cy) == majority->first;
+        both = both && test::IdAt(after.cameras[static_cast<size_t>(Index(c))].ids, k.cx, k.cy) == majority->first;
       }
       covered += both;
       if (!both) {
         std::printf("[ miss ] scene %d hypothesis %d (%s, %zu points): centre shows %d / %d, majority %d\n",
                     static_cast<int>(200 + seed), h.id, SurfaceName(h.kind), h.points.size(),
-                    LabelAt(after.cameras[Index(CameraId::kFovealLeft)].ids, 319.5, 239.5),
-                    LabelAt(after.cameras[Index(CameraId::kFovealRight)].ids, 319.5, 239.5), majority->first);
+                    test::IdAt(after.cameras[Index(CameraId::kFovealLeft)].ids, 319.5, 239.5),
+                    test::IdAt(after.cameras[Index(CameraId::kFovealRight)].ids, 319.5, 239.5), majority->first);
       }
     }
   }

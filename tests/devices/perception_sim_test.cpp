@@ -12,6 +12,7 @@
 #include "engine/util/data_dir.h"
 #include "tests/support/aim.h"
 #include "tests/support/test_data.h"
+#include "tests/support/ycb_scenes.h"
 
 namespace saccade::sim {
 namespace {
@@ -19,9 +20,7 @@ namespace fs = std::filesystem;
 
 /// Ground-truth label of an image position: the object id, or kIdBackground for anything else.
 uint16_t Label(const cv::Mat& ids, cv::Point2f p) {
-  const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, ids.cols - 1);
-  const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, ids.rows - 1);
-  const uint16_t id = ids.at<uint16_t>(y, x);
+  const uint16_t id = test::IdAt(ids, p);
   return id > kIdBackground ? id : kIdBackground;
 }
 
@@ -36,16 +35,11 @@ struct Totals {
 TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGroundTruth) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
-  std::vector<std::string> refs;
-  for (const auto& e : fs::directory_iterator(ycb)) {
-    if (fs::exists(e.path() / "textured.obj")) refs.push_back("data:ycb/" + e.path().filename().string());
-  }
-  std::sort(refs.begin(), refs.end());
-  ASSERT_GE(refs.size(), 20u);
-  const MeshLibrary library(refs);
-  Head head = LoadHead(DefaultHeadDirectory());
-  const Scene base = ReadSceneFile(AssetsDir() + "/scenes/ycb_five.json", head.model);
-  head.world_from_base = base.WorldFromHeadBase();
+  const test::YcbScenes setup(ycb);
+  const MeshLibrary& library = setup.library;
+  ASSERT_GE(library.references().size(), 20u);
+  const Head& head = setup.head;
+  const Scene& base = setup.base;
   const JointState q = base.joints;
   const PerceptionOptions options;
   Totals t;

@@ -17,16 +17,11 @@
 #include "engine/util/data_dir.h"
 #include "engine/validation/validation.h"
 #include "tests/support/test_data.h"
+#include "tests/support/ycb_scenes.h"
 
 namespace saccade::sim {
 namespace {
 namespace fs = std::filesystem;
-
-uint16_t LabelAt(const cv::Mat& ids, cv::Point2f p) {
-  const int u = std::clamp(static_cast<int>(std::lround(p.x)), 0, ids.cols - 1);
-  const int v = std::clamp(static_cast<int>(std::lround(p.y)), 0, ids.rows - 1);
-  return ids.at<uint16_t>(v, u);
-}
 
 struct Score {
   int pushes = 0, validated = 0, confirmed = 0, correct = 0;
@@ -36,7 +31,7 @@ struct Score {
     ++validated;
     for (const auto& m : r.confirmed) {
       ++confirmed;
-      correct += LabelAt(ids_before, before.image[static_cast<size_t>(m.before)]) == object;
+      correct += test::IdAt(ids_before, before.image[static_cast<size_t>(m.before)]) == object;
     }
   }
   double Precision() const { return confirmed ? static_cast<double>(correct) / confirmed : 0; }
@@ -51,15 +46,10 @@ struct Score {
 TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeaturesAndStillOnesAreNot) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
-  std::vector<std::string> refs;
-  for (const auto& e : fs::directory_iterator(ycb)) {
-    if (fs::exists(e.path() / "textured.obj")) refs.push_back("data:ycb/" + e.path().filename().string());
-  }
-  std::sort(refs.begin(), refs.end());
-  const MeshLibrary library(refs);
-  Head head = LoadHead(DefaultHeadDirectory());
-  const Scene base = ReadSceneFile(AssetsDir() + "/scenes/ycb_five.json", head.model);
-  head.world_from_base = base.WorldFromHeadBase();
+  const test::YcbScenes setup(ycb);
+  const MeshLibrary& library = setup.library;
+  const Head& head = setup.head;
+  const Scene& base = setup.base;
   const PerceptionOptions perception;
   const ValidationOptions validation;
   Score peripheral, foveal_rbmf, foveal_sff;
@@ -79,7 +69,7 @@ TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeature
     uint16_t object = 0;
     for (const Hypothesis& h : p.hypotheses.hypotheses) {
       std::map<uint16_t, int> count;
-      for (int i : h.points) ++count[LabelAt(pl.ids, p.cloud.stereo.matches[static_cast<size_t>(i)].left_px)];
+      for (int i : h.points) ++count[test::IdAt(pl.ids, p.cloud.stereo.matches[static_cast<size_t>(i)].left_px)];
       const auto best =
           std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
       if (best->first > kIdBackground && (!chosen || h.points.size() > chosen->points.size())) {
