@@ -29,25 +29,30 @@ namespace {
 
 std::string DefaultScene() { return (fs::path(AssetsDir()) / "scenes" / "default.json").string(); }
 
-JointState ParseJoints(const std::string& text) {
-  JointState q{};
+/// The comma-separated numbers of a command-line option's value; `option` names it in messages.
+std::vector<double> ParseNumbers(const std::string& text, const std::string& option) {
+  std::vector<double> v;
   std::stringstream in(text);
   std::string item;
-  size_t i = 0;
   while (std::getline(in, item, ',')) {
-    if (i >= q.size()) throw std::invalid_argument("--joints: more than 7 values");
     try {
       size_t used = 0;
-      q[i] = std::stod(item, &used);
+      v.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw std::invalid_argument("--joints: '" + item + "' is not a number");
+      throw std::invalid_argument(option + ": '" + item + "' is not a number");
     }
-    ++i;
   }
-  if (i != q.size())
-    throw std::invalid_argument("--joints: expected 7 comma-separated values in radians (" + std::to_string(i) +
+  return v;
+}
+
+JointState ParseJoints(const std::string& text) {
+  const std::vector<double> v = ParseNumbers(text, "--joints");
+  if (v.size() != kNumJoints)
+    throw std::invalid_argument("--joints: expected 7 comma-separated values in radians (" + std::to_string(v.size()) +
                                 " given)");
+  JointState q{};
+  std::copy(v.begin(), v.end(), q.begin());
   return q;
 }
 
@@ -274,18 +279,7 @@ void RunHypotheses(const std::string& scene_path, const std::string& joints, con
 }
 
 Eigen::Vector3d ParsePoint(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--at: '" + item + "' is not a number");
-    }
-  }
+  const std::vector<double> v = ParseNumbers(text, "--at");
   if (v.size() != 3) throw std::invalid_argument("--at: expected X,Y,Z in metres (world frame)");
   const Eigen::Vector3d p(v[0], v[1], v[2]);
   if (!p.allFinite()) throw std::invalid_argument("--at: the point must be finite");

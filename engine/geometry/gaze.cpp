@@ -13,11 +13,20 @@ using Clock = std::chrono::steady_clock;
 constexpr int kUnknowns = kNumJoints + 2;  // seven joints, two virtual prismatic joints
 using Vector9d = Eigen::Matrix<double, kUnknowns, 1>;
 using Matrix69d = Eigen::Matrix<double, 6, kUnknowns>;
-using Matrix9d = Eigen::Matrix<double, kUnknowns, kUnknowns>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 const std::array<CameraId, 2> kFoveal = {CameraId::kFovealLeft, CameraId::kFovealRight};
+
+/// Distance (pixels) of a point's image to the principal point, the camera's pose given in the
+/// frame of the point; infinity when the point is not in front of the camera.
+double ResidualPx(const Head& head, CameraId camera, const Isometry3d& frame_from_camera,
+                  const Eigen::Vector3d& point) {
+  const CameraIntrinsics& k = head.intrinsics[static_cast<size_t>(Index(camera))];
+  const auto px = head.Camera(camera).Project(frame_from_camera.inverse() * point, 1e-6);
+  if (!px) return std::numeric_limits<double>::infinity();
+  return (*px - Eigen::Vector2d(k.cx, k.cy)).norm();
+}
 
 }  // namespace
 
@@ -34,11 +43,7 @@ void GazeOptions::Check() const {
 }
 
 double FovealResidualPx(const Head& head, CameraId camera, const JointState& q, const Eigen::Vector3d& point_in_world) {
-  const Eigen::Vector3d p = head.WorldFromCamera(camera, q).inverse() * point_in_world;
-  const CameraIntrinsics& k = head.intrinsics[static_cast<size_t>(Index(camera))];
-  const auto px = head.Camera(camera).Project(p, 1e-6);
-  if (!px) return std::numeric_limits<double>::infinity();
-  return (*px - Eigen::Vector2d(k.cx, k.cy)).norm();
+  return ResidualPx(head, camera, head.WorldFromCamera(camera, q), point_in_world);
 }
 
 GazeSolution SolveGaze(const Head& head, const JointState& start, const Eigen::Vector3d& target_in_world,
@@ -82,10 +87,10 @@ GazeSolution SolveGaze(const Head& head, const JointState& start, const Eigen::V
   GazeSolution out;
   Vector9d best_x = x;
   double best_residual = std::numeric_limits<double>::infinity();
-  auto residual_px = [&](const Vector9d& v) {
-    const JointState q = state(v);
-    return std::max(FovealResidualPx(head, kFoveal[0], q, target_in_world),
-                    FovealResidualPx(head, kFoveal[1], q, target_in_world));
+  // The residual at the posture of the last kinematics() call (its camera poses are at hand).
+  auto residual_px = [&]() {
+    return std::max(ResidualPx(head, kFoveal[0], base_from_cam[0], target),
+                    ResidualPx(head, kFoveal[1], base_from_cam[1], target));
   };
 
   int iteration = 0;
@@ -103,7 +108,7 @@ GazeSolution SolveGaze(const Head& head, const JointState& start, const Eigen::V
       }
       J.block<3, 1>(3 * e, kNumJoints + e) = axis;
     }
-    const double res = residual_px(x);
+    const double res = residual_px();
     const bool in_front = x[kNumJoints] > options.min_distance && x[kNumJoints + 1] > options.min_distance;
     if (in_front && res < best_residual) {
       best_residual = res;
@@ -152,7 +157,7 @@ GazeSolution SolveGaze(const Head& head, const JointState& start, const Eigen::V
     }
   }
   {
-    const double res = residual_px(x);
+    const double res = residual_px();
     const bool in_front = x[kNumJoints] > options.min_distance && x[kNumJoints + 1] > options.min_distance;
     // Where the search ended is the answer when it fixates the target (it is also the most
     // natural posture); otherwise the posture that came nearest.

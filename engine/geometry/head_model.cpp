@@ -136,26 +136,19 @@ JointState HeadModel::Clamp(const JointState& q) const {
 }
 
 Isometry3d HeadModel::BaseFromLink(const std::string& link, const JointState& q) const {
-  auto it = chains_.find(link);
-  if (it == chains_.end()) throw HeadModelError("head model has no link '" + link + "'");
-  Isometry3d t = Isometry3d::Identity();
-  for (const Step& step : it->second) {
-    t = t * step.origin;
-    if (step.joint >= 0) t = t * Eigen::AngleAxisd(q[static_cast<size_t>(step.joint)], step.axis);
-  }
-  return t;
+  return BaseFromLink(link, q, nullptr);
 }
 
 Isometry3d HeadModel::BaseFromLink(const std::string& link, const JointState& q,
                                    std::vector<JointAxisInBase>* axes) const {
   auto it = chains_.find(link);
   if (it == chains_.end()) throw HeadModelError("head model has no link '" + link + "'");
-  axes->clear();
+  if (axes) axes->clear();
   Isometry3d t = Isometry3d::Identity();
   for (const Step& step : it->second) {
     t = t * step.origin;
     if (step.joint >= 0) {
-      axes->push_back({step.joint, t.linear() * step.axis, t.translation()});
+      if (axes) axes->push_back({step.joint, t.linear() * step.axis, t.translation()});
       t = t * Eigen::AngleAxisd(q[static_cast<size_t>(step.joint)], step.axis);
     }
   }

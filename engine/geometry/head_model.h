@@ -85,6 +85,7 @@ class HeadModel {
   Isometry3d BaseFromLink(const std::string& link, const JointState& q) const;
   /// The same, and the moving joints of the chain from the root to `link` (root first), for
   /// Jacobians: a joint turning by dq moves a point p of the link by dq * axis x (p - origin).
+  /// `axes` may be null.
   Isometry3d BaseFromLink(const std::string& link, const JointState& q, std::vector<JointAxisInBase>* axes) const;
   Isometry3d BaseFromCamera(CameraId camera, const JointState& q) const;
   std::array<Isometry3d, kNumCameras> BaseFromCameras(const JointState& q) const;

@@ -237,11 +237,11 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
     report.validated = static_cast<int>(report.confirmed.size()) >= options.min_hypothesis_support &&
                        static_cast<int>(report.confirmed.size() + report.candidates.size()) >= options.min_confirmed;
     if (!report.validated) {
-      report.reason = "only " + std::to_string(report.confirmed.size()) + " + " +
+      report.reason = std::to_string(report.confirmed.size()) + " features of the hypothesis and " +
                       std::to_string(report.candidates.size()) +
-                      " features (hypothesis + rest of the cloud) follow the motion found (at least " +
-                      std::to_string(options.min_hypothesis_support) + " + " + std::to_string(options.min_confirmed) +
-                      " in all needed)";
+                      " of the rest of the cloud follow the motion found (needed: at least " +
+                      std::to_string(options.min_hypothesis_support) + " of the hypothesis and " +
+                      std::to_string(options.min_confirmed) + " in all)";
       report.confirmed.clear();
       report.candidates.clear();
     }

@@ -43,7 +43,7 @@ struct Score {
   }
 };
 
-TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeaturesAndStillOnesAreNot) {
+TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndStillScenesAreNotValidated) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
@@ -53,6 +53,14 @@ TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeature
   const PerceptionOptions perception;
   const ValidationOptions validation;
   Score peripheral, foveal_rbmf, foveal_sff;
+  // The stereo cloud of the foveal or the peripheral pair of a render, at its joint state.
+  auto Cloud = [&](const RenderedFrames& f, bool foveal) {
+    const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
+    const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
+    return ComputeStereoCloud(f.cameras[static_cast<size_t>(Index(l))].color,
+                              f.cameras[static_cast<size_t>(Index(r))].color, HeadStereo(head, f.joints, foveal),
+                              perception);
+  };
   int still_validated = 0, still_trials = 0;
   for (uint64_t seed = 0; seed < 12; ++seed) {
     LoadedScene scene = RandomScene(base, library, 300 + seed);
@@ -84,18 +92,14 @@ TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeature
     ASSERT_TRUE(look.ok) << look.error;
     const RenderedFrames at_object = cameras.LastRender();
     const JointState q1 = actuator.State();
-    const StereoCloud foveal0 = ComputeStereoCloud(at_object.cameras[Index(CameraId::kFovealLeft)].color,
-                                                   at_object.cameras[Index(CameraId::kFovealRight)].color,
-                                                   HeadStereo(head, q1, true), perception);
+    const StereoCloud foveal0 = Cloud(at_object, true);
     const FeatureCloud foveal_before = FeatureCloud::FromStereo(foveal0);
     std::vector<int> all_foveal(foveal_before.size());
     for (size_t i = 0; i < all_foveal.size(); ++i) all_foveal[i] = static_cast<int>(i);
 
     // A "push" in which nothing moved is not validated (peripheral RBMF and foveal SFF).
     {
-      const StereoCloud again = ComputeStereoCloud(at_object.cameras[Index(CameraId::kPeripheralLeft)].color,
-                                                   at_object.cameras[Index(CameraId::kPeripheralRight)].color,
-                                                   HeadStereo(head, q1, false), perception);
+      const StereoCloud again = Cloud(at_object, false);
       ++still_trials;
       still_validated += ValidateHypothesis(peripheral_before, chosen->points, FeatureCloud::FromStereo(again),
                                             ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), validation)
@@ -114,9 +118,7 @@ TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeature
     renderer.UpdateObjectPoses(scene);
     ASSERT_TRUE(cameras.Grab().ok);
     const RenderedFrames pushed = cameras.LastRender();
-    const StereoCloud peripheral1 = ComputeStereoCloud(pushed.cameras[Index(CameraId::kPeripheralLeft)].color,
-                                                       pushed.cameras[Index(CameraId::kPeripheralRight)].color,
-                                                       HeadStereo(head, q1, false), perception);
+    const StereoCloud peripheral1 = Cloud(pushed, false);
     const ValidationReport rp =
         ValidateHypothesis(peripheral_before, chosen->points, FeatureCloud::FromStereo(peripheral1),
                            ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), validation);
@@ -131,9 +133,7 @@ TEST(ValidationOnSimulatedYcbScenes, PushedObjectsAreValidatedWithPreciseFeature
     ASSERT_TRUE(again.ok) << again.error;
     const JointState q2 = actuator.State();
     const RenderedFrames at_moved = cameras.LastRender();
-    const StereoCloud foveal1 = ComputeStereoCloud(at_moved.cameras[Index(CameraId::kFovealLeft)].color,
-                                                   at_moved.cameras[Index(CameraId::kFovealRight)].color,
-                                                   HeadStereo(head, q2, true), perception);
+    const StereoCloud foveal1 = Cloud(at_moved, true);
     const FeatureCloud foveal_after = FeatureCloud::FromStereo(foveal1);
     const Isometry3d after_from_before =
         head.WorldFromCamera(CameraId::kFovealLeft, q2).inverse() * world_from_fovea_before;
