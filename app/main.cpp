@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
 #ifdef SACCADE_HAVE_SIM
   saccade::app::RegisterSimCommands(app, commands);
 #endif
+  saccade::app::RegisterLearnCommand(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

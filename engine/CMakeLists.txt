@@ -1,4 +1,4 @@
-# The method. Links only OpenCV, Eigen, SQLite and urdfdom (DESIGN.md rule 1): no VTK, GLFW,
+# The method. Links only OpenCV, Eigen, SQLite, urdfdom, spdlog and nlohmann-json (DESIGN.md rule 1): no VTK, GLFW,
 # ImGui or libusb may appear here; tests/check_layering.cmake verifies it on every build.
 add_library(saccade_engine STATIC
   geometry/camera.cpp
@@ -14,13 +14,17 @@ add_library(saccade_engine STATIC
   hypotheses/xmeans.cpp
   hypotheses/hypotheses.cpp
   hypotheses/perception.cpp
+  session/learning.cpp
   session/look.cpp
+  session/recording.cpp
+  validation/accumulation.cpp
   validation/validation.cpp
   util/pfm.cpp
   util/data_dir.cpp
 )
 target_include_directories(saccade_engine PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(saccade_engine PUBLIC ${OpenCV_LIBS} Eigen3::Eigen spdlog::spdlog PkgConfig::URDFDOM)
+target_link_libraries(saccade_engine PUBLIC ${OpenCV_LIBS} Eigen3::Eigen spdlog::spdlog PkgConfig::URDFDOM
+                      PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(saccade_engine PUBLIC
   SACCADE_DEFAULT_DATA_DIR="${SACCADE_DATA_DIR}"
   SACCADE_SOURCE_ASSETS_DIR="${SACCADE_ASSETS_DIR}"

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <unordered_map>
@@ -223,14 +224,17 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
   }
 
   const int h = options.zncc_half_window;
-  for (size_t i = 0; i < left.keypoints.size(); ++i) {
+  // Each left point is refined on its own (in parallel; collected in order, so the result does not
+  // depend on the threads). The stage a point reached: 0 none, 1 ratio, 2 mutual, 3 ZNCC and
+  // half-patch checks, 4 triangulated.
+  std::vector<StereoMatch> refined(left.keypoints.size());
+  std::vector<uint8_t> stage(left.keypoints.size(), 0);
+  auto refine = [&](size_t i) -> uint8_t {
     const Best& bi = best[i];
-    if (bi.index < 0 || bi.d1 > options.max_descriptor_distance) continue;
-    if (bi.d2 < std::numeric_limits<float>::max() && bi.d1 >= options.ratio * bi.d2) continue;
-    ++report.after_ratio;
-    if (options.mutual && right_best_left[static_cast<size_t>(bi.index)] != static_cast<int>(i)) continue;
-    ++report.after_mutual;
-    StereoMatch m;
+    if (bi.index < 0 || bi.d1 > options.max_descriptor_distance) return 0;
+    if (bi.d2 < std::numeric_limits<float>::max() && bi.d1 >= options.ratio * bi.d2) return 0;
+    if (options.mutual && right_best_left[static_cast<size_t>(bi.index)] != static_cast<int>(i)) return 1;
+    StereoMatch& m = refined[i];
     m.left = static_cast<int>(i);
     m.right = bi.index;
     m.left_px = left.keypoints[i].pt;
@@ -246,7 +250,7 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     m.descriptor_distance = bi.d1;
     if (options.zncc_check || options.subpixel) {
       const cv::Mat lp = Patch(left.gray, m.left_px, h);
-      if (lp.empty()) continue;
+      if (lp.empty()) return 2;
       // ZNCC along the epipolar direction, at half-pixel steps, then a parabola through the peak.
       const cv::Point2f step(static_cast<float>(bi.direction.x() * 0.5), static_cast<float>(bi.direction.y() * 0.5));
       constexpr int kSteps = 4;
@@ -267,7 +271,7 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
         if (denom < 0) offset += std::clamp(0.5 * (l - r) / denom, -0.5, 0.5);
       }
       m.zncc = static_cast<float>(score[static_cast<size_t>(peak)]);
-      if (options.zncc_check && m.zncc < options.min_zncc) continue;
+      if (options.zncc_check && m.zncc < options.min_zncc) return 2;
       if (options.subpixel) m.right_px += static_cast<float>(offset) * step;
     }
     if (options.max_half_disagreement > 0 && options.edge_half_window > 0) {
@@ -290,18 +294,17 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
         // agrees on the offset nor correlates well nearby.
         edge = edge || std::abs(a - b) > options.max_half_disagreement || std::min(za, zb) < options.min_half_zncc;
       }
-      if (edge) continue;
+      if (edge) return 2;
     }
-    ++report.after_zncc;
     const Eigen::Vector2d rn = g.right.PixelToNormalized({m.right_px.x, m.right_px.y});
     const auto p = TriangulateMidpoint(left_n[i], rn, g.right_from_left);
-    if (!p || p->z() < options.min_depth || p->z() > options.max_depth) continue;
+    if (!p || p->z() < options.min_depth || p->z() > options.max_depth) return 3;
     const auto pl = g.left.Project(*p);
     const auto pr = g.right.Project(g.right_from_left * *p);
-    if (!pl || !pr) continue;
+    if (!pl || !pr) return 3;
     if ((*pl - Eigen::Vector2d(m.left_px.x, m.left_px.y)).norm() > options.max_reprojection_error ||
         (*pr - Eigen::Vector2d(m.right_px.x, m.right_px.y)).norm() > options.max_reprojection_error) {
-      continue;
+      return 3;
     }
     m.point_in_left = *p;
     m.point_in_world = g.world_from_left * *p;
@@ -309,7 +312,16 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
       m.color = left.color.at<cv::Vec3b>(static_cast<int>(std::lround(m.left_px.y)),
                                          static_cast<int>(std::lround(m.left_px.x)));
     }
-    report.matches.push_back(m);
+    return 4;
+  };
+  cv::parallel_for_(cv::Range(0, static_cast<int>(left.keypoints.size())), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) stage[static_cast<size_t>(i)] = refine(static_cast<size_t>(i));
+  });
+  for (size_t i = 0; i < stage.size(); ++i) {
+    report.after_ratio += stage[i] >= 1;
+    report.after_mutual += stage[i] >= 2;
+    report.after_zncc += stage[i] >= 3;
+    if (stage[i] == 4) report.matches.push_back(refined[i]);
   }
   report.triangulated = static_cast<int>(report.matches.size());
   if (options.min_support > 0) {

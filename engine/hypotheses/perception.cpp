@@ -1,6 +1,7 @@
 #include "engine/hypotheses/perception.h"
 
 #include <chrono>
+#include <future>
 
 namespace saccade {
 namespace {
@@ -27,8 +28,10 @@ StereoCloud ComputeStereoCloud(const cv::Mat& left, const cv::Mat& right, const 
   options.Check();
   const auto t0 = std::chrono::steady_clock::now();
   StereoCloud cloud;
+  // The two images' features are independent: the right one on a second thread.
+  auto right_features = std::async(std::launch::async, [&] { return ExtractFeatures(right, options.points); });
   cloud.left = ExtractFeatures(left, options.points);
-  cloud.right = ExtractFeatures(right, options.points);
+  cloud.right = right_features.get();
   cloud.stereo = MatchStereo(cloud.left, cloud.right, geometry, options.matching);
   cloud.ms = Since(t0);
   return cloud;

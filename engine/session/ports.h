@@ -51,4 +51,26 @@ class FrameSource {
   virtual FrameResult Grab() = 0;
 };
 
+/// What the session asks of the teacher: move the object the head is looking at.
+struct TeacherRequest {
+  int push = 0;                                      ///< 1 for the first move
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< world point the head looks at (the object)
+  std::string prompt;                                ///< what a front end shows the teacher
+};
+
+/// The teacher's answer: the move is done, or it could not be made.
+struct TeacherReply {
+  bool ok = false;
+  std::string error;  ///< why no move was made
+  std::string note;   ///< what was done, for the log (e.g. the simulated teacher's shift)
+};
+
+/// A teacher who moves objects: a person at the robot (a front end waits for "I moved it"), the
+/// simulated teacher, or a recorded session's moves. Returns when the move is finished.
+class Teacher {
+ public:
+  virtual ~Teacher() = default;
+  virtual TeacherReply Move(const TeacherRequest& request) = 0;
+};
+
 }  // namespace saccade

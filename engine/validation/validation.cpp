@@ -1,6 +1,7 @@
 #include "engine/validation/validation.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <opencv2/features2d.hpp>
@@ -26,6 +27,70 @@ bool UmeyamaFit(const std::vector<const PointPair*>& pairs, Isometry3d* motion) 
   if (!m.allFinite()) return false;
   motion->matrix() = m;
   return true;
+}
+
+/// Sorts matches into the hypothesis's features that follow `motion` (confirmed) and the other
+/// features that do (candidates). A feature must have moved: a planar push turns the object
+/// about some vertical line, and what stands near that line (a neighbouring object) fits the
+/// motion without moving.
+void Classify(const FeatureCloud& before, const std::vector<char>& in_hypothesis, const FeatureCloud& after,
+              const std::vector<FeatureMatch>& matches, const Isometry3d& motion, const ValidationOptions& options,
+              ValidationReport* report) {
+  report->confirmed.clear();
+  report->candidates.clear();
+  const double threshold = options.rigid.ransac.inlier_threshold;
+  for (const auto& m : matches) {
+    const Eigen::Vector3d& x = before.world[static_cast<size_t>(m.before)];
+    const Eigen::Vector3d& y = after.world[static_cast<size_t>(m.after)];
+    const double moved = (y - x).norm();
+    if ((motion * x - y).norm() > threshold || moved < options.rigid.min_motion || moved > options.max_motion) continue;
+    (in_hypothesis[static_cast<size_t>(m.before)] ? report->confirmed : report->candidates).push_back(m);
+  }
+}
+
+/// Given the object's motion: guided re-matching (when enabled), classification, a least-squares
+/// refinement of the motion on the confirmed features, classification again, and the decision.
+/// `matches` are descriptor matches found before the motion was known; guided matches take
+/// precedence over them where the two disagree.
+void ConfirmUnderMotion(const FeatureCloud& before, const std::vector<char>& in_hypothesis, const FeatureCloud& after,
+                        const std::vector<FeatureMatch>& matches, const Isometry3d& motion,
+                        const ValidationOptions& options, ValidationReport* report) {
+  Isometry3d m = motion;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<FeatureMatch> all = matches;
+    if (options.guided.enabled) {
+      all = MatchGuided(before, {}, after, m, options.guided);
+      std::vector<char> used_before(before.size(), 0), used_after(after.size(), 0);
+      for (const auto& g : all)
+        used_before[static_cast<size_t>(g.before)] = used_after[static_cast<size_t>(g.after)] = 1;
+      for (const auto& d : matches) {
+        if (!used_before[static_cast<size_t>(d.before)] && !used_after[static_cast<size_t>(d.after)]) all.push_back(d);
+      }
+    }
+    Classify(before, in_hypothesis, after, all, m, options, report);
+    if (round == 1 || report->confirmed.size() < 3) break;
+    std::vector<const PointPair*> ptrs;
+    std::vector<PointPair> pairs;
+    pairs.reserve(report->confirmed.size());
+    for (const auto& c : report->confirmed)
+      pairs.push_back({before.world[static_cast<size_t>(c.before)], after.world[static_cast<size_t>(c.after)]});
+    for (const auto& p : pairs) ptrs.push_back(&p);
+    Isometry3d refined;
+    if (!UmeyamaFit(ptrs, &refined)) break;
+    m = refined;
+  }
+  report->motion = m;
+  report->validated = static_cast<int>(report->confirmed.size()) >= options.min_hypothesis_support &&
+                      static_cast<int>(report->confirmed.size() + report->candidates.size()) >= options.min_confirmed;
+  if (!report->validated) {
+    report->reason = std::to_string(report->confirmed.size()) + " features of the hypothesis and " +
+                     std::to_string(report->candidates.size()) +
+                     " of the rest of the cloud follow the motion found (needed: at least " +
+                     std::to_string(options.min_hypothesis_support) + " of the hypothesis and " +
+                     std::to_string(options.min_confirmed) + " in all)";
+    report->confirmed.clear();
+    report->candidates.clear();
+  }
 }
 
 }  // namespace
@@ -86,6 +151,62 @@ std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& af
     if (candidates.size() > 1 && best.distance >= options.ratio * candidates[1].distance) continue;
     if (options.mutual && backward_best[static_cast<size_t>(best.trainIdx)] != best.queryIdx) continue;
     out.push_back({rows[static_cast<size_t>(best.queryIdx)], best.trainIdx, best.distance});
+  }
+  return out;
+}
+
+void GuidedMatchOptions::Check() const {
+  if (!(radius > 0)) throw std::invalid_argument("guided matching: radius must be > 0");
+  if (!(max_descriptor_distance > 0)) throw std::invalid_argument("guided matching: max_descriptor_distance > 0");
+  if (!(ratio > 0 && ratio <= 1)) throw std::invalid_argument("guided matching: ratio must be in (0, 1]");
+}
+
+std::vector<FeatureMatch> MatchGuided(const FeatureCloud& before, const std::vector<int>& subset,
+                                      const FeatureCloud& after, const Isometry3d& motion,
+                                      const GuidedMatchOptions& options) {
+  options.Check();
+  std::vector<FeatureMatch> out;
+  if (before.size() == 0 || after.size() == 0) return out;
+  if (before.descriptors.cols != after.descriptors.cols)
+    throw std::invalid_argument("guided matching: descriptors of different lengths");
+  std::vector<int> rows = subset;
+  if (rows.empty()) {
+    rows.resize(before.size());
+    for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+  }
+  const double r2 = options.radius * options.radius;
+  // The best claim on each feature after the move.
+  std::vector<int> claim(after.size(), -1);
+  std::vector<float> claim_distance(after.size(), std::numeric_limits<float>::max());
+  std::vector<FeatureMatch> best_of(rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const int i = rows[k];
+    if (i < 0 || static_cast<size_t>(i) >= before.size()) throw std::out_of_range("guided matching: subset index");
+    const Eigen::Vector3d predicted = motion * before.world[static_cast<size_t>(i)];
+    double best = std::numeric_limits<double>::max(), second = best;
+    int best_j = -1;
+    for (size_t j = 0; j < after.size(); ++j) {
+      if ((after.world[j] - predicted).squaredNorm() > r2) continue;
+      const double d = cv::norm(before.descriptors.row(i), after.descriptors.row(static_cast<int>(j)), cv::NORM_L2);
+      if (d < best) {
+        second = best;
+        best = d;
+        best_j = static_cast<int>(j);
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    if (best_j < 0 || best > options.max_descriptor_distance) continue;
+    if (second < std::numeric_limits<double>::max() && best >= options.ratio * second) continue;
+    best_of[k] = {i, best_j, static_cast<float>(best)};
+    if (best < claim_distance[static_cast<size_t>(best_j)]) {
+      claim_distance[static_cast<size_t>(best_j)] = static_cast<float>(best);
+      claim[static_cast<size_t>(best_j)] = static_cast<int>(k);
+    }
+  }
+  for (size_t k = 0; k < rows.size(); ++k) {
+    if (best_of[k].after >= 0 && claim[static_cast<size_t>(best_of[k].after)] == static_cast<int>(k))
+      out.push_back(best_of[k]);
   }
   return out;
 }
@@ -172,12 +293,15 @@ const char* FilterName(ValidationFilter filter) {
 
 void ValidationOptions::Check() const {
   matching.Check();
+  guided.Check();
   rigid.Check();
   if (!(sff_epsilon > 0)) throw std::invalid_argument("validation: sff_epsilon must be > 0");
-  if (!(sff_max_motion > sff_epsilon))
-    throw std::invalid_argument("validation: sff_max_motion must exceed sff_epsilon");
+  if (!(max_motion > sff_epsilon) || !(max_motion > rigid.min_motion))
+    throw std::invalid_argument("validation: max_motion must exceed sff_epsilon and rigid.min_motion");
   if (min_confirmed < 1) throw std::invalid_argument("validation: min_confirmed must be >= 1");
   if (min_hypothesis_support < 1) throw std::invalid_argument("validation: min_hypothesis_support must be >= 1");
+  if (candidates_per_feature < 1 || candidates_per_feature > 20)
+    throw std::invalid_argument("validation: candidates_per_feature must be in 1..20");
 }
 
 ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
@@ -209,11 +333,31 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
   if (filter == ValidationFilter::kRigidBodyMotion) {
     // RANSAC over the hypothesis's matches (the paper's RBMF); the rest of the cloud then tells
     // which other features follow the same motion.
-    std::vector<PointPair> pairs, own;
-    pairs.reserve(matches.size());
-    for (const auto& m : matches) {
-      pairs.push_back({before.world[static_cast<size_t>(m.before)], after.world[static_cast<size_t>(m.after)]});
-      if (in_hypothesis[static_cast<size_t>(m.before)]) own.push_back(pairs.back());
+    // A match that did not move cannot be of the moved object (see Classify); leaving the static
+    // background out of the sample raises the inlier ratio from a few percent (an object in the
+    // whole foveal cloud) to most of the matches, which RANSAC needs to find the motion at all.
+    std::vector<FeatureMatch> own_matches;
+    if (options.candidates_per_feature > 1) {
+      cv::Mat query(static_cast<int>(hypothesis.size()), before.descriptors.cols, CV_32F);
+      for (size_t k = 0; k < hypothesis.size(); ++k)
+        before.descriptors.row(hypothesis[k]).copyTo(query.row(static_cast<int>(k)));
+      std::vector<std::vector<cv::DMatch>> knn;
+      cv::BFMatcher(cv::NORM_L2).knnMatch(query, after.descriptors, knn, options.candidates_per_feature);
+      for (const auto& list : knn) {
+        for (const auto& d : list) {
+          if (d.distance <= options.matching.max_descriptor_distance)
+            own_matches.push_back({hypothesis[static_cast<size_t>(d.queryIdx)], d.trainIdx, d.distance});
+        }
+      }
+    } else {
+      for (const auto& m : matches)
+        if (in_hypothesis[static_cast<size_t>(m.before)]) own_matches.push_back(m);
+    }
+    std::vector<PointPair> own;
+    for (const auto& m : own_matches) {
+      const PointPair p{before.world[static_cast<size_t>(m.before)], after.world[static_cast<size_t>(m.after)]};
+      const double moved = (p.after - p.before).norm();
+      if (moved >= options.rigid.min_motion && moved <= options.max_motion) own.push_back(p);
     }
     RigidMotionOptions rigid = options.rigid;
     rigid.ransac.min_inliers = options.min_hypothesis_support;
@@ -224,33 +368,35 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       report.filter_ms = Ms(t0);
       return report;
     }
-    report.motion = motion.motion;
-    const double threshold = options.rigid.ransac.inlier_threshold;
-    for (size_t k = 0; k < matches.size(); ++k) {
-      if ((motion.motion * pairs[k].before - pairs[k].after).norm() > threshold) continue;
-      // A planar push turns the object about some vertical line; what stands near that line (a
-      // neighbouring object) fits the motion without moving. Only features that moved count.
-      if ((pairs[k].after - pairs[k].before).norm() < options.rigid.min_motion) continue;
-      (in_hypothesis[static_cast<size_t>(matches[k].before)] ? report.confirmed : report.candidates)
-          .push_back(matches[k]);
-    }
-    report.validated = static_cast<int>(report.confirmed.size()) >= options.min_hypothesis_support &&
-                       static_cast<int>(report.confirmed.size() + report.candidates.size()) >= options.min_confirmed;
-    if (!report.validated) {
-      report.reason = std::to_string(report.confirmed.size()) + " features of the hypothesis and " +
-                      std::to_string(report.candidates.size()) +
-                      " of the rest of the cloud follow the motion found (needed: at least " +
-                      std::to_string(options.min_hypothesis_support) + " of the hypothesis and " +
-                      std::to_string(options.min_confirmed) + " in all)";
-      report.confirmed.clear();
-      report.candidates.clear();
+    if (options.candidates_per_feature > 1) {
+      // Each hypothesis feature keeps its nearest candidate that follows the motion (one claim per
+      // feature after the move); the rest of the cloud keeps its one-to-one matches.
+      std::vector<FeatureMatch> resolved;
+      std::vector<char> used_before(before.size(), 0), used_after(after.size(), 0);
+      std::vector<FeatureMatch> sorted = own_matches;
+      std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.distance < b.distance; });
+      const double threshold = options.rigid.ransac.inlier_threshold;
+      for (const auto& m : sorted) {
+        if (used_before[static_cast<size_t>(m.before)] || used_after[static_cast<size_t>(m.after)]) continue;
+        const Eigen::Vector3d& x = before.world[static_cast<size_t>(m.before)];
+        if ((motion.motion * x - after.world[static_cast<size_t>(m.after)]).norm() > threshold) continue;
+        used_before[static_cast<size_t>(m.before)] = used_after[static_cast<size_t>(m.after)] = 1;
+        resolved.push_back(m);
+      }
+      for (const auto& m : matches) {
+        if (!in_hypothesis[static_cast<size_t>(m.before)] && !used_after[static_cast<size_t>(m.after)])
+          resolved.push_back(m);
+      }
+      ConfirmUnderMotion(before, in_hypothesis, after, resolved, motion.motion, options, &report);
+    } else {
+      ConfirmUnderMotion(before, in_hypothesis, after, matches, motion.motion, options, &report);
     }
   } else {
     for (const auto& m : matches) {
       const Eigen::Vector3d& x = before.in_camera[static_cast<size_t>(m.before)];
       const Eigen::Vector3d& y = after.in_camera[static_cast<size_t>(m.after)];
       const double moved = (y - after_from_before_camera * x).norm();
-      if (moved >= options.sff_epsilon && moved <= options.sff_max_motion) report.confirmed.push_back(m);
+      if (moved >= options.sff_epsilon && moved <= options.max_motion) report.confirmed.push_back(m);
     }
     report.validated = static_cast<int>(report.confirmed.size()) >= options.min_confirmed;
     if (!report.validated) {
@@ -260,6 +406,32 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       report.confirmed.clear();
     }
   }
+  report.filter_ms = Ms(t0);
+  return report;
+}
+
+ValidationReport ValidateUnderMotion(const FeatureCloud& before, const std::vector<int>& hypothesis,
+                                     const FeatureCloud& after, const Isometry3d& motion,
+                                     const ValidationOptions& options) {
+  options.Check();
+  ValidationReport report;
+  report.filter = ValidationFilter::kRigidBodyMotion;
+  report.under_known_motion = true;
+  report.hypothesis_features = static_cast<int>(hypothesis.size());
+  if (hypothesis.empty()) {
+    report.reason = "the hypothesis has no features";
+    return report;
+  }
+  std::vector<char> in_hypothesis(before.size(), 0);
+  for (int i : hypothesis) {
+    if (i < 0 || static_cast<size_t>(i) >= before.size()) throw std::out_of_range("validation: hypothesis index");
+    in_hypothesis[static_cast<size_t>(i)] = 1;
+  }
+  const auto t0 = Clock::now();
+  ValidationOptions guided = options;
+  guided.guided.enabled = true;
+  ConfirmUnderMotion(before, in_hypothesis, after, {}, motion, guided, &report);
+  for (const auto& m : report.confirmed) report.matched += in_hypothesis[static_cast<size_t>(m.before)];
   report.filter_ms = Ms(t0);
   return report;
 }

@@ -48,6 +48,21 @@ struct DescriptorMatchOptions {
   void Check() const;
 };
 
+/// Guided matching (Hartley & Zisserman, "guided matching" after a robust fit): once the object's
+/// motion is known, each feature before the move is looked for only near where the motion puts
+/// it, so a looser descriptor test finds the features that the global ratio test loses to
+/// similar-looking features elsewhere in the cloud.
+struct GuidedMatchOptions {
+  /// RBMF: re-match under the motion found by RANSAC. Off by default: on the simulated scenes it
+  /// found a quarter more features but confirmed the table's look-alike wood features near small
+  /// objects (foveal precision 96.9 % against 99.4 % without it).
+  bool enabled = false;
+  double radius = 0.01;                  ///< metres around the predicted position
+  double max_descriptor_distance = 300;  ///< SIFT L2 distance above which nothing matches
+  double ratio = 0.8;                    ///< against the second-best feature within the radius
+  void Check() const;
+};
+
 struct FeatureMatch {
   int before = -1, after = -1;  ///< point indices in the clouds before and after the move
   float distance = 0;           ///< descriptor distance
@@ -57,6 +72,12 @@ struct FeatureMatch {
 /// rows of `after`.
 std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& after, const std::vector<int>& subset,
                                         const DescriptorMatchOptions& options);
+
+/// Matches the features of `before` listed in `subset` (all when empty) to those of `after` near
+/// `motion * before.world` (one-to-one: of two claims on one feature, the better one wins).
+std::vector<FeatureMatch> MatchGuided(const FeatureCloud& before, const std::vector<int>& subset,
+                                      const FeatureCloud& after, const Isometry3d& motion,
+                                      const GuidedMatchOptions& options);
 
 /// A 3-D point before and after a motion.
 struct PointPair {
@@ -101,11 +122,19 @@ const char* FilterName(ValidationFilter filter);  ///< "rbmf", "sff"
 
 struct ValidationOptions {
   DescriptorMatchOptions matching;
+  GuidedMatchOptions guided;
   RigidMotionOptions rigid;
-  double sff_epsilon = 0.01;       ///< metres: smallest displacement that means "moved"
-  double sff_max_motion = 0.3;     ///< metres: a larger displacement is a false match, not a push
+  double sff_epsilon = 0.01;  ///< metres: smallest displacement that means "moved"
+  /// metres: a feature displaced more is a false match (a look-alike texture elsewhere), not a push;
+  /// both filters ignore it. The teacher shifts an object by up to 10 cm and turns it by up to
+  /// 20 degrees, which moves its features by up to about 14 cm.
+  double max_motion = 0.15;
   int min_confirmed = 6;           ///< fewer features following the motion (hypothesis + candidates): not validated
   int min_hypothesis_support = 3;  ///< RBMF: and at least this many of them from the hypothesis
+  /// RBMF: each feature of the hypothesis enters RANSAC with its this many nearest descriptors
+  /// after the move (no ratio test), and the motion chooses among them. For hypotheses of a few
+  /// features at low resolution, whose descriptors change with the background behind them.
+  int candidates_per_feature = 1;
   void Check() const;
 };
 
@@ -118,6 +147,7 @@ struct ValidationReport {
   Isometry3d motion = Isometry3d::Identity();  ///< RBMF: the object's motion in the world frame
   std::vector<FeatureMatch> confirmed;         ///< hypothesis features that moved with the object
   std::vector<FeatureMatch> candidates;        ///< RBMF: other features that moved the same way
+  bool under_known_motion = false;             ///< by ValidateUnderMotion (the motion came from elsewhere)
   double match_ms = 0, filter_ms = 0;
 };
 
@@ -127,5 +157,13 @@ struct ValidationReport {
 ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
                                     const FeatureCloud& after, ValidationFilter filter,
                                     const Isometry3d& after_from_before_camera, const ValidationOptions& options);
+
+/// The rigid body motion filter when the object's motion is already known (found in the other
+/// camera pair, or by tracking): the features are matched under `motion` (guided matching), the
+/// motion is refined on the hypothesis's features that follow it, and they and the candidates are
+/// classified as by `ValidateHypothesis`. The report's `motion` is the refined one.
+ValidationReport ValidateUnderMotion(const FeatureCloud& before, const std::vector<int>& hypothesis,
+                                     const FeatureCloud& after, const Isometry3d& motion,
+                                     const ValidationOptions& options);
 
 }  // namespace saccade

@@ -166,9 +166,12 @@ TEST(StaticFeatureFilter, ConfirmsWhatMovedBesidesTheKnownChangeOfViewpoint) {
   for (const auto& m : r.confirmed) correct += s.on_object[static_cast<size_t>(m.before)];
   EXPECT_EQ(correct, static_cast<int>(r.confirmed.size()));
   EXPECT_GE(r.confirmed.size(), 45u);
-  // Without the change of viewpoint every background feature would seem to move.
+  // Without the change of viewpoint every background feature would seem to move (by 10-25 cm,
+  // beyond max_motion; with a bound that admits it, they would all be confirmed).
+  ValidationOptions loose;
+  loose.max_motion = 1.0;
   const ValidationReport naive =
-      ValidateHypothesis(s.before, all, s.after, ValidationFilter::kStaticFeature, Isometry3d::Identity(), {});
+      ValidateHypothesis(s.before, all, s.after, ValidationFilter::kStaticFeature, Isometry3d::Identity(), loose);
   EXPECT_GT(naive.confirmed.size(), r.confirmed.size() + 50);
   // Nothing moved: not validated.
   const Scene still = MakeScene(Isometry3d::Identity(), world_from_camera_after, 4);
@@ -176,6 +179,55 @@ TEST(StaticFeatureFilter, ConfirmsWhatMovedBesidesTheKnownChangeOfViewpoint) {
       ValidateHypothesis(still.before, all, still.after, ValidationFilter::kStaticFeature, after_from_before, {});
   EXPECT_FALSE(none.validated);
   EXPECT_NE(none.reason.find("nothing moved"), std::string::npos) << none.reason;
+}
+
+TEST(RigidBodyMotionFilter, IgnoresDisplacementsBeyondTheLargestPush) {
+  // A "motion" of 40 cm (look-alike texture elsewhere, not a teacher's push) is not validated.
+  Isometry3d far = Isometry3d::Identity();
+  far.translation() = Eigen::Vector3d(0.0, 0.4, 0.0);
+  const Scene s = MakeScene(far, Isometry3d::Identity(), 7);
+  std::vector<int> hypothesis;
+  for (int i = 0; i < 60; ++i) hypothesis.push_back(i);
+  const ValidationReport r =
+      ValidateHypothesis(s.before, hypothesis, s.after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
+  EXPECT_FALSE(r.validated);
+  ValidationOptions loose;
+  loose.max_motion = 0.5;
+  EXPECT_TRUE(ValidateHypothesis(s.before, hypothesis, s.after, ValidationFilter::kRigidBodyMotion,
+                                 Isometry3d::Identity(), loose)
+                  .validated);
+}
+
+TEST(RigidBodyMotionFilter, FindsTheMotionOfAFewFeaturesAmongAStaticCloud) {
+  // The whole foveal cloud is the hypothesis: 12 moved features among 600 static ones. Static
+  // matches are left out of RANSAC's samples, else 3 moved ones would almost never be drawn.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  FeatureCloud before, after;
+  const Isometry3d push = Push();
+  const int n = 612;
+  before.descriptors.create(n, 128, CV_32F);
+  after.descriptors.create(n, 128, CV_32F);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = i < 12 ? Eigen::Vector3d(1.0 + 0.1 * u(rng), 0.1 * u(rng), 0.1 + 0.1 * u(rng))
+                                     : Eigen::Vector3d(1.2 + u(rng), u(rng), 0.0);
+    const Eigen::Vector3d q = i < 12 ? push * p : p;
+    before.world.push_back(p);
+    before.in_camera.push_back(p);
+    before.image.emplace_back(0.f, 0.f);
+    after.world.push_back(q);
+    after.in_camera.push_back(q);
+    after.image.emplace_back(0.f, 0.f);
+    RandomDescriptor(rng).copyTo(before.descriptors.row(i));
+    before.descriptors.row(i).copyTo(after.descriptors.row(i));
+  }
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[static_cast<size_t>(i)] = i;
+  const ValidationReport r =
+      ValidateHypothesis(before, all, after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
+  ASSERT_TRUE(r.validated) << r.reason;
+  EXPECT_EQ(r.confirmed.size(), 12u);
+  for (const auto& m : r.confirmed) EXPECT_LT(m.before, 12);
 }
 
 TEST(FeatureMatching, RatioTestAndMutualCheckRefuseAmbiguousMatches) {

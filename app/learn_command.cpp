@@ -1,0 +1,275 @@
+// `saccade learn`: the teaching procedure (engine/session/learning.h) on the simulated head with
+// the simulated teacher, or on a recorded session; writes the overlays of every step and a JSON of
+// what was confirmed.
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/commands.h"
+#include "devices/camera/replay.h"
+#include "engine/geometry/head_model.h"
+#include "engine/session/learning.h"
+#include "engine/session/recording.h"
+#ifdef SACCADE_HAVE_SIM
+#include "devices/sim/renderer.h"
+#include "devices/sim/scene.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
+#include "devices/sim/sim_teacher.h"
+#endif
+
+namespace saccade::app {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct LearnArgs {
+  std::string scene, object, filter = "both", out = "saccade-learn", record, replay, head;
+  int pushes = 6;
+  uint64_t seed = 1;
+};
+
+json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+json Matrix(const Isometry3d& t) {
+  json rows = json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+  return rows;
+}
+
+json ReportJson(const std::optional<ValidationReport>& r) {
+  if (!r) return nullptr;
+  return {{"filter", FilterName(r->filter)},
+          {"validated", r->validated},
+          {"reason", r->reason},
+          {"hypothesis_features", r->hypothesis_features},
+          {"matched", r->matched},
+          {"confirmed", r->confirmed.size()},
+          {"candidates", r->candidates.size()},
+          {"under_known_motion", r->under_known_motion},
+          {"motion", Matrix(r->motion)}};
+}
+
+/// The left image of a pair with the features by state: confirmed green, candidates blue,
+/// hypothesis yellow, the rest small and white; the step's message on top.
+cv::Mat Overlay(const cv::Mat& image, const ViewState& view, const std::string& title) {
+  cv::Mat out = image.clone();
+  for (size_t i = 0; i < view.state.size(); ++i) {
+    switch (view.state[i]) {
+      case FeatureState::kOther:
+        cv::circle(out, view.left_px[i], 2, {255, 255, 255}, 1, cv::LINE_AA);
+        break;
+      case FeatureState::kHypothesis:
+        cv::circle(out, view.left_px[i], 3, {0, 255, 255}, cv::FILLED, cv::LINE_AA);
+        break;
+      case FeatureState::kCandidate:
+        cv::circle(out, view.left_px[i], 3, {255, 120, 0}, cv::FILLED, cv::LINE_AA);
+        break;
+      case FeatureState::kConfirmed:
+        cv::circle(out, view.left_px[i], 3, {0, 220, 0}, cv::FILLED, cv::LINE_AA);
+        break;
+    }
+  }
+  cv::rectangle(out, {0, 0}, {out.cols, 22}, {0, 0, 0}, cv::FILLED);
+  cv::putText(out, title.substr(0, 100), {4, 15}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {255, 255, 255}, 1, cv::LINE_AA);
+  return out;
+}
+
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  if (image.empty()) return;
+  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write image");
+}
+
+json RepresentationJson(const AccumulatedObject& rep) {
+  json points = json::array();
+  for (const ObjectFeature& f : rep.Features()) {
+    points.push_back({{"in_object", Vec(f.in_object)},
+                      {"image", {f.image.x, f.image.y}},
+                      {"first_view", f.first_view},
+                      {"last_view", f.last_view},
+                      {"observations", f.observations}});
+  }
+  json views = json::array();
+  for (const auto& v : rep.Views()) views.push_back({{"view", v.view}, {"features", v.features.size()}});
+  return {{"features", rep.size()}, {"views", views}, {"points", points}};
+}
+
+void RunLearn(const LearnArgs& a) {
+  LearningOptions options;
+  options.pushes = a.pushes;
+  options.foveal_rbmf = a.filter != "sff";
+  options.foveal_sff = a.filter != "rbmf";
+  if (!a.replay.empty() && !a.scene.empty()) throw std::invalid_argument("give --scene or --replay, not both");
+
+  Head head;
+  HeadActuator* actuator = nullptr;
+  FrameSource* cameras = nullptr;
+  Teacher* teacher = nullptr;
+  RecordingHeader header;
+  std::unique_ptr<ReplayDevices> replay;
+  std::string source;
+#ifdef SACCADE_HAVE_SIM
+  std::unique_ptr<sim::LoadedScene> scene;
+  std::unique_ptr<sim::SceneRenderer> renderer;
+  std::unique_ptr<sim::SimHead> sim_head;
+  std::unique_ptr<sim::SimCameras> sim_cameras;
+  std::unique_ptr<sim::SimTeacher> sim_teacher;
+#endif
+  if (!a.replay.empty()) {
+    replay = std::make_unique<ReplayDevices>(a.replay);
+    header = replay->recording().header;
+    if (const RecordedEvent* inputs = replay->Inputs()) {
+      options.chosen_hypothesis = inputs->hypothesis;
+      options.pushes = inputs->pushes;
+      options.foveal_rbmf = inputs->rbmf;
+      options.foveal_sff = inputs->sff;
+      std::printf("replaying %s: hypothesis %d, %d moves, foveal filter %s\n", a.replay.c_str(), inputs->hypothesis,
+                  inputs->pushes,
+                  inputs->rbmf && inputs->sff ? "both"
+                  : inputs->rbmf              ? "rbmf"
+                                              : "sff");
+    }
+    const std::string head_dir = !a.head.empty() ? a.head : header.head_directory;
+    head = LoadHead(head_dir.empty() ? DefaultHeadDirectory() : head_dir);
+    head.world_from_base = header.world_from_base;
+    actuator = &replay->head();
+    cameras = &replay->cameras();
+    teacher = &replay->teacher();
+    source = a.replay;
+  } else {
+#ifdef SACCADE_HAVE_SIM
+    if (a.scene.empty()) throw std::invalid_argument("give --scene FILE (or --replay DIR)");
+    if (a.object.empty()) throw std::invalid_argument("give --object NAME: the object the teacher will move");
+    const std::string head_dir = a.head.empty() ? DefaultHeadDirectory() : a.head;
+    head = LoadHead(head_dir);
+    scene = std::make_unique<sim::LoadedScene>(sim::LoadSceneFile(a.scene, head.model));
+    head.world_from_base = scene->scene.WorldFromHeadBase();
+    int index = -1;
+    std::string names;
+    for (size_t i = 0; i < scene->scene.objects.size(); ++i) {
+      names += (i ? ", " : "") + scene->scene.objects[i].name;
+      if (scene->scene.objects[i].name == a.object) index = static_cast<int>(i);
+    }
+    if (index < 0)
+      throw std::invalid_argument(a.scene + ": there is no object '" + a.object + "' (there are: " + names + ")");
+    // The teacher points at the object: the hypothesis nearest its middle is learned.
+    const auto bounds = scene->meshes[static_cast<size_t>(index)]->Bounds();
+    options.use_target_hint = true;
+    options.target_hint = scene->WorldFromObject(static_cast<size_t>(index)) * bounds.center().cast<double>();
+    renderer = std::make_unique<sim::SceneRenderer>(*scene, head);
+    sim_head = std::make_unique<sim::SimHead>(head.model, scene->scene.joints);
+    sim_cameras = std::make_unique<sim::SimCameras>(*renderer, *sim_head, false);
+    sim_teacher = std::make_unique<sim::SimTeacher>(*scene, *renderer, head, *sim_head, a.object, a.seed);
+    actuator = sim_head.get();
+    cameras = sim_cameras.get();
+    teacher = sim_teacher.get();
+    header.head_directory = fs::absolute(head_dir).string();
+    source = a.scene;
+#else
+    throw std::invalid_argument("this build has no simulator: give --replay DIR");
+#endif
+  }
+  header.initial = actuator->State();
+  header.limits = actuator->Limits();
+  header.world_from_base = head.world_from_base;
+  std::unique_ptr<SessionRecorder> recorder;
+  std::unique_ptr<RecordingFrameSource> rec_cameras;
+  std::unique_ptr<RecordingHead> rec_head;
+  std::unique_ptr<RecordingTeacher> rec_teacher;
+  if (!a.record.empty()) {
+    recorder = std::make_unique<SessionRecorder>(a.record, header);
+    rec_cameras = std::make_unique<RecordingFrameSource>(*cameras, *recorder);
+    rec_head = std::make_unique<RecordingHead>(*actuator, *recorder);
+    rec_teacher = std::make_unique<RecordingTeacher>(*teacher, *recorder);
+    cameras = rec_cameras.get();
+    actuator = rec_head.get();
+    teacher = rec_teacher.get();
+  }
+
+  fs::create_directories(a.out);
+  LearningSession session(head, *actuator, *cameras, *teacher, options);
+  json moves = json::array();
+  int step = 0;
+  std::shared_ptr<const LearningSnapshot> s = session.Snapshot();
+  while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
+    s = session.Step();
+    ++step;
+    if (recorder && s->step == LearningStep::kHypotheses)
+      recorder->Inputs(s->chosen, options.pushes, options.foveal_rbmf, options.foveal_sff);
+    std::printf("[%2d %-10s] %s\n", step, StepName(s->step), s->message.c_str());
+    std::fflush(stdout);
+    char prefix[64];
+    std::snprintf(prefix, sizeof(prefix), "%02d_%s", step, StepName(s->step));
+    const auto& images = s->frames.images;
+    WritePng(fs::path(a.out) / (std::string(prefix) + "_peripheral.png"),
+             Overlay(images[Index(CameraId::kPeripheralLeft)], s->peripheral, s->message));
+    if (!s->foveal.state.empty())
+      WritePng(fs::path(a.out) / (std::string(prefix) + "_foveal.png"),
+               Overlay(images[Index(CameraId::kFovealLeft)], s->foveal, s->message));
+    if ((s->step == LearningStep::kReady || s->step == LearningStep::kDone) &&
+        s->moves > static_cast<int>(moves.size())) {
+      json timings = json::array();
+      for (const auto& t : s->timings) timings.push_back({{"stage", t.name}, {"ms", t.ms}, {"device", t.device}});
+      moves.push_back(
+          {{"move", s->moves},
+           {"validated", session.Object().validated.back()},
+           {"motion_source", s->motion_source},
+           {"tracking", ReportJson(s->tracking)},
+           {"peripheral", ReportJson(s->peripheral_validation)},
+           {"foveal_rbmf", ReportJson(s->foveal_rbmf)},
+           {"foveal_sff", ReportJson(s->foveal_sff)},
+           {"accumulated",
+            {{"peripheral", s->accumulated[0]}, {"foveal_rbmf", s->accumulated[1]}, {"foveal_sff", s->accumulated[2]}}},
+           {"timings", timings}});
+    }
+  }
+  json reps = json::object();
+  for (int r = 0; r < kNumRepresentations; ++r)
+    reps[RepresentationName(static_cast<Representation>(r))] =
+        RepresentationJson(session.Object().representations[static_cast<size_t>(r)]);
+  const json doc = {{"object", a.object},
+                    {"source", source},
+                    {"filter", options.foveal_rbmf && options.foveal_sff ? "both"
+                               : options.foveal_rbmf                     ? "rbmf"
+                                                                         : "sff"},
+                    {"pushes", options.pushes},
+                    {"state", StepName(s->step)},
+                    {"error", s->error},
+                    {"validated_moves", s->validated_moves},
+                    {"chosen_hypothesis", s->chosen},
+                    {"world_from_object", Matrix(session.Object().world_from_object)},
+                    {"moves", moves},
+                    {"representations", reps}};
+  const fs::path json_path = fs::path(a.out) / "learned.json";
+  std::ofstream(json_path) << doc.dump(1) << "\n";
+  if (s->step == LearningStep::kFailed) throw std::runtime_error(s->error + " (see " + json_path.string() + ")");
+  if (s->validated_moves == 0)
+    throw std::runtime_error("no move was validated: nothing was learned (see " + json_path.string() + ")");
+  std::printf("learned in %d of %d moves: %d peripheral, %d foveal RBMF, %d foveal SFF features; %s\n",
+              s->validated_moves, s->moves, s->accumulated[0], s->accumulated[1], s->accumulated[2],
+              fs::absolute(json_path).string().c_str());
+}
+
+}  // namespace
+
+void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
+  auto* sub = app.add_subcommand("learn", "Learn an object: hypotheses, saccade, the teacher's moves, validation");
+  auto a = std::make_shared<LearnArgs>();
+  sub->add_option("--scene", a->scene, "scene file (JSON) of the simulated head");
+  sub->add_option("--object", a->object, "name of the object in the scene that the teacher moves");
+  sub->add_option("--pushes", a->pushes, "teacher moves")->capture_default_str()->check(CLI::Range(1, 100));
+  sub->add_option("--filter", a->filter, "foveal validation: rbmf, sff or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rbmf", "sff", "both"}));
+  sub->add_option("--seed", a->seed, "seed of the simulated teacher's moves")->capture_default_str();
+  sub->add_option("--head", a->head, "head description directory (default: the shipped one, or the recording's)");
+  sub->add_option("--out", a->out, "output directory")->capture_default_str();
+  sub->add_option("--record", a->record, "record the session (images, joint states, events) to this new folder");
+  sub->add_option("--replay", a->replay, "replay a recorded session instead of the simulator");
+  commands.push_back({sub, [a] { RunLearn(*a); }});
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,65 @@
+#include "devices/sim/sim_teacher.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace saccade::sim {
+
+int NearestObject(const LoadedScene& scene, const Eigen::Vector3d& point) {
+  int best = -1;
+  double best_d = 0;
+  for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
+    const auto& o = scene.scene.objects[i];
+    const double d = std::hypot(o.x - point.x(), o.y - point.y());
+    if (best < 0 || d < best_d) {
+      best = static_cast<int>(i);
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+SimTeacher::SimTeacher(LoadedScene& scene, SceneRenderer& renderer, const Head& head, const HeadActuator& actuator,
+                       std::string object, uint64_t seed, TeacherOptions options)
+    : scene_(scene),
+      renderer_(renderer),
+      head_(head),
+      actuator_(actuator),
+      object_(std::move(object)),
+      seed_(seed),
+      options_(options) {
+  options_.Check();
+}
+
+TeacherReply SimTeacher::Move(const TeacherRequest& request) {
+  TeacherReply reply;
+  std::string name = object_;
+  if (name.empty()) {
+    const int nearest = NearestObject(scene_, request.target);
+    if (nearest < 0) {
+      reply.error = "there is no object in the scene";
+      return reply;
+    }
+    name = scene_.scene.objects[static_cast<size_t>(nearest)].name;
+  }
+  const JointState q = actuator_.State();
+  const Eigen::Vector3d viewer = 0.5 * (head_.WorldFromCamera(CameraId::kPeripheralLeft, q).translation() +
+                                        head_.WorldFromCamera(CameraId::kPeripheralRight, q).translation());
+  const TeacherMove move =
+      PlanTeacherMove(scene_, name, seed_ + static_cast<uint64_t>(std::max(0, request.push)), viewer, options_);
+  if (!move.ok) {
+    reply.error = move.error;
+    return reply;
+  }
+  ApplyTeacherMove(scene_, move);
+  renderer_.UpdateObjectPoses(scene_);
+  moves_.push_back(move);
+  char text[200];
+  std::snprintf(text, sizeof(text), "moved '%s' by %.1f cm and %.1f deg", name.c_str(), 100 * move.Shift(),
+                move.Rotation() * 180 / M_PI);
+  reply.ok = true;
+  reply.note = text;
+  return reply;
+}
+
+}  // namespace saccade::sim

@@ -1,0 +1,509 @@
+#include "engine/session/learning.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <numeric>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "engine/geometry/stereo.h"
+
+namespace saccade {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
+
+constexpr const char* kPrompt = "Please move the object I am looking at";
+
+std::vector<int> AllPoints(const FeatureCloud& cloud) {
+  std::vector<int> out(cloud.size());
+  std::iota(out.begin(), out.end(), 0);
+  return out;
+}
+
+/// `points` of one cloud carried into another by `matches` (before -> after).
+std::vector<int> Carry(const std::vector<int>& points, const std::vector<FeatureMatch>& matches) {
+  std::unordered_map<int, int> to;
+  for (const auto& m : matches) to.emplace(m.before, m.after);
+  std::vector<int> out;
+  for (int p : points) {
+    if (const auto it = to.find(p); it != to.end()) out.push_back(it->second);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+/// Points of `cloud` within `radius` of any of `points` of `from` moved by `motion`.
+std::vector<int> NearPoints(const FeatureCloud& cloud, const FeatureCloud& from, const std::vector<int>& points,
+                            const Isometry3d& motion, double radius) {
+  std::vector<Eigen::Vector3d> moved;
+  moved.reserve(points.size());
+  for (int p : points) moved.push_back(motion * from.world[static_cast<size_t>(p)]);
+  std::vector<int> out;
+  const double r2 = radius * radius;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    for (const auto& m : moved) {
+      if ((cloud.world[i] - m).squaredNorm() <= r2) {
+        out.push_back(static_cast<int>(i));
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches) {
+  std::vector<int> out;
+  for (const auto& m : matches) out.push_back(m.after);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<int> Union(std::vector<int> a, const std::vector<int>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  return a;
+}
+
+/// The view of a cloud with the hypothesis marked, and (when given) the confirmed and candidate
+/// features of a validation whose "after" side is this cloud.
+ViewState MakeView(const FeatureCloud& cloud, const std::vector<int>& hypothesis,
+                   const ValidationReport* report = nullptr) {
+  ViewState v;
+  v.left_px = cloud.image;
+  v.world = cloud.world;
+  v.state.assign(cloud.size(), FeatureState::kOther);
+  for (int i : hypothesis) v.state[static_cast<size_t>(i)] = FeatureState::kHypothesis;
+  if (report) {
+    for (const auto& m : report->candidates) v.state[static_cast<size_t>(m.after)] = FeatureState::kCandidate;
+    for (const auto& m : report->confirmed) v.state[static_cast<size_t>(m.after)] = FeatureState::kConfirmed;
+  }
+  return v;
+}
+
+}  // namespace
+
+const char* StepName(LearningStep step) {
+  switch (step) {
+    case LearningStep::kStart:
+      return "start";
+    case LearningStep::kHypotheses:
+      return "hypotheses";
+    case LearningStep::kReady:
+      return "ready";
+    case LearningStep::kTracked:
+      return "tracked";
+    case LearningStep::kDone:
+      return "done";
+    case LearningStep::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+const char* RepresentationName(Representation r) {
+  switch (r) {
+    case Representation::kPeripheral:
+      return "peripheral";
+    case Representation::kFovealRbmf:
+      return "foveal_rbmf";
+    case Representation::kFovealSff:
+      return "foveal_sff";
+  }
+  return "?";
+}
+
+void LearningOptions::Check() const {
+  perception.Check();
+  validation.Check();
+  accumulation.Check();
+  if (pushes < 1) throw std::invalid_argument("learning: pushes must be >= 1");
+  if (!foveal_rbmf && !foveal_sff) throw std::invalid_argument("learning: choose at least one foveal filter");
+  if (!(transfer_radius > 0)) throw std::invalid_argument("learning: transfer_radius must be > 0");
+  transfer.Check();
+  if (min_tracked_features < 1) throw std::invalid_argument("learning: min_tracked_features must be >= 1");
+}
+
+double LearningSnapshot::EngineMs() const {
+  double ms = 0;
+  for (const auto& t : timings) ms += t.device ? 0 : t.ms;
+  return ms;
+}
+
+double LearningSnapshot::ResultMs() const {
+  double ms = 0;
+  for (const auto& t : timings) ms += t.device || t.after_result ? 0 : t.ms;
+  return ms;
+}
+
+LearningSession::LearningSession(const Head& head, HeadActuator& actuator, FrameSource& cameras, Teacher& teacher,
+                                 LearningOptions options)
+    : head_(head), actuator_(actuator), cameras_(cameras), teacher_(teacher), options_(std::move(options)) {
+  options_.Check();
+  for (auto& r : object_.representations) r = AccumulatedObject(options_.accumulation);
+  LearningSnapshot s;
+  s.pushes = options_.pushes;
+  s.message = "ready to look for object hypotheses";
+  Publish(std::move(s));
+}
+
+std::shared_ptr<const LearningSnapshot> LearningSession::Snapshot() const {
+  std::lock_guard lock(mutex_);
+  return snapshot_;
+}
+
+void LearningSession::Publish(LearningSnapshot s) {
+  s.step = step_;
+  s.moves = moves_;
+  s.validated_moves = validated_moves_;
+  s.pushes = options_.pushes;
+  s.hypotheses = hypotheses_;
+  s.chosen = chosen_;
+  s.target = target_;
+  s.motion_source = motion_source_;
+  for (int r = 0; r < kNumRepresentations; ++r)
+    s.accumulated[static_cast<size_t>(r)] = static_cast<int>(object_.representations[static_cast<size_t>(r)].size());
+  auto shared = std::make_shared<const LearningSnapshot>(std::move(s));
+  std::lock_guard lock(mutex_);
+  snapshot_ = std::move(shared);
+}
+
+void LearningSession::Fail(LearningSnapshot& s, const std::string& error) {
+  step_ = LearningStep::kFailed;
+  s.error = error;
+  s.message = "stopped: " + error;
+}
+
+bool LearningSession::GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s) {
+  const auto t0 = Clock::now();
+  FrameResult r = cameras_.Grab();
+  s.timings.push_back({stage, Ms(t0), true});
+  if (!r.ok) {
+    Fail(s, std::string("the cameras gave no frames (") + stage + "): " + r.error);
+    return false;
+  }
+  *frames = std::move(r.frames);
+  return true;
+}
+
+FeatureCloud LearningSession::Cloud(const CameraFrames& frames, bool foveal, const char* stage,
+                                    LearningSnapshot& s) const {
+  const auto t0 = Clock::now();
+  const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
+  const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
+  const StereoCloud cloud =
+      ComputeStereoCloud(frames.images[static_cast<size_t>(Index(l))], frames.images[static_cast<size_t>(Index(r))],
+                         HeadStereo(head_, frames.joints, foveal), options_.perception);
+  FeatureCloud out = FeatureCloud::FromStereo(cloud);
+  s.timings.push_back({stage, Ms(t0), false});
+  return out;
+}
+
+ValidationOptions LearningSession::PeripheralValidation() const {
+  ValidationOptions v = options_.validation;
+  v.candidates_per_feature = options_.peripheral_candidates;
+  return v;
+}
+
+bool LearningSession::Choose(int hypothesis_id) {
+  if (step_ != LearningStep::kHypotheses) return false;
+  for (const auto& h : hypotheses_) {
+    if (h.id != hypothesis_id) continue;
+    chosen_ = hypothesis_id;
+    target_ = h.centroid;
+    LearningSnapshot s = *Snapshot();
+    s.message = "hypothesis " + std::to_string(h.id) + " chosen (" + std::to_string(h.points.size()) + " points)";
+    s.peripheral = MakeView(start_peripheral_, h.points);
+    Publish(std::move(s));
+    return true;
+  }
+  return false;
+}
+
+std::shared_ptr<const LearningSnapshot> LearningSession::Step() {
+  if (step_ == LearningStep::kDone || step_ == LearningStep::kFailed) return Snapshot();
+  LearningSnapshot s;
+  try {
+    switch (step_) {
+      case LearningStep::kStart:
+        StepStart(s);
+        break;
+      case LearningStep::kHypotheses:
+        StepLook(s);
+        break;
+      case LearningStep::kReady:
+        StepMove(s);
+        break;
+      case LearningStep::kTracked:
+        StepValidate(s);
+        break;
+      default:
+        break;
+    }
+  } catch (const std::exception& e) {  // a broken contract in a step: report it, keep the data
+    Fail(s, e.what());
+  }
+  if (s.frames.images[0].empty()) s.frames = frames_;
+  Publish(std::move(s));
+  return Snapshot();
+}
+
+std::shared_ptr<const LearningSnapshot> LearningSession::Run() {
+  while (step_ != LearningStep::kDone && step_ != LearningStep::kFailed) Step();
+  return Snapshot();
+}
+
+void LearningSession::StepStart(LearningSnapshot& s) {
+  if (!GrabInto(&frames_, "grab", s)) return;
+  const auto t0 = Clock::now();
+  const auto& images = frames_.images;
+  const PeripheralPerception p =
+      PerceivePeripheral(images[Index(CameraId::kPeripheralLeft)], images[Index(CameraId::kPeripheralRight)],
+                         HeadStereo(head_, frames_.joints, false), options_.perception);
+  start_peripheral_ = FeatureCloud::FromStereo(p.cloud);
+  hypotheses_ = p.hypotheses.hypotheses;
+  s.timings.push_back({"peripheral hypotheses", Ms(t0), false});
+  if (hypotheses_.empty()) {
+    Fail(s, "no object hypotheses in the peripheral view");
+    return;
+  }
+  const Hypothesis* chosen = &hypotheses_.front();  // the largest
+  if (options_.chosen_hypothesis >= 0) {
+    chosen = nullptr;
+    for (const auto& h : hypotheses_) chosen = h.id == options_.chosen_hypothesis ? &h : chosen;
+    if (!chosen) {
+      Fail(s, "there is no peripheral hypothesis " + std::to_string(options_.chosen_hypothesis) + " (there are " +
+                  std::to_string(hypotheses_.size()) + ")");
+      return;
+    }
+  } else if (options_.use_target_hint) {
+    for (const auto& h : hypotheses_) {
+      if ((h.centroid - options_.target_hint).norm() < (chosen->centroid - options_.target_hint).norm()) chosen = &h;
+    }
+  }
+  chosen_ = chosen->id;
+  target_ = chosen->centroid;
+  step_ = LearningStep::kHypotheses;
+  s.peripheral = MakeView(start_peripheral_, chosen->points);
+  s.message = std::to_string(hypotheses_.size()) + " hypotheses; chosen: " + std::to_string(chosen_) + " (" +
+              std::to_string(chosen->points.size()) + " points)";
+}
+
+void LearningSession::StepLook(LearningSnapshot& s) {
+  const Hypothesis* chosen = nullptr;
+  for (const auto& h : hypotheses_) chosen = h.id == chosen_ ? &h : chosen;
+  if (!chosen) throw std::logic_error("learning: the chosen hypothesis is gone");
+  const LookReport look = LookAt(head_, actuator_, cameras_, target_, options_.look);
+  s.timings.push_back({"gaze", look.gaze.ms, false});
+  s.timings.push_back({"saccade and grab", 1000 * look.move.duration_s, true});
+  if (!look.ok) {
+    Fail(s, "could not look at hypothesis " + std::to_string(chosen_) + ": " + look.error);
+    return;
+  }
+  frames_ = look.frames.frames;
+  foveal_before_ = Cloud(frames_, true, "foveal cloud", s);
+  foveal_hypothesis_ = AllPoints(foveal_before_);
+  peripheral_before_ = Cloud(frames_, false, "peripheral cloud", s);
+  const auto t0 = Clock::now();
+  peripheral_hypothesis_ = NearPoints(peripheral_before_, start_peripheral_, chosen->points, Isometry3d::Identity(),
+                                      options_.transfer_radius);
+  s.timings.push_back({"hypothesis transfer", Ms(t0), false});
+  world_from_fovea_before_ = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  step_ = LearningStep::kReady;
+  s.peripheral = MakeView(peripheral_before_, peripheral_hypothesis_);
+  s.foveal = MakeView(foveal_before_, foveal_hypothesis_);
+  s.message = kPrompt;
+}
+
+void LearningSession::StepMove(LearningSnapshot& s) {
+  ++moves_;
+  auto t0 = Clock::now();
+  const TeacherReply reply = teacher_.Move({moves_, target_, kPrompt});
+  s.timings.push_back({"teacher", Ms(t0), true});
+  if (!reply.ok) {
+    --moves_;
+    Fail(s, "the teacher could not move the object: " + reply.error);
+    return;
+  }
+  if (!GrabInto(&frames_, "grab", s)) return;
+  moved_frames_ = frames_;
+  peripheral_after_computed_ = false;
+  const ValidationOptions& v = options_.validation;
+  // The object's motion: in the foveal view while the object is still in it (its features are
+  // many and precise there), else in the peripheral view (the paper's tracking, section V-A).
+  const FeatureCloud foveal_same = Cloud(frames_, true, "foveal cloud (same posture)", s);
+  t0 = Clock::now();
+  const std::vector<int> foveal_hypothesis = options_.foveal_rbmf ? foveal_hypothesis_ : AllPoints(foveal_before_);
+  const ValidationReport tracking = ValidateHypothesis(foveal_before_, foveal_hypothesis, foveal_same,
+                                                       ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), v);
+  s.timings.push_back({"foveal tracking", Ms(t0), false});
+  s.tracking = tracking_report_ = tracking;
+  peripheral_report_.reset();
+  motion_source_.clear();
+  if (tracking.validated) {
+    motion_ = tracking.motion;
+    motion_source_ = "foveal";
+  } else {
+    peripheral_after_ = Cloud(frames_, false, "peripheral cloud", s);
+    peripheral_after_computed_ = true;
+    t0 = Clock::now();
+    peripheral_report_ =
+        ValidateHypothesis(peripheral_before_, peripheral_hypothesis_, peripheral_after_,
+                           ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), PeripheralValidation());
+    s.timings.push_back({"peripheral validation", Ms(t0), false});
+    s.peripheral_validation = peripheral_report_;
+    if (peripheral_report_->validated) {
+      motion_ = peripheral_report_->motion;
+      motion_source_ = "peripheral";
+    }
+  }
+  if (motion_source_.empty()) {
+    // Nothing moved, or the object was lost: not validated; the clouds before the move stay the
+    // reference for the next one.
+    object_.validated.push_back(false);
+    step_ = moves_ >= options_.pushes ? LearningStep::kDone : LearningStep::kReady;
+    s.message = "move " + std::to_string(moves_) +
+                " not validated: the object's motion was not found (foveal: " + tracking.reason +
+                "; peripheral: " + peripheral_report_->reason + ")";
+    s.peripheral = MakeView(peripheral_before_, peripheral_hypothesis_);
+    s.foveal = MakeView(foveal_before_, foveal_hypothesis_);
+    return;
+  }
+  step_ = LearningStep::kTracked;
+  s.foveal = MakeView(foveal_same, {}, &tracking);
+  if (peripheral_after_computed_) s.peripheral = MakeView(peripheral_after_, {}, &*peripheral_report_);
+  char text[200];
+  std::snprintf(text, sizeof(text), "move %d: the object moved %.1f cm (found in the %s view); looking at it again",
+                moves_, 100 * (motion_ * target_ - target_).norm(), motion_source_.c_str());
+  s.message = text;
+}
+
+void LearningSession::StepValidate(LearningSnapshot& s) {
+  const Eigen::Vector3d target = motion_ * target_;
+  const LookReport look = LookAt(head_, actuator_, cameras_, target, options_.look);
+  s.timings.push_back({"gaze", look.gaze.ms, false});
+  s.timings.push_back({"saccade and grab", 1000 * look.move.duration_s, true});
+  if (!look.ok) {
+    Fail(s, "could not look at the moved object: " + look.error);
+    return;
+  }
+  frames_ = look.frames.frames;
+  const FeatureCloud foveal_after = Cloud(frames_, true, "foveal cloud", s);
+  const Isometry3d world_from_fovea = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  const Isometry3d after_from_before = world_from_fovea.inverse() * world_from_fovea_before_;
+  const ValidationOptions& v = options_.validation;
+  Isometry3d motion = motion_;
+  std::optional<ValidationReport> rbmf, sff;
+  if (options_.foveal_rbmf) {
+    const auto t0 = Clock::now();
+    rbmf = ValidateHypothesis(foveal_before_, foveal_hypothesis_, foveal_after, ValidationFilter::kRigidBodyMotion,
+                              after_from_before, v);
+    if (rbmf->validated) motion = rbmf->motion;
+    s.timings.push_back({"foveal RBMF", Ms(t0), false});
+  }
+  if (options_.foveal_sff) {
+    const auto t0 = Clock::now();
+    sff = ValidateHypothesis(foveal_before_, AllPoints(foveal_before_), foveal_after, ValidationFilter::kStaticFeature,
+                             after_from_before, v);
+    s.timings.push_back({"foveal SFF", Ms(t0), false});
+  }
+  auto t0 = Clock::now();
+  const Isometry3d object_from_world_before = object_.world_from_object.inverse();
+  object_.world_from_object = motion * object_.world_from_object;
+  const Isometry3d object_from_world_after = object_.world_from_object.inverse();
+  // A filter that did not validate loses nothing: its tracked features are carried over by the
+  // object's motion.
+  std::optional<std::vector<FeatureMatch>> carried;
+  auto Carried = [&]() -> const std::vector<FeatureMatch>& {
+    if (!carried) carried = MatchGuided(foveal_before_, {}, foveal_after, motion, v.guided);
+    return *carried;
+  };
+  for (const auto& [report, r] : {std::pair{&rbmf, Representation::kFovealRbmf}, {&sff, Representation::kFovealSff}}) {
+    if (!*report) continue;
+    AccumulatedObject& rep = object_.representations[static_cast<size_t>(r)];
+    if ((*report)->validated) {
+      rep.Add(foveal_before_, foveal_after, (*report)->confirmed, object_from_world_before, object_from_world_after,
+              moves_);
+    } else {
+      rep.Reindex(Carried());
+    }
+  }
+  // The next RBMF hypothesis: the object's tracked features and its candidates.
+  if (rbmf) {
+    const AccumulatedObject& rep = object_.Get(Representation::kFovealRbmf);
+    foveal_candidates_ = rbmf->validated ? AfterPoints(rbmf->candidates) : Carry(foveal_candidates_, Carried());
+    foveal_hypothesis_ = Union(rep.TrackedPoints(), foveal_candidates_);
+    if (static_cast<int>(rep.TrackedPoints().size()) < options_.min_tracked_features)
+      foveal_hypothesis_ = AllPoints(foveal_after);
+  } else {
+    foveal_hypothesis_ = AllPoints(foveal_after);
+  }
+  s.timings.push_back({"foveal accumulation", Ms(t0), false});
+  const bool validated = (!rbmf || rbmf->validated) && (!sff || sff->validated);
+
+  // The foveal result is in. The peripheral representation is updated after it: the peripheral
+  // RBMF of the move (in the posture of the move), and the object's features carried into the
+  // peripheral view of the new posture.
+  if (!peripheral_after_computed_) {
+    peripheral_after_ = Cloud(moved_frames_, false, "peripheral cloud", s);
+    s.timings.back().after_result = true;
+  }
+  t0 = Clock::now();
+  if (!peripheral_report_) {
+    peripheral_report_ =
+        ValidateHypothesis(peripheral_before_, peripheral_hypothesis_, peripheral_after_,
+                           ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), PeripheralValidation());
+  }
+  if (!peripheral_report_->validated && options_.peripheral_under_foveal_motion) {
+    peripheral_report_ = ValidateUnderMotion(peripheral_before_, peripheral_hypothesis_, peripheral_after_, motion, v);
+  }
+  const ValidationReport& peripheral = *peripheral_report_;
+  AccumulatedObject& prep = object_.representations[static_cast<size_t>(Representation::kPeripheral)];
+  // The hypothesis follows the object: where its points went, and what was confirmed or became a
+  // candidate.
+  std::vector<int> hypothesis =
+      NearPoints(peripheral_after_, peripheral_before_, peripheral_hypothesis_, motion, options_.transfer_radius);
+  if (peripheral.validated) {
+    prep.Add(peripheral_before_, peripheral_after_, peripheral.confirmed, object_from_world_before,
+             object_from_world_after, moves_);
+    hypothesis = Union(hypothesis, Union(AfterPoints(peripheral.confirmed), AfterPoints(peripheral.candidates)));
+  } else {
+    prep.Reindex(MatchGuided(peripheral_before_, prep.TrackedPoints(), peripheral_after_, motion, options_.transfer));
+  }
+  peripheral_hypothesis_ = hypothesis;
+  s.timings.push_back({"peripheral validation", Ms(t0), false, true});
+  const FeatureCloud peripheral_new = Cloud(frames_, false, "peripheral cloud (new posture)", s);
+  s.timings.back().after_result = true;
+  t0 = Clock::now();
+  prep.Reindex(
+      MatchGuided(peripheral_after_, prep.TrackedPoints(), peripheral_new, Isometry3d::Identity(), options_.transfer));
+  peripheral_hypothesis_ = NearPoints(peripheral_new, peripheral_after_, peripheral_hypothesis_, Isometry3d::Identity(),
+                                      options_.transfer_radius);
+  s.timings.push_back({"peripheral transfer", Ms(t0), false, true});
+
+  object_.validated.push_back(validated);
+  validated_moves_ += validated;
+  s.peripheral_validation = peripheral_report_;
+  s.tracking = tracking_report_;
+  s.foveal_rbmf = rbmf;
+  s.foveal_sff = sff;
+  s.peripheral = MakeView(peripheral_after_, {}, &peripheral);
+  s.foveal = MakeView(foveal_after, {}, rbmf ? &*rbmf : &*sff);
+  foveal_before_ = foveal_after;
+  peripheral_before_ = peripheral_new;
+  world_from_fovea_before_ = world_from_fovea;
+  target_ = target;
+  step_ = moves_ >= options_.pushes ? LearningStep::kDone : LearningStep::kReady;
+  std::string what = "move " + std::to_string(moves_) + (validated ? " validated" : " not validated");
+  if (rbmf) what += "; RBMF " + std::to_string(rbmf->confirmed.size()) + " confirmed";
+  if (sff) what += "; SFF " + std::to_string(sff->confirmed.size()) + " confirmed";
+  what += "; peripheral " + std::to_string(peripheral.confirmed.size());
+  s.message = what + (step_ == LearningStep::kDone ? "; done" : std::string(". ") + kPrompt);
+}
+
+}  // namespace saccade

@@ -1,0 +1,185 @@
+#pragma once
+// The teaching procedure of the paper's section II as a state machine over the ports (frame
+// source, head actuator, teacher), independent of any user interface:
+//
+//   kStart --Step--> kHypotheses      peripheral hypotheses; one is chosen (the largest, the one
+//                                     nearest a point given by the front end, or an id)
+//   kHypotheses --Step--> kReady      saccade to its centroid; the foveal hypothesis (the whole
+//                                     foveal cloud) and the peripheral one in the new view;
+//                                     the prompt asks the teacher to move the object
+//   kReady --Step--> kTracked         the teacher moves it; in the same posture the peripheral
+//                                     RBMF validates the hypothesis and, while the object is
+//                                     still in the foveal view, the foveal RBMF finds its motion
+//                                     more precisely (the object's tracking); a move in which
+//                                     nothing moved returns to kReady, not validated
+//   kTracked --Step--> kReady|kDone   saccade to where the object went; foveal validation (RBMF,
+//                                     SFF or both); the confirmed features are accumulated for
+//                                     each representation (peripheral, foveal RBMF, foveal SFF)
+//
+// A step that fails (a device error, an unreachable object) leaves the session in kFailed with
+// the error; everything accumulated so far stays. Every step publishes an immutable snapshot
+// that any thread may read while the next step runs.
+
+#include <array>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/hypotheses/perception.h"
+#include "engine/session/look.h"
+#include "engine/session/ports.h"
+#include "engine/validation/accumulation.h"
+#include "engine/validation/validation.h"
+
+namespace saccade {
+
+enum class LearningStep { kStart, kHypotheses, kReady, kTracked, kDone, kFailed };
+const char* StepName(LearningStep step);
+
+/// The three representations of an object (the paper's Table I).
+enum class Representation { kPeripheral = 0, kFovealRbmf = 1, kFovealSff = 2 };
+constexpr int kNumRepresentations = 3;
+const char* RepresentationName(Representation r);  ///< "peripheral", "foveal_rbmf", "foveal_sff"
+
+struct LearningOptions {
+  PerceptionOptions perception;
+  ValidationOptions validation;
+  AccumulationOptions accumulation;
+  LookOptions look;
+  int pushes = 6;              ///< teacher moves in a session
+  bool foveal_rbmf = true;     ///< validate in the foveal view with the rigid body motion filter
+  bool foveal_sff = true;      ///< and/or with the static feature filter
+  int chosen_hypothesis = -1;  ///< peripheral hypothesis to learn (-1: see `target_hint`)
+  /// When no id is given: the hypothesis whose centroid is nearest this world point (a front end
+  /// sets it from a click); without it, the largest hypothesis.
+  bool use_target_hint = false;
+  Eigen::Vector3d target_hint = Eigen::Vector3d::Zero();
+  /// When the peripheral RBMF does not validate but the object's motion was found in the foveal
+  /// view, the peripheral features are matched under that motion (guided matching).
+  bool peripheral_under_foveal_motion = true;
+  /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
+  /// candidates_per_feature): the peripheral hypotheses have a few features only.
+  int peripheral_candidates = 3;
+  /// The peripheral hypothesis is carried into a new view (after a saccade: the scene did not move;
+  /// after a move: by the object's motion) as the points of the new cloud within this many metres
+  /// of where its points went.
+  double transfer_radius = 0.015;
+  /// The peripheral object features are followed into the view after a saccade by guided
+  /// matching (same scene, another viewpoint: descriptors differ more than between two frames).
+  GuidedMatchOptions transfer{true, 0.015, 380, 0.9};
+  /// Fewer tracked object features than this in the foveal view and the RBMF hypothesis of the
+  /// next move is the whole foveal cloud again (as for the first move).
+  int min_tracked_features = 10;
+  void Check() const;
+};
+
+/// What a feature of a view is in the current step.
+enum class FeatureState : uint8_t { kOther = 0, kHypothesis, kConfirmed, kCandidate };
+
+/// A camera pair's point cloud as the snapshot shows it.
+struct ViewState {
+  std::vector<cv::Point2f> left_px;    ///< left image positions
+  std::vector<Eigen::Vector3d> world;  ///< world positions
+  std::vector<FeatureState> state;     ///< per point
+};
+
+struct StageTime {
+  std::string name;
+  double ms = 0;
+  bool device = false;        ///< time spent in a device (teacher, head motion, grabbing or rendering)
+  bool after_result = false;  ///< spent after the step's foveal result was in (the peripheral update)
+};
+
+/// Everything a front end shows after a step. Immutable once published.
+struct LearningSnapshot {
+  LearningStep step = LearningStep::kStart;
+  int moves = 0;            ///< teacher moves so far
+  int validated_moves = 0;  ///< of them, validated (the object's motion found and the foveal validation passed)
+  int pushes = 0;           ///< moves the session will ask for
+  std::string message;      ///< the prompt or what happened
+  std::string error;        ///< kFailed: why
+  CameraFrames frames;      ///< the images of the step
+  ViewState peripheral, foveal;
+  std::vector<Hypothesis> hypotheses;  ///< peripheral hypotheses of the first view
+  int chosen = -1;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< where the head looks (world)
+  std::optional<ValidationReport> peripheral_validation, tracking, foveal_rbmf, foveal_sff;
+  std::string motion_source;  ///< "foveal" or "peripheral": which view found the object's motion
+  std::array<int, kNumRepresentations> accumulated{};  ///< features per representation
+  std::vector<StageTime> timings;                      ///< of the last step
+  double EngineMs() const;                             ///< the step's time outside the devices
+  double ResultMs() const;  ///< the same, up to the foveal result (without the peripheral update after it)
+};
+
+/// The result of a whole session, for each representation.
+struct LearnedObject {
+  std::array<AccumulatedObject, kNumRepresentations> representations;
+  /// Per move: whether it was validated (motion found and the foveal validation passed).
+  std::vector<bool> validated;
+  Isometry3d world_from_object = Isometry3d::Identity();  ///< the object's pose now
+  const AccumulatedObject& Get(Representation r) const { return representations[static_cast<size_t>(r)]; }
+};
+
+class LearningSession {
+ public:
+  /// The devices must outlive the session.
+  LearningSession(const Head& head, HeadActuator& actuator, FrameSource& cameras, Teacher& teacher,
+                  LearningOptions options = {});
+
+  /// Runs one step (see the table at the top) and returns its snapshot. In kDone or kFailed it
+  /// does nothing.
+  std::shared_ptr<const LearningSnapshot> Step();
+  /// Runs steps until kDone or kFailed.
+  std::shared_ptr<const LearningSnapshot> Run();
+  /// In kHypotheses: learn this hypothesis instead (false when there is no such id).
+  bool Choose(int hypothesis_id);
+
+  /// The last published snapshot (safe from any thread).
+  std::shared_ptr<const LearningSnapshot> Snapshot() const;
+  LearningStep Current() const { return step_; }
+  const LearnedObject& Object() const { return object_; }
+
+ private:
+  void StepStart(LearningSnapshot& s);
+  void StepLook(LearningSnapshot& s);
+  void StepMove(LearningSnapshot& s);
+  void StepValidate(LearningSnapshot& s);
+  void Publish(LearningSnapshot s);
+  void Fail(LearningSnapshot& s, const std::string& error);
+  FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;
+  bool GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s);
+  ValidationOptions PeripheralValidation() const;
+
+  const Head& head_;
+  HeadActuator& actuator_;
+  FrameSource& cameras_;
+  Teacher& teacher_;
+  LearningOptions options_;
+  LearningStep step_ = LearningStep::kStart;
+  LearnedObject object_;
+  int moves_ = 0, validated_moves_ = 0;
+
+  // State between steps.
+  CameraFrames frames_;            // the last grab
+  FeatureCloud start_peripheral_;  // the first view, before the saccade
+  std::vector<Hypothesis> hypotheses_;
+  int chosen_ = -1;
+  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
+  FeatureCloud peripheral_before_, foveal_before_;  // in the posture of the move, before it
+  std::vector<int> peripheral_hypothesis_, foveal_hypothesis_;
+  Isometry3d world_from_fovea_before_ = Isometry3d::Identity();
+  CameraFrames moved_frames_;      // the grab right after the move (same posture)
+  FeatureCloud peripheral_after_;  // its peripheral cloud
+  bool peripheral_after_computed_ = false;
+  Isometry3d motion_ = Isometry3d::Identity();                  // the object's motion found in kTracked
+  std::vector<int> peripheral_candidates_, foveal_candidates_;  // RBMF candidates, in the current clouds
+  std::optional<ValidationReport> peripheral_report_, tracking_report_;
+  std::string motion_source_;
+
+  mutable std::mutex mutex_;
+  std::shared_ptr<const LearningSnapshot> snapshot_;
+};
+
+}  // namespace saccade

@@ -1,0 +1,388 @@
+// The whole teaching procedure (LearningSession) on simulated YCB scenes with the simulated
+// teacher, scored against the simulator's ground truth: precision and recall of the confirmed
+// features of each representation, the validation rate of the moves, and the features
+// accumulated after three moves. Needs an X display and the YCB data.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <map>
+#include <set>
+
+#include "devices/camera/replay.h"
+#include "devices/sim/random_scene.h"
+#include "devices/sim/renderer.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
+#include "devices/sim/sim_teacher.h"
+#include "engine/session/learning.h"
+#include "engine/session/recording.h"
+#include "tests/support/test_data.h"
+#include "tests/support/ycb_scenes.h"
+
+namespace saccade::sim {
+namespace {
+
+/// Whether a feature is on `object` by the simulator's ground truth: its pixel shows the object,
+/// or (a feature on the object's outline, whose pixel may show what is behind) a pixel within
+/// 2 px does and the feature's 3-D point lies on the object's surface there: its depth within
+/// `depth_tolerance` of the rendered depth of that pixel.
+bool OnObject(const CameraRender& truth, const Isometry3d& camera_from_world, cv::Point2f px,
+              const Eigen::Vector3d& world, uint16_t object, double depth_tolerance) {
+  if (test::IdAt(truth.ids, px) == object) return true;
+  const double z = (camera_from_world * world).z();
+  for (int dy = -2; dy <= 2; ++dy) {
+    for (int dx = -2; dx <= 2; ++dx) {
+      const int u = static_cast<int>(std::lround(px.x)) + dx, v = static_cast<int>(std::lround(px.y)) + dy;
+      if (u < 0 || v < 0 || u >= truth.ids.cols || v >= truth.ids.rows) continue;
+      if (truth.ids.at<uint16_t>(v, u) == object && std::abs(truth.depth.at<float>(v, u) - z) <= depth_tolerance)
+        return true;
+    }
+  }
+  return false;
+}
+
+/// Confirmed features of one representation, scored per validated move.
+struct Score {
+  int confirmed = 0, correct = 0;  // confirmed features, of them on the taught object
+  int on_object = 0;               // points of the "after" clouds on the object (recall's denominator)
+  int correct_of_on_object = 0;
+  double depth_tolerance = 0.01;
+  std::vector<int> accumulated;  // per session, after the last move
+  void Add(const ViewState& view, const CameraRender& truth, const Isometry3d& camera_from_world, uint16_t object) {
+    for (size_t i = 0; i < view.state.size(); ++i) {
+      const bool on = OnObject(truth, camera_from_world, view.left_px[i], view.world[i], object, depth_tolerance);
+      on_object += on;
+      if (view.state[i] != FeatureState::kConfirmed) continue;
+      ++confirmed;
+      correct += on;
+      correct_of_on_object += on;
+    }
+  }
+  double Precision() const { return confirmed ? static_cast<double>(correct) / confirmed : 0; }
+  double Recall() const { return on_object ? static_cast<double>(correct_of_on_object) / on_object : 0; }
+  double MeanAccumulated() const {
+    double sum = 0;
+    for (int a : accumulated) sum += a;
+    return accumulated.empty() ? 0 : sum / static_cast<double>(accumulated.size());
+  }
+};
+
+TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTheFovea) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const int scenes = std::getenv("SACCADE_LEARNING_SCENES") ? std::atoi(std::getenv("SACCADE_LEARNING_SCENES")) : 10;
+  constexpr int kObjectsPerScene = 5;
+  constexpr int kPushes = 3;
+  std::array<Score, kNumRepresentations> score;
+  score[0].depth_tolerance = 0.02;  // peripheral depth is about 3 times less precise (baseline x focal length)
+  int sessions = 0, moves = 0, validated = 0, textured_moves = 0, textured_validated = 0;
+  int peripheral_alone = 0, from_fovea = 0, from_periphery = 0;
+  std::vector<double> engine_ms;
+  std::set<std::string> objects_taught;
+  // Every YCB object once: the sorted objects in sets of five, each set a random scene.
+  const std::vector<std::string> refs = test::YcbMeshReferences(ycb);
+  for (int n = 0; n < scenes; ++n) {
+    const size_t k = static_cast<size_t>(n) % ((refs.size() + 4) / 5);  // the set; a second round re-arranges them
+    const MeshLibrary set(std::vector<std::string>(
+        refs.begin() + 5 * k, refs.begin() + std::min(refs.size(), 5 * static_cast<size_t>(k) + 5)));
+    RandomSceneOptions placement;
+    placement.objects = static_cast<int>(set.references().size());
+    LoadedScene scene = RandomScene(setup.base, set, 400 + static_cast<uint64_t>(n), placement);
+    SceneRenderer renderer(scene, setup.head);
+    std::set<uint16_t> done;
+    for (int taught = 0; taught < kObjectsPerScene; ++taught) {
+      SimHead actuator(setup.head.model, setup.base.joints);
+      SimCameras cameras(renderer, actuator);
+      LearningOptions options;
+      options.pushes = kPushes;
+      SimTeacher teacher(scene, renderer, setup.head, actuator, "", 1000 * static_cast<uint64_t>(n) + taught);
+      LearningSession session(setup.head, actuator, cameras, teacher, options);
+      auto s = session.Step();
+      ASSERT_EQ(s->step, LearningStep::kHypotheses) << s->error;
+      // The largest hypothesis on an object not taught yet (ground truth only chooses it, as a
+      // teacher pointing at an object would).
+      const cv::Mat& ids0 = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
+      int chosen = -1;
+      uint16_t object = 0;
+      for (const Hypothesis& h : s->hypotheses) {
+        std::map<uint16_t, int> count;
+        for (int i : h.points) ++count[test::IdAt(ids0, s->peripheral.left_px[static_cast<size_t>(i)])];
+        const auto best =
+            std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
+        if (best->first > kIdBackground && !done.count(best->first)) {
+          chosen = h.id;
+          object = best->first;
+          break;
+        }
+      }
+      if (chosen < 0) {
+        std::printf("[ scene ] %d: %d taught, no hypothesis on another object (%zu hypotheses)\n", 400 + n, taught,
+                    s->hypotheses.size());
+        break;
+      }
+      done.insert(object);
+      teacher.SetObject(scene.scene.objects[object - 2].name);
+      ASSERT_TRUE(session.Choose(chosen));
+      s = session.Step();  // saccade
+      if (s->step != LearningStep::kReady) {
+        std::printf("[ session ] scene %d: %s\n", 400 + n, s->error.c_str());
+        continue;
+      }
+      ++sessions;
+      const std::string name = scene.scene.objects[object - 2].name;
+      objects_taught.insert(name);
+      const cv::Mat& fovea_ids = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
+      int foveal_on_object = 0;
+      for (const auto& p : s->foveal.left_px) foveal_on_object += test::IdAt(fovea_ids, p) == object;
+      const bool textured = foveal_on_object >= 50;
+      double push_ms = 0;
+      while (session.Current() == LearningStep::kReady) {
+        s = session.Step();  // the teacher moves it, the peripheral view validates
+        push_ms = s->ResultMs();
+        const bool motion_found = s->step == LearningStep::kTracked;
+        if (motion_found) {
+          from_fovea += s->motion_source == "foveal";
+          from_periphery += s->motion_source == "peripheral";
+          const CameraRender peripheral_truth = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)];
+          const Isometry3d peripheral_pose =
+              setup.head.WorldFromCamera(CameraId::kPeripheralLeft, s->frames.joints).inverse();
+          s = session.Step();  // saccade, foveal validation, accumulation
+          if (s->peripheral_validation && s->peripheral_validation->validated) {
+            score[0].Add(s->peripheral, peripheral_truth, peripheral_pose, object);
+            peripheral_alone += !s->peripheral_validation->under_known_motion;
+          }
+          push_ms += s->ResultMs();
+          engine_ms.push_back(push_ms);
+        }
+        ASSERT_NE(s->step, LearningStep::kFailed) << s->error;
+        const CameraRender& truth = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)];
+        const Isometry3d fovea_pose = setup.head.WorldFromCamera(CameraId::kFovealLeft, s->frames.joints).inverse();
+        // The foveal view is the "after" cloud of whichever filter drew it; score each filter's
+        // own confirmed features.
+        for (const auto& [report, r] : {std::pair{s->foveal_rbmf, 1}, {s->foveal_sff, 2}}) {
+          if (!motion_found || !report || !report->validated) continue;
+          ViewState view = s->foveal;
+          std::fill(view.state.begin(), view.state.end(), FeatureState::kOther);
+          for (const auto& m : report->confirmed) view.state[static_cast<size_t>(m.after)] = FeatureState::kConfirmed;
+          Score one;
+          one.Add(view, truth, fovea_pose, object);
+          score[static_cast<size_t>(r)].Add(view, truth, fovea_pose, object);
+          if (one.Precision() < 0.99)
+            std::printf("[ imprecise ] %s move %d: %d of %d\n", r == 1 ? "rbmf" : "sff", s->moves, one.correct,
+                        one.confirmed);
+        }
+        const bool ok = session.Object().validated.back();
+        ++moves;
+        validated += ok;
+        textured_moves += textured;
+        textured_validated += textured && ok;
+        std::printf("[ move ] scene %d %-24s %s: %s\n", 400 + n, name.c_str(), textured ? "textured" : "plain   ",
+                    s->message.c_str());
+      }
+      for (int r = 0; r < kNumRepresentations; ++r)
+        score[static_cast<size_t>(r)].accumulated.push_back(s->accumulated[static_cast<size_t>(r)]);
+    }
+  }
+  std::sort(engine_ms.begin(), engine_ms.end());
+  std::printf(
+      "[ measured ] %d sessions, %zu distinct objects, %d moves: %d validated (%.1f %%); textured %d of %d "
+      "(%.1f %%)\n",
+      sessions, objects_taught.size(), moves, validated, 100.0 * validated / std::max(1, moves), textured_validated,
+      textured_moves, 100.0 * textured_validated / std::max(1, textured_moves));
+  std::printf(
+      "[ measured ] object's motion found in the foveal view %d, only in the peripheral view %d; "
+      "peripheral RBMF alone validated %d\n",
+      from_fovea, from_periphery, peripheral_alone);
+  for (int r = 0; r < kNumRepresentations; ++r) {
+    const Score& sc = score[static_cast<size_t>(r)];
+    std::printf(
+        "[ measured ] %-12s precision %.2f %% (%d of %d), recall %.1f %%, accumulated after %d moves: "
+        "mean %.1f\n",
+        RepresentationName(static_cast<Representation>(r)), 100 * sc.Precision(), sc.correct, sc.confirmed,
+        100 * sc.Recall(), kPushes, sc.MeanAccumulated());
+  }
+  if (!engine_ms.empty())
+    std::printf("[ measured ] engine time per move (teacher done -> foveal result): median %.0f ms, max %.0f ms\n",
+                engine_ms[engine_ms.size() / 2], engine_ms.back());
+  EXPECT_GE(sessions, std::min(20, 2 * scenes));
+  EXPECT_GE(static_cast<int>(objects_taught.size()), std::min(15, scenes));
+  EXPECT_GE(textured_validated, 0.95 * textured_moves);
+  EXPECT_GE(score[1].Precision(), 0.99);
+  EXPECT_GE(score[2].Precision(), 0.95);
+  EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
+  EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());
+}
+
+/// A teacher who says "done" without moving anything.
+struct IdleTeacher : Teacher {
+  TeacherReply Move(const TeacherRequest&) override { return {true, "", "did nothing"}; }
+};
+
+/// A scene of the YCB objects whose hypothesis the session should learn, and the session's
+/// devices, for the shorter tests below.
+struct SceneSession {
+  LoadedScene scene;
+  SceneRenderer renderer;
+  SimHead actuator;
+  SimCameras cameras;
+  SceneSession(const test::YcbScenes& setup, uint64_t seed)
+      : scene(RandomScene(setup.base, setup.library, seed)),
+        renderer(scene, setup.head),
+        actuator(setup.head.model, setup.base.joints),
+        cameras(renderer, actuator) {}
+  /// The hypothesis of the session's first snapshot whose majority is an object, and that object.
+  std::pair<int, uint16_t> ObjectHypothesis(const LearningSnapshot& s) const {
+    const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
+    for (const Hypothesis& h : s.hypotheses) {
+      std::map<uint16_t, int> count;
+      for (int i : h.points) ++count[test::IdAt(ids, s.peripheral.left_px[static_cast<size_t>(i)])];
+      const auto best =
+          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
+      if (best->first > kIdBackground) return {h.id, best->first};
+    }
+    return {-1, 0};
+  }
+};
+
+TEST(LearningOnSimulatedYcbScenes, AMoveInWhichNothingMovedIsNotValidated) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  for (uint64_t seed = 400; seed < 403; ++seed) {
+    SceneSession sim(setup, seed);
+    IdleTeacher idle;
+    LearningOptions options;
+    options.pushes = 2;
+    LearningSession session(setup.head, sim.actuator, sim.cameras, idle, options);
+    const auto s = session.Run();
+    ASSERT_EQ(s->step, LearningStep::kDone) << s->error;
+    EXPECT_EQ(s->moves, 2);
+    EXPECT_EQ(s->validated_moves, 0) << "scene " << seed << ": " << s->message;
+    for (int r = 0; r < kNumRepresentations; ++r) EXPECT_EQ(s->accumulated[static_cast<size_t>(r)], 0);
+  }
+}
+
+TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePeripheralView) {
+  // Moves of 25-30 cm take the object out of the foveal images (about 40 cm wide at 1 m): its
+  // motion can only come from the peripheral view, and the head must find it there again.
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  TeacherOptions far;
+  far.min_shift = 0.25;
+  far.max_shift = 0.30;
+  far.max_rotation = 0.1;
+  int moves = 0, found_peripheral = 0, found_foveal = 0, refound = 0;
+  double worst_error = 0;
+  for (uint64_t seed = 410; seed < 418; ++seed) {
+    SceneSession sim(setup, seed);
+    SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", seed, far);
+    LearningOptions options;
+    options.pushes = 1;
+    options.validation.max_motion = 0.4;
+    LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
+    auto s = session.Step();
+    const auto [chosen, object] = sim.ObjectHypothesis(*s);
+    if (chosen < 0) continue;
+    teacher.SetObject(sim.scene.scene.objects[object - 2].name);
+    ASSERT_TRUE(session.Choose(chosen));
+    s = session.Step();
+    if (s->step != LearningStep::kReady) continue;  // not reachable
+    const Eigen::Vector3d target = s->target;
+    s = session.Step();                     // the move
+    if (teacher.Moves().empty()) continue;  // no room for such a move
+    ++moves;
+    if (s->step != LearningStep::kTracked) continue;
+    found_peripheral += s->motion_source == "peripheral";
+    found_foveal += s->motion_source == "foveal";
+    // Where the session thinks the object went, against where the teacher put it.
+    const TeacherMove& move = teacher.Moves().back();
+    const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
+    const std::string source = s->motion_source;
+    s = session.Step();  // the saccade to it
+    const Eigen::Vector2d found = (s->target - target).head<2>();
+    if (source == "peripheral") worst_error = std::max(worst_error, (found - truth).norm());
+    const cv::Mat& ids = sim.cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
+    refound += test::IdAt(ids, ids.cols / 2.0, ids.rows / 2.0) == object;
+    std::printf("[ far move ] scene %d: moved %.0f cm, found in the %s view, target off by %.1f cm\n",
+                static_cast<int>(seed), 100 * move.Shift(), source.c_str(), 100 * (found - truth).norm());
+  }
+  std::printf(
+      "[ measured ] %d far moves: motion found in the peripheral view %d, foveal %d; object at the foveal "
+      "centre again %d\n",
+      moves, found_peripheral, found_foveal, refound);
+  // Reached: 3 of 8. The peripheral hypotheses have 6-30 features, and the descriptors of a
+  // 50-pixel object change with the background behind it when it moves this far, so that most of
+  // them match nothing after the move; this floor guards what is reached.
+  EXPECT_GE(moves, 5);
+  EXPECT_GE(found_peripheral, 3);
+  EXPECT_GE(refound, found_peripheral);
+  EXPECT_LT(worst_error, 0.03) << "metres: the object's displacement as the peripheral view estimated it";
+}
+
+TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const std::string dir = ::testing::TempDir() + "/saccade_replay_test";
+  std::filesystem::remove_all(dir);
+  SceneSession sim(setup, 402);
+  SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", 7);
+  LearningOptions options;
+  options.pushes = 2;
+  RecordingHeader header{sim.actuator.State(), sim.actuator.Limits(), DefaultHeadDirectory(),
+                         setup.head.world_from_base};
+  LearnedObject live;
+  {
+    SessionRecorder recorder(dir, header);
+    RecordingFrameSource cameras(sim.cameras, recorder);
+    RecordingHead head(sim.actuator, recorder);
+    RecordingTeacher recorded_teacher(teacher, recorder);
+    LearningSession session(setup.head, head, cameras, recorded_teacher, options);
+    auto s = session.Step();
+    recorder.Inputs(s->chosen, options.pushes, options.foveal_rbmf, options.foveal_sff);
+    s = session.Run();
+    ASSERT_EQ(s->step, LearningStep::kDone) << s->error;
+    ASSERT_GT(s->validated_moves, 0) << s->message;
+    live = session.Object();
+  }
+  // A recording is never overwritten.
+  EXPECT_THROW(SessionRecorder(dir, header), std::runtime_error);
+
+  ReplayDevices replay(dir);
+  ASSERT_NE(replay.Inputs(), nullptr);
+  LearningOptions again = options;
+  again.chosen_hypothesis = replay.Inputs()->hypothesis;
+  Head head = setup.head;
+  head.world_from_base = replay.recording().header.world_from_base;
+  LearningSession session(head, replay.head(), replay.cameras(), replay.teacher(), again);
+  const auto s = session.Run();
+  ASSERT_EQ(s->step, LearningStep::kDone) << s->error;
+  EXPECT_EQ(replay.position(), replay.recording().events.size()) << "every recorded event replayed";
+  for (int r = 0; r < kNumRepresentations; ++r) {
+    const auto& a = live.representations[static_cast<size_t>(r)].Features();
+    const auto& b = session.Object().representations[static_cast<size_t>(r)].Features();
+    ASSERT_EQ(a.size(), b.size()) << RepresentationName(static_cast<Representation>(r));
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].in_object, b[i].in_object);
+      EXPECT_EQ(cv::norm(a[i].descriptor, b[i].descriptor, cv::NORM_L1), 0.0);
+      EXPECT_EQ(a[i].observations, b[i].observations);
+    }
+  }
+  EXPECT_TRUE(live.world_from_object.isApprox(session.Object().world_from_object, 0));
+  EXPECT_EQ(live.validated, session.Object().validated);
+
+  // Another choice of hypothesis makes the session ask for another saccade: the replay says so.
+  LearningOptions other = options;
+  other.chosen_hypothesis = replay.Inputs()->hypothesis + 1;
+  ReplayDevices replay2(dir);
+  LearningSession diverging(head, replay2.head(), replay2.cameras(), replay2.teacher(), other);
+  const auto d = diverging.Run();
+  EXPECT_EQ(d->step, LearningStep::kFailed);
+  EXPECT_NE(d->error.find("diverged"), std::string::npos) << d->error;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace saccade::sim
