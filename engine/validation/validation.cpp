@@ -369,20 +369,14 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       return report;
     }
     if (options.candidates_per_feature > 1) {
-      // Each hypothesis feature keeps its nearest candidate that follows the motion (one claim per
-      // feature after the move); the rest of the cloud keeps its one-to-one matches.
-      std::vector<FeatureMatch> resolved;
-      std::vector<char> used_before(before.size(), 0), used_after(after.size(), 0);
-      std::vector<FeatureMatch> sorted = own_matches;
-      std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.distance < b.distance; });
-      const double threshold = options.rigid.ransac.inlier_threshold;
-      for (const auto& m : sorted) {
-        if (used_before[static_cast<size_t>(m.before)] || used_after[static_cast<size_t>(m.after)]) continue;
-        const Eigen::Vector3d& x = before.world[static_cast<size_t>(m.before)];
-        if ((motion.motion * x - after.world[static_cast<size_t>(m.after)]).norm() > threshold) continue;
-        used_before[static_cast<size_t>(m.before)] = used_after[static_cast<size_t>(m.after)] = 1;
-        resolved.push_back(m);
-      }
+      // The candidates served to find the motion; under it, each hypothesis feature is matched
+      // again where the motion puts it (guided matching, with its ratio test among the features
+      // there: a look-alike feature of a neighbouring object is no match).
+      GuidedMatchOptions guided = options.guided;
+      guided.radius = options.rigid.ransac.inlier_threshold;
+      std::vector<FeatureMatch> resolved = MatchGuided(before, hypothesis, after, motion.motion, guided);
+      std::vector<char> used_after(after.size(), 0);
+      for (const auto& m : resolved) used_after[static_cast<size_t>(m.after)] = 1;
       for (const auto& m : matches) {
         if (!in_hypothesis[static_cast<size_t>(m.before)] && !used_after[static_cast<size_t>(m.after)])
           resolved.push_back(m);

@@ -22,25 +22,6 @@
 namespace saccade::sim {
 namespace {
 
-/// Whether a feature is on `object` by the simulator's ground truth: its pixel shows the object,
-/// or (a feature on the object's outline, whose pixel may show what is behind) a pixel within
-/// 2 px does and the feature's 3-D point lies on the object's surface there: its depth within
-/// `depth_tolerance` of the rendered depth of that pixel.
-bool OnObject(const CameraRender& truth, const Isometry3d& camera_from_world, cv::Point2f px,
-              const Eigen::Vector3d& world, uint16_t object, double depth_tolerance) {
-  if (test::IdAt(truth.ids, px) == object) return true;
-  const double z = (camera_from_world * world).z();
-  for (int dy = -2; dy <= 2; ++dy) {
-    for (int dx = -2; dx <= 2; ++dx) {
-      const int u = static_cast<int>(std::lround(px.x)) + dx, v = static_cast<int>(std::lround(px.y)) + dy;
-      if (u < 0 || v < 0 || u >= truth.ids.cols || v >= truth.ids.rows) continue;
-      if (truth.ids.at<uint16_t>(v, u) == object && std::abs(truth.depth.at<float>(v, u) - z) <= depth_tolerance)
-        return true;
-    }
-  }
-  return false;
-}
-
 /// Confirmed features of one representation, scored per validated move.
 struct Score {
   int confirmed = 0, correct = 0;  // confirmed features, of them on the taught object
@@ -50,7 +31,7 @@ struct Score {
   std::vector<int> accumulated;  // per session, after the last move
   void Add(const ViewState& view, const CameraRender& truth, const Isometry3d& camera_from_world, uint16_t object) {
     for (size_t i = 0; i < view.state.size(); ++i) {
-      const bool on = OnObject(truth, camera_from_world, view.left_px[i], view.world[i], object, depth_tolerance);
+      const bool on = test::OnObject(truth, camera_from_world, view.left_px[i], view.world[i], object, depth_tolerance);
       on_object += on;
       if (view.state[i] != FeatureState::kConfirmed) continue;
       ++confirmed;

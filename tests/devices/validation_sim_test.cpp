@@ -162,5 +162,138 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
   EXPECT_EQ(still_validated, 0);
 }
 
+TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFeaturesOfTheOneThatMoved) {
+  // The head looks between two neighbouring objects; the hypothesis is the whole foveal cloud
+  // (both objects and the table) or, in the peripheral view, the union of a hypothesis of each.
+  // The teacher moves one of them: the RBMF confirms its features and none of the other's.
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const Head& head = setup.head;
+  const PerceptionOptions perception;
+  ValidationOptions peripheral_options;
+  peripheral_options.candidates_per_feature = 3;  // as the session's peripheral RBMF
+  int foveal_trials = 0, foveal_validated = 0, peripheral_trials = 0, peripheral_validated = 0;
+  int confirmed = 0, on_moved = 0, on_other = 0;
+  for (uint64_t seed = 300; seed < 324; ++seed) {
+    LoadedScene scene = RandomScene(setup.base, setup.library, seed);
+    SceneRenderer renderer(scene, head);
+    SimHead actuator(head.model, setup.base.joints);
+    SimCameras cameras(renderer, actuator);
+    ASSERT_TRUE(cameras.Grab().ok);
+    const RenderedFrames start = cameras.LastRender();
+    const auto& pl = start.cameras[Index(CameraId::kPeripheralLeft)];
+    const PeripheralPerception p = PerceivePeripheral(pl.color, start.cameras[Index(CameraId::kPeripheralRight)].color,
+                                                      HeadStereo(head, start.joints, false), perception);
+    // The two largest hypotheses on two different objects.
+    std::vector<std::pair<const Hypothesis*, uint16_t>> on_objects;
+    for (const Hypothesis& h : p.hypotheses.hypotheses) {
+      std::map<uint16_t, int> count;
+      for (int i : h.points) ++count[test::IdAt(pl.ids, p.cloud.stereo.matches[static_cast<size_t>(i)].left_px)];
+      const auto best =
+          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
+      bool seen = false;
+      for (const auto& [hh, o] : on_objects) seen = seen || o == best->first;
+      if (best->first > kIdBackground && !seen) on_objects.emplace_back(&h, best->first);
+    }
+    if (on_objects.size() < 2) continue;
+    auto [h1, moved] = on_objects[0];
+    auto [h2, other] = on_objects[1];
+    if ((h1->centroid - h2->centroid).norm() > 0.25) continue;  // not both in the foveal view
+    // Look between them.
+    const LookReport look = LookAt(head, actuator, cameras, 0.5 * (h1->centroid + h2->centroid));
+    if (!look.ok) continue;
+    const RenderedFrames before = cameras.LastRender();
+    const auto stereo = [&](const RenderedFrames& f, bool foveal) {
+      const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
+      const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
+      return FeatureCloud::FromStereo(ComputeStereoCloud(f.cameras[static_cast<size_t>(Index(l))].color,
+                                                         f.cameras[static_cast<size_t>(Index(r))].color,
+                                                         HeadStereo(head, f.joints, foveal), perception));
+    };
+    const FeatureCloud foveal_before = stereo(before, true), peripheral_before = stereo(before, false);
+    // The teacher moves the one with more foveal features (a plain object gives nothing to match).
+    int count_first = 0, count_second = 0;
+    for (const auto& px : foveal_before.image) {
+      count_first += test::IdAt(before.cameras[Index(CameraId::kFovealLeft)].ids, px) == moved;
+      count_second += test::IdAt(before.cameras[Index(CameraId::kFovealLeft)].ids, px) == other;
+    }
+    if (count_second > count_first) {
+      std::swap(moved, other);
+      std::swap(h1, h2);
+    }
+    // The peripheral hypothesis in this view: the points near either hypothesis's points.
+    std::vector<int> both;
+    for (size_t i = 0; i < peripheral_before.size(); ++i) {
+      for (const Hypothesis* h : {h1, h2}) {
+        bool near = false;
+        for (int j : h->points)
+          near = near ||
+                 (peripheral_before.world[i] - p.cloud.stereo.matches[static_cast<size_t>(j)].point_in_world).norm() <
+                     0.015;
+        if (near) {
+          both.push_back(static_cast<int>(i));
+          break;
+        }
+      }
+    }
+    const Eigen::Vector3d viewer = head.WorldFromCamera(CameraId::kPeripheralLeft, before.joints).translation();
+    const TeacherMove move = PlanTeacherMove(scene, scene.scene.objects[moved - 2].name, seed, viewer);
+    if (!move.ok) continue;
+    ApplyTeacherMove(scene, move);
+    renderer.UpdateObjectPoses(scene);
+    ASSERT_TRUE(cameras.Grab().ok);
+    const RenderedFrames after = cameras.LastRender();
+    std::vector<int> all(foveal_before.size());
+    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    struct Case {
+      const FeatureCloud& cloud;
+      const std::vector<int>& hypothesis;
+      CameraId camera;
+      const ValidationOptions& options;
+      int* trials;
+      int* validated;
+    };
+    const ValidationOptions foveal_options;
+    for (const Case& c :
+         {Case{foveal_before, all, CameraId::kFovealLeft, foveal_options, &foveal_trials, &foveal_validated},
+          Case{peripheral_before, both, CameraId::kPeripheralLeft, peripheral_options, &peripheral_trials,
+               &peripheral_validated}}) {
+      const CameraRender& truth = before.cameras[static_cast<size_t>(Index(c.camera))];
+      // The hypothesis really spans both objects.
+      int first = 0, second = 0;
+      for (int i : c.hypothesis) {
+        first += test::IdAt(truth.ids, c.cloud.image[static_cast<size_t>(i)]) == moved;
+        second += test::IdAt(truth.ids, c.cloud.image[static_cast<size_t>(i)]) == other;
+      }
+      if (first < 3 || second < 3) continue;
+      ++*c.trials;
+      const ValidationReport r = ValidateHypothesis(
+          c.cloud, c.hypothesis, c.camera == CameraId::kFovealLeft ? stereo(after, true) : stereo(after, false),
+          ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), c.options);
+      if (!r.validated) continue;
+      ++*c.validated;
+      const Isometry3d camera_from_world = head.WorldFromCamera(c.camera, before.joints).inverse();
+      for (const auto& m : r.confirmed) {
+        const auto i = static_cast<size_t>(m.before);
+        ++confirmed;
+        const bool a = test::OnObject(truth, camera_from_world, c.cloud.image[i], c.cloud.world[i], moved, 0.02);
+        on_moved += a;
+        // (a feature where the two objects meet can be on both)
+        on_other += !a && test::OnObject(truth, camera_from_world, c.cloud.image[i], c.cloud.world[i], other, 0.02);
+      }
+    }
+  }
+  std::printf(
+      "[ measured ] hypotheses over two objects: foveal %d validated of %d, peripheral %d of %d; %d confirmed "
+      "features, %d on the moved object, %d on the other\n",
+      foveal_validated, foveal_trials, peripheral_validated, peripheral_trials, confirmed, on_moved, on_other);
+  EXPECT_GE(foveal_trials, 5);
+  EXPECT_GE(foveal_validated, foveal_trials - 2);
+  EXPECT_GE(confirmed, 50);
+  EXPECT_EQ(on_other, 0) << "features of the object that did not move were confirmed";
+  EXPECT_GE(on_moved, 0.99 * confirmed);
+}
+
 }  // namespace
 }  // namespace saccade::sim

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "devices/sim/random_scene.h"
+#include "devices/sim/renderer.h"
 #include "engine/geometry/head_model.h"
 #include "engine/util/data_dir.h"
 
@@ -46,5 +47,24 @@ inline uint16_t IdAt(const cv::Mat& ids, double x, double y) {
   return ids.at<uint16_t>(v, u);
 }
 inline uint16_t IdAt(const cv::Mat& ids, cv::Point2f p) { return IdAt(ids, p.x, p.y); }
+
+/// Whether a feature is on `object` by the simulator's ground truth: its pixel shows the object,
+/// or (a feature on the object's outline, whose pixel may show what is behind) a pixel within
+/// 2 px does and the feature's 3-D point lies on the object's surface there: its depth within
+/// `depth_tolerance` of the rendered depth of that pixel.
+inline bool OnObject(const sim::CameraRender& truth, const Isometry3d& camera_from_world, cv::Point2f px,
+                     const Eigen::Vector3d& world, uint16_t object, double depth_tolerance) {
+  if (IdAt(truth.ids, px) == object) return true;
+  const double z = (camera_from_world * world).z();
+  for (int dy = -2; dy <= 2; ++dy) {
+    for (int dx = -2; dx <= 2; ++dx) {
+      const int u = static_cast<int>(std::lround(px.x)) + dx, v = static_cast<int>(std::lround(px.y)) + dy;
+      if (u < 0 || v < 0 || u >= truth.ids.cols || v >= truth.ids.rows) continue;
+      if (truth.ids.at<uint16_t>(v, u) == object && std::abs(truth.depth.at<float>(v, u) - z) <= depth_tolerance)
+        return true;
+    }
+  }
+  return false;
+}
 
 }  // namespace saccade::test
