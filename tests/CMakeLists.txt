@@ -12,8 +12,9 @@ saccade_test(saccade_engine_tests
   SOURCES engine/camera_test.cpp engine/calibration_io_test.cpp engine/head_model_test.cpp
           engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/stereo_calibrator_test.cpp
           engine/hypotheses_test.cpp engine/gaze_test.cpp
-          engine/look_test.cpp engine/validation_test.cpp
-  LIBS saccade_engine LABELS engine)
+          engine/look_test.cpp engine/validation_test.cpp engine/accumulation_test.cpp
+          engine/learning_test.cpp engine/recording_test.cpp
+  LIBS saccade_engine saccade_camera LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
 add_test(NAME layering.engine_has_no_ui_or_device_dependencies

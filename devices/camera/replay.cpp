@@ -117,6 +117,10 @@ HeadActuator& ReplayDevices::head() { return state_->head; }
 Teacher& ReplayDevices::teacher() { return state_->teacher; }
 const Recording& ReplayDevices::recording() const { return state_->recording; }
 size_t ReplayDevices::position() const { return state_->next; }
+void ReplayDevices::Rewind() {
+  state_->next = 0;
+  state_->joints = state_->recording.header.initial;
+}
 const RecordedEvent* ReplayDevices::Inputs() const {
   for (const auto& e : state_->recording.events)
     if (e.kind == RecordedEvent::Kind::kInputs) return &e;

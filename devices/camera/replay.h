@@ -30,6 +30,8 @@ class ReplayDevices {
   const Recording& recording() const;
   /// The session's recorded inputs (the first "inputs" event), if any.
   const RecordedEvent* Inputs() const;
+  /// Back to the start of the recording (the images stay decoded).
+  void Rewind();
   /// Events replayed so far; every event was replayed when it equals recording().events.size().
   size_t position() const;
 

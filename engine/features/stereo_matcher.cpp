@@ -1,6 +1,7 @@
 #include "engine/features/stereo_matcher.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -24,44 +25,61 @@ float DescriptorDistance(const float* a, const float* b) {
   return std::sqrt(sum);
 }
 
-cv::Mat Patch(const cv::Mat& gray, cv::Point2f centre, int h) {
+/// Bilinear samples of the (2h+1)^2 window of `gray` (8-bit) centred at `centre`, row by row
+/// (as cv::getRectSubPix, without its allocations); false when the window comes within 2 pixels
+/// of the border.
+bool SamplePatch(const cv::Mat& gray, cv::Point2f centre, int h, float* out) {
   const float margin = static_cast<float>(h + 2);
   if (centre.x < margin || centre.y < margin || centre.x > gray.cols - 1 - margin ||
       centre.y > gray.rows - 1 - margin) {
-    return {};
+    return false;
   }
-  cv::Mat patch;
-  cv::getRectSubPix(gray, cv::Size(2 * h + 1, 2 * h + 1), centre, patch, CV_32F);
-  return patch;
+  const float x0 = centre.x - static_cast<float>(h), y0 = centre.y - static_cast<float>(h);
+  const int ix = static_cast<int>(std::floor(x0)), iy = static_cast<int>(std::floor(y0));
+  const float fx = x0 - static_cast<float>(ix), fy = y0 - static_cast<float>(iy);
+  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+  const int n = 2 * h + 1;
+  for (int v = 0; v < n; ++v) {
+    const uchar* r0 = gray.ptr<uchar>(iy + v) + ix;
+    const uchar* r1 = gray.ptr<uchar>(iy + v + 1) + ix;
+    for (int u = 0; u < n; ++u) *out++ = w00 * r0[u] + w01 * r0[u + 1] + w10 * r1[u] + w11 * r1[u + 1];
+  }
+  return true;
 }
 
-double Zncc(const cv::Mat& a, const cv::Mat& b) {
-  if (a.empty() || b.empty()) return -1.0;
-  cv::Scalar ma, sa, mb, sb;
-  cv::meanStdDev(a, ma, sa);
-  cv::meanStdDev(b, mb, sb);
-  if (sa[0] < 1e-3 || sb[0] < 1e-3) return -1.0;
-  const double n = static_cast<double>(a.total());
-  return ((a - ma[0]).dot(b - mb[0])) / (n * sa[0] * sb[0]);
+/// Zero-mean normalised cross-correlation of two sample arrays; -1 for a flat one.
+double Zncc(const float* a, const float* b, int n) {
+  double ma = 0, mb = 0;
+  for (int k = 0; k < n; ++k) {
+    ma += a[k];
+    mb += b[k];
+  }
+  ma /= n;
+  mb /= n;
+  double va = 0, vb = 0, cov = 0;
+  for (int k = 0; k < n; ++k) {
+    va += (a[k] - ma) * (a[k] - ma);
+    vb += (b[k] - mb) * (b[k] - mb);
+    cov += (a[k] - ma) * (b[k] - mb);
+  }
+  const double sa = std::sqrt(va / n), sb = std::sqrt(vb / n);
+  if (sa < 1e-3 || sb < 1e-3) return -1.0;
+  return cov / (n * sa * sb);
 }
 
-/// Offset (pixels, along `dir`) in [-range, range] at which a half patch of the left image best
-/// matches the right image, by ZNCC at half-pixel steps; `peak_margin` is how much that best
-/// correlation exceeds the best one at least `peak_distance` pixels away from it. The half patch is the set of window
-/// pixels (u, v) (u along the epipolar direction, v across it) with side * v > 0 when
-/// `split_across`, else side * u > 0.
-double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr, cv::Point2f dir,
-                       int h, int side, bool split_across, double range, double peak_distance, double* best_zncc,
-                       double* peak_margin) {
+/// For both halves of a patch: the offset (pixels, along `dir`) in [-range, range] at which the
+/// half of the left image's window best matches the right image, by ZNCC at half-pixel steps, its
+/// correlation `zncc`, and `margin`, how much that best correlation exceeds the best one at least
+/// `peak_distance` pixels away from it. The window pixels are (u, v) (u along the epipolar
+/// direction, v across it); half 0 has side * v > 0 with side = +1 when `split_across`, else
+/// side * u > 0, and half 1 the same with side = -1. Both halves are sampled together.
+struct HalfPatch {
+  double offset = 0, zncc = -2, margin = 0;
+};
+std::array<HalfPatch, 2> HalfPatchOffsets(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr,
+                                          cv::Point2f dir, int h, bool split_across, double range,
+                                          double peak_distance) {
   const cv::Point2f across(-dir.y, dir.x);
-  std::vector<cv::Point2f> offsets;
-  for (int v = -h; v <= h; ++v) {
-    for (int u = -h; u <= h; ++u) {
-      if ((split_across ? side * v : side * u) > 0) {
-        offsets.push_back(static_cast<float>(u) * dir + static_cast<float>(v) * across);
-      }
-    }
-  }
   auto sample = [](const cv::Mat& img, cv::Point2f p) {
     const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
     if (x < 0 || y < 0 || x + 1 >= img.cols || y + 1 >= img.rows) return -1.0f;
@@ -70,44 +88,79 @@ double HalfPatchOffset(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right
     const uchar* r1 = img.ptr<uchar>(y + 1);
     return (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
   };
-  std::vector<float> a(offsets.size()), b(offsets.size());
-  for (size_t k = 0; k < offsets.size(); ++k) a[k] = sample(left, pl + offsets[k]);
-  double ma = 0;
-  for (float v : a) ma += v;
-  ma /= static_cast<double>(a.size());
-  double va = 0;
-  for (float v : a) va += (v - ma) * (v - ma);
-  double best = -2, best_offset = 0;
-  std::vector<std::pair<double, double>> profile;
-  for (double s = -range; s <= range + 1e-9; s += 0.5) {
-    const cv::Point2f c = pr + static_cast<float>(s) * dir;
-    double mb = 0;
-    bool inside = true;
-    for (size_t k = 0; k < offsets.size(); ++k) {
-      b[k] = sample(right, c + offsets[k]);
-      inside = inside && b[k] >= 0;
-      mb += b[k];
-    }
-    if (!inside) continue;
-    mb /= static_cast<double>(b.size());
-    double vb = 0, cov = 0;
-    for (size_t k = 0; k < b.size(); ++k) {
-      vb += (b[k] - mb) * (b[k] - mb);
-      cov += (a[k] - ma) * (b[k] - mb);
-    }
-    const double z = va > 1e-6 && vb > 1e-6 ? cov / std::sqrt(va * vb) : -1;
-    profile.emplace_back(s, z);
-    if (z > best) {
-      best = z;
-      best_offset = s;
+  // The shifted windows overlap: the right image is sampled once, at half-pixel steps along the
+  // line (u + s for every window column u and shift s) and at every row v across it.
+  const int steps = static_cast<int>(std::lround(range / 0.5));
+  const int reach = 2 * h + steps;  // half-pixel steps from the centre along the line
+  const int width = 2 * reach + 1, rows = 2 * h + 1;
+  thread_local std::vector<float> grid;
+  grid.resize(static_cast<size_t>(width * rows));
+  for (int v = -h; v <= h; ++v) {
+    for (int iu = -reach; iu <= reach; ++iu) {
+      grid[static_cast<size_t>((v + h) * width + iu + reach)] =
+          sample(right, pr + 0.5f * static_cast<float>(iu) * dir + static_cast<float>(v) * across);
     }
   }
-  *best_zncc = best;
-  double second = -2;
-  for (auto [s, z] : profile)
-    if (std::abs(s - best_offset) >= peak_distance) second = std::max(second, z);
-  *peak_margin = best - second;
-  return best_offset;
+  // The window pixels of each half, as (u, v).
+  thread_local std::array<std::vector<std::pair<int, int>>, 2> pixels;
+  thread_local std::array<std::vector<float>, 2> a;
+  std::array<HalfPatch, 2> out;
+  std::array<double, 2> ma{}, va{};
+  for (size_t half = 0; half < 2; ++half) pixels[half].clear();
+  for (int v = -h; v <= h; ++v) {
+    for (int u = -h; u <= h; ++u) {
+      const int key = split_across ? v : u;
+      if (key != 0) pixels[key > 0 ? 0 : 1].emplace_back(u, v);
+    }
+  }
+  for (size_t half = 0; half < 2; ++half) {
+    a[half].resize(pixels[half].size());
+    for (size_t k = 0; k < pixels[half].size(); ++k) {
+      const auto [u, v] = pixels[half][k];
+      a[half][k] = sample(left, pl + static_cast<float>(u) * dir + static_cast<float>(v) * across);
+    }
+    for (float x : a[half]) ma[half] += x;
+    ma[half] /= static_cast<double>(a[half].size());
+    for (float x : a[half]) va[half] += (x - ma[half]) * (x - ma[half]);
+  }
+  thread_local std::array<std::vector<std::pair<double, double>>, 2> profile;
+  thread_local std::vector<float> b;
+  for (auto& p : profile) p.clear();
+  for (int k = -steps; k <= steps; ++k) {
+    const double s = 0.5 * k;
+    for (size_t half = 0; half < 2; ++half) {
+      const auto& px = pixels[half];
+      b.resize(px.size());
+      double mb = 0;
+      bool inside = true;
+      for (size_t q = 0; q < px.size(); ++q) {
+        const auto [u, v] = px[q];
+        b[q] = grid[static_cast<size_t>((v + h) * width + 2 * u + k + reach)];
+        inside = inside && b[q] >= 0;
+        mb += b[q];
+      }
+      if (!inside) continue;
+      mb /= static_cast<double>(b.size());
+      double vb = 0, cov = 0;
+      for (size_t q = 0; q < b.size(); ++q) {
+        vb += (b[q] - mb) * (b[q] - mb);
+        cov += (a[half][q] - ma[half]) * (b[q] - mb);
+      }
+      const double z = va[half] > 1e-6 && vb > 1e-6 ? cov / std::sqrt(va[half] * vb) : -1;
+      profile[half].emplace_back(s, z);
+      if (z > out[half].zncc) {
+        out[half].zncc = z;
+        out[half].offset = s;
+      }
+    }
+  }
+  for (size_t half = 0; half < 2; ++half) {
+    double second = -2;
+    for (auto [s, z] : profile[half])
+      if (std::abs(s - out[half].offset) >= peak_distance) second = std::max(second, z);
+    out[half].margin = out[half].zncc - second;
+  }
+  return out;
 }
 
 }  // namespace
@@ -177,51 +230,77 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     Eigen::Vector2d origin = Eigen::Vector2d::Zero();      // a point of the epipolar line (undistorted)
   };
   std::vector<Best> best(left.keypoints.size());
-  std::vector<float> right_best(right.keypoints.size(), std::numeric_limits<float>::max());
-  std::vector<int> right_best_left(right.keypoints.size(), -1);
-
-  for (size_t i = 0; i < left.keypoints.size(); ++i) {
-    const Eigen::Vector3d ray(left_n[i].x(), left_n[i].y(), 1.0);
-    // The segment of depths [min, max] seen from the right camera (clipped in front of it).
-    double near_d = options.min_depth, far_d = options.max_depth;
-    if ((g.right_from_left * (ray * near_d)).z() <= 1e-6) continue;
-    while ((g.right_from_left * (ray * far_d)).z() <= 1e-6 && far_d > near_d) far_d *= 0.5;
-    const Eigen::Vector2d a = project_right(ray * near_d), b = project_right(ray * far_d);
-    const Eigen::Vector2d ab = b - a;
-    const double len = ab.norm();
-    const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d(ab / len) : Eigen::Vector2d::UnitX();
-    const Eigen::Vector2d normal(-dir.y(), dir.x());
-    const double ylo = std::min(a.y(), b.y()) - options.epipolar_band,
-                 yhi = std::max(a.y(), b.y()) + options.epipolar_band;
-    const auto lo = std::lower_bound(sorted_y.begin(), sorted_y.end(), ylo);
-    const auto hi = std::upper_bound(sorted_y.begin(), sorted_y.end(), yhi);
-    Best& bi = best[i];
-    bi.direction = dir;
-    bi.origin = a;
-    bool any = false;
-    const float* dl = left.descriptors.ptr<float>(static_cast<int>(i));
-    for (auto it = lo; it != hi; ++it) {
-      const int j = by_y[static_cast<size_t>(it - sorted_y.begin())];
-      const Eigen::Vector2d c = right_u[static_cast<size_t>(j)] - a;
-      if (std::abs(c.dot(normal)) > options.epipolar_band) continue;
-      const double along = c.dot(dir);
-      if (along < -options.epipolar_band || along > len + options.epipolar_band) continue;
-      any = true;
-      const float d = DescriptorDistance(dl, right.descriptors.ptr<float>(j));
-      if (d < bi.d1) {
-        bi.d2 = bi.d1;
-        bi.d1 = d;
-        bi.index = j;
-      } else if (d < bi.d2) {
-        bi.d2 = d;
+  // The search along each left point's epipolar segment, in two halves of the left points on two
+  // threads; each half keeps its own best left point per right point (for the mutual check), and
+  // the halves are merged so that the result is the sequential one (ties go to the lower index).
+  constexpr int kParts = 2;
+  std::array<std::vector<float>, kParts> part_best;
+  std::array<std::vector<int>, kParts> part_best_left;
+  std::array<int, kParts> part_with_candidates{};
+  const size_t n_left = left.keypoints.size();
+  auto search = [&](int part) {
+    std::vector<float>& right_best = part_best[static_cast<size_t>(part)];
+    std::vector<int>& right_best_left = part_best_left[static_cast<size_t>(part)];
+    right_best.assign(right.keypoints.size(), std::numeric_limits<float>::max());
+    right_best_left.assign(right.keypoints.size(), -1);
+    for (size_t i = n_left * static_cast<size_t>(part) / kParts; i < n_left * static_cast<size_t>(part + 1) / kParts;
+         ++i) {
+      const Eigen::Vector3d ray(left_n[i].x(), left_n[i].y(), 1.0);
+      // The segment of depths [min, max] seen from the right camera (clipped in front of it).
+      double near_d = options.min_depth, far_d = options.max_depth;
+      if ((g.right_from_left * (ray * near_d)).z() <= 1e-6) continue;
+      while ((g.right_from_left * (ray * far_d)).z() <= 1e-6 && far_d > near_d) far_d *= 0.5;
+      const Eigen::Vector2d a = project_right(ray * near_d), b = project_right(ray * far_d);
+      const Eigen::Vector2d ab = b - a;
+      const double len = ab.norm();
+      const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d(ab / len) : Eigen::Vector2d::UnitX();
+      const Eigen::Vector2d normal(-dir.y(), dir.x());
+      const double ylo = std::min(a.y(), b.y()) - options.epipolar_band,
+                   yhi = std::max(a.y(), b.y()) + options.epipolar_band;
+      const auto lo = std::lower_bound(sorted_y.begin(), sorted_y.end(), ylo);
+      const auto hi = std::upper_bound(sorted_y.begin(), sorted_y.end(), yhi);
+      Best& bi = best[i];
+      bi.direction = dir;
+      bi.origin = a;
+      bool any = false;
+      const float* dl = left.descriptors.ptr<float>(static_cast<int>(i));
+      for (auto it = lo; it != hi; ++it) {
+        const int j = by_y[static_cast<size_t>(it - sorted_y.begin())];
+        const Eigen::Vector2d c = right_u[static_cast<size_t>(j)] - a;
+        if (std::abs(c.dot(normal)) > options.epipolar_band) continue;
+        const double along = c.dot(dir);
+        if (along < -options.epipolar_band || along > len + options.epipolar_band) continue;
+        any = true;
+        const float d = DescriptorDistance(dl, right.descriptors.ptr<float>(j));
+        if (d < bi.d1) {
+          bi.d2 = bi.d1;
+          bi.d1 = d;
+          bi.index = j;
+        } else if (d < bi.d2) {
+          bi.d2 = d;
+        }
+        if (d < right_best[static_cast<size_t>(j)]) {
+          right_best[static_cast<size_t>(j)] = d;
+          right_best_left[static_cast<size_t>(j)] = static_cast<int>(i);
+        }
       }
-      if (d < right_best[static_cast<size_t>(j)]) {
-        right_best[static_cast<size_t>(j)] = d;
-        right_best_left[static_cast<size_t>(j)] = static_cast<int>(i);
+      part_with_candidates[static_cast<size_t>(part)] += any;
+    }
+  };
+  cv::parallel_for_(cv::Range(0, kParts), [&](const cv::Range& r) {
+    for (int part = r.start; part < r.end; ++part) search(part);
+  });
+  std::vector<float> right_best = std::move(part_best[0]);
+  std::vector<int> right_best_left = std::move(part_best_left[0]);
+  for (int part = 1; part < kParts; ++part) {
+    for (size_t j = 0; j < right_best.size(); ++j) {
+      if (part_best[static_cast<size_t>(part)][j] < right_best[j]) {  // strictly: a lower part wins ties
+        right_best[j] = part_best[static_cast<size_t>(part)][j];
+        right_best_left[j] = part_best_left[static_cast<size_t>(part)][j];
       }
     }
-    report.with_candidates += any;
   }
+  for (int c : part_with_candidates) report.with_candidates += c;
 
   const int h = options.zncc_half_window;
   // Each left point is refined on its own (in parallel; collected in order, so the result does not
@@ -249,8 +328,11 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     }
     m.descriptor_distance = bi.d1;
     if (options.zncc_check || options.subpixel) {
-      const cv::Mat lp = Patch(left.gray, m.left_px, h);
-      if (lp.empty()) return 2;
+      const int n = (2 * h + 1) * (2 * h + 1);
+      thread_local std::vector<float> lp, rp;
+      lp.resize(static_cast<size_t>(n));
+      rp.resize(static_cast<size_t>(n));
+      if (!SamplePatch(left.gray, m.left_px, h, lp.data())) return 2;
       // ZNCC along the epipolar direction, at half-pixel steps, then a parabola through the peak.
       const cv::Point2f step(static_cast<float>(bi.direction.x() * 0.5), static_cast<float>(bi.direction.y() * 0.5));
       constexpr int kSteps = 4;
@@ -259,7 +341,9 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
       for (int s = -kSteps; s <= kSteps; ++s) {
         const int k = s + kSteps;
         score[static_cast<size_t>(k)] =
-            options.subpixel || s == 0 ? Zncc(lp, Patch(right.gray, m.right_px + s * step, h)) : -1;
+            (options.subpixel || s == 0) && SamplePatch(right.gray, m.right_px + s * step, h, rp.data())
+                ? Zncc(lp.data(), rp.data(), n)
+                : -1;
         if (score[static_cast<size_t>(k)] > score[static_cast<size_t>(peak)]) peak = k;
       }
       if (!options.subpixel) peak = kSteps;
@@ -279,22 +363,20 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
       // Halves on either side of a depth edge follow different surfaces: split the patch both
       // along the epipolar line (for an edge across it, like an object's side) and across it.
       const int hw = options.edge_half_window;
-      bool edge = false;
       for (bool split_across : {false, true}) {
-        double za = 0, zb = 0, da = 0, db = 0;
-        const double a = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, 1, split_across, 3.0,
-                                         options.half_peak_distance, &za, &da);
-        const double b = HalfPatchOffset(left.gray, m.left_px, right.gray, m.right_px, dir, hw, -1, split_across, 3.0,
-                                         options.half_peak_distance, &zb, &db);
+        const auto halves = HalfPatchOffsets(left.gray, m.left_px, right.gray, m.right_px, dir, hw, split_across, 3.0,
+                                             options.half_peak_distance);
+        const HalfPatch &a = halves[0], &b = halves[1];
         // A half whose correlation has no distinct peak along the line (an edge parallel to it, or
         // no texture: the aperture problem) cannot vouch for the disparity; at a T-junction of an
         // object's outline with a background edge it is the background half.
-        edge = edge || std::min(da, db) < options.min_half_peak_margin;
         // At a silhouette the background half finds its match far away (or nowhere): it neither
         // agrees on the offset nor correlates well nearby.
-        edge = edge || std::abs(a - b) > options.max_half_disagreement || std::min(za, zb) < options.min_half_zncc;
+        if (std::min(a.margin, b.margin) < options.min_half_peak_margin ||
+            std::abs(a.offset - b.offset) > options.max_half_disagreement ||
+            std::min(a.zncc, b.zncc) < options.min_half_zncc)
+          return 2;
       }
-      if (edge) return 2;
     }
     const Eigen::Vector2d rn = g.right.PixelToNormalized({m.right_px.x, m.right_px.y});
     const auto p = TriangulateMidpoint(left_n[i], rn, g.right_from_left);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <future>
 #include <numeric>
 #include <stdexcept>
 #include <unordered_map>
@@ -399,17 +400,22 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   const ValidationOptions& v = options_.validation;
   Isometry3d motion = motion_;
   std::optional<ValidationReport> rbmf, sff;
+  // Both filters match all the features before the move to those after it: once.
+  auto t1 = Clock::now();
+  const std::vector<FeatureMatch> matches =
+      MatchFeatures(foveal_before_.descriptors, foveal_after.descriptors, {}, v.matching);
+  s.timings.push_back({"foveal matching", Ms(t1), false});
   if (options_.foveal_rbmf) {
     const auto t0 = Clock::now();
     rbmf = ValidateHypothesis(foveal_before_, foveal_hypothesis_, foveal_after, ValidationFilter::kRigidBodyMotion,
-                              after_from_before, v);
+                              after_from_before, v, &matches);
     if (rbmf->validated) motion = rbmf->motion;
     s.timings.push_back({"foveal RBMF", Ms(t0), false});
   }
   if (options_.foveal_sff) {
     const auto t0 = Clock::now();
     sff = ValidateHypothesis(foveal_before_, AllPoints(foveal_before_), foveal_after, ValidationFilter::kStaticFeature,
-                             after_from_before, v);
+                             after_from_before, v, &matches);
     s.timings.push_back({"foveal SFF", Ms(t0), false});
   }
   auto t0 = Clock::now();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <stdexcept>
 
@@ -33,6 +34,23 @@ bool UmeyamaFit(const std::vector<const PointPair*>& pairs, Isometry3d* motion) 
 /// features that do (candidates). A feature must have moved: a planar push turns the object
 /// about some vertical line, and what stands near that line (a neighbouring object) fits the
 /// motion without moving.
+/// Whether a feature after the move stands within `radius` of `expected` (where the feature
+/// `m.before` would be had it not moved; positions in the frame of `after_positions`) and
+/// describes it at least as well as its match does: then "it stayed" explains the feature as
+/// well as "it moved", and what moved is a look-alike feature of the moved object nearby (two
+/// boxes of one brand side by side), not the feature itself.
+bool StaticAlternative(const cv::Mat& before_descriptors, const std::vector<Eigen::Vector3d>& after_positions,
+                       const cv::Mat& after_descriptors, const FeatureMatch& m, const Eigen::Vector3d& expected,
+                       double radius) {
+  const double r2 = radius * radius;
+  const cv::Mat d = before_descriptors.row(m.before);
+  for (size_t j = 0; j < after_positions.size(); ++j) {
+    if (static_cast<int>(j) == m.after || (after_positions[j] - expected).squaredNorm() > r2) continue;
+    if (cv::norm(d, after_descriptors.row(static_cast<int>(j)), cv::NORM_L2) <= m.distance) return true;
+  }
+  return false;
+}
+
 void Classify(const FeatureCloud& before, const std::vector<char>& in_hypothesis, const FeatureCloud& after,
               const std::vector<FeatureMatch>& matches, const Isometry3d& motion, const ValidationOptions& options,
               ValidationReport* report) {
@@ -44,6 +62,7 @@ void Classify(const FeatureCloud& before, const std::vector<char>& in_hypothesis
     const Eigen::Vector3d& y = after.world[static_cast<size_t>(m.after)];
     const double moved = (y - x).norm();
     if ((motion * x - y).norm() > threshold || moved < options.rigid.min_motion || moved > options.max_motion) continue;
+    if (StaticAlternative(before.descriptors, after.world, after.descriptors, m, x, threshold)) continue;
     (in_hypothesis[static_cast<size_t>(m.before)] ? report->confirmed : report->candidates).push_back(m);
   }
 }
@@ -134,23 +153,39 @@ std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& af
     if (rows[k] < 0 || rows[k] >= before.rows) throw std::out_of_range("feature matching: subset index out of range");
     before.row(rows[k]).copyTo(query.row(static_cast<int>(k)));
   }
-  cv::BFMatcher matcher(cv::NORM_L2);
-  std::vector<std::vector<cv::DMatch>> forward;  // knnMatch appends: fresh vectors
-  matcher.knnMatch(query, after, forward, 2);
-  std::vector<int> backward_best;
+  // One matrix of all descriptor distances serves both directions (the mutual check).
+  cv::Mat distance;
+  cv::batchDistance(query, after, distance, CV_32F, cv::noArray(), cv::NORM_L2);
+  std::vector<int> backward_best(static_cast<size_t>(after.rows), -1);
   if (options.mutual) {
-    std::vector<cv::DMatch> backward;
-    matcher.match(after, query, backward);
-    backward_best.assign(static_cast<size_t>(after.rows), -1);
-    for (const auto& m : backward) backward_best[static_cast<size_t>(m.queryIdx)] = m.trainIdx;
+    std::vector<float> column_best(static_cast<size_t>(after.rows), std::numeric_limits<float>::max());
+    for (int q = 0; q < distance.rows; ++q) {
+      const float* row = distance.ptr<float>(q);
+      for (int j = 0; j < distance.cols; ++j) {
+        if (row[j] < column_best[static_cast<size_t>(j)]) {
+          column_best[static_cast<size_t>(j)] = row[j];
+          backward_best[static_cast<size_t>(j)] = q;
+        }
+      }
+    }
   }
-  for (const auto& candidates : forward) {
-    if (candidates.empty()) continue;
-    const cv::DMatch& best = candidates[0];
-    if (best.distance > options.max_descriptor_distance) continue;
-    if (candidates.size() > 1 && best.distance >= options.ratio * candidates[1].distance) continue;
-    if (options.mutual && backward_best[static_cast<size_t>(best.trainIdx)] != best.queryIdx) continue;
-    out.push_back({rows[static_cast<size_t>(best.queryIdx)], best.trainIdx, best.distance});
+  for (int q = 0; q < distance.rows; ++q) {
+    const float* row = distance.ptr<float>(q);
+    float d1 = std::numeric_limits<float>::max(), d2 = d1;
+    int j1 = -1;
+    for (int j = 0; j < distance.cols; ++j) {
+      if (row[j] < d1) {
+        d2 = d1;
+        d1 = row[j];
+        j1 = j;
+      } else if (row[j] < d2) {
+        d2 = row[j];
+      }
+    }
+    if (j1 < 0 || d1 > options.max_descriptor_distance) continue;
+    if (distance.cols > 1 && d1 >= options.ratio * d2) continue;
+    if (options.mutual && backward_best[static_cast<size_t>(j1)] != q) continue;
+    out.push_back({rows[static_cast<size_t>(q)], j1, d1});
   }
   return out;
 }
@@ -306,7 +341,8 @@ void ValidationOptions::Check() const {
 
 ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
                                     const FeatureCloud& after, ValidationFilter filter,
-                                    const Isometry3d& after_from_before_camera, const ValidationOptions& options) {
+                                    const Isometry3d& after_from_before_camera, const ValidationOptions& options,
+                                    const std::vector<FeatureMatch>* all_matches) {
   options.Check();
   ValidationReport report;
   report.filter = filter;
@@ -324,9 +360,20 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
   // RBMF: the whole cloud is matched, so that the features of the rest of the cloud that follow
   // the object's motion can become candidates (and an object split over several hypotheses moves
   // as one); SFF: the hypothesis only.
-  const std::vector<FeatureMatch> matches =
-      MatchFeatures(before.descriptors, after.descriptors,
-                    filter == ValidationFilter::kRigidBodyMotion ? std::vector<int>{} : hypothesis, options.matching);
+  std::vector<FeatureMatch> matches;
+  if (all_matches) {
+    for (const auto& m : *all_matches) {
+      if (m.before < 0 || static_cast<size_t>(m.before) >= before.size() || m.after < 0 ||
+          static_cast<size_t>(m.after) >= after.size())
+        throw std::out_of_range("validation: a given match is outside the clouds");
+      if (filter == ValidationFilter::kRigidBodyMotion || in_hypothesis[static_cast<size_t>(m.before)])
+        matches.push_back(m);
+    }
+  } else {
+    matches =
+        MatchFeatures(before.descriptors, after.descriptors,
+                      filter == ValidationFilter::kRigidBodyMotion ? std::vector<int>{} : hypothesis, options.matching);
+  }
   for (const auto& m : matches) report.matched += in_hypothesis[static_cast<size_t>(m.before)];
   report.match_ms = Ms(t0);
   t0 = Clock::now();
@@ -390,7 +437,11 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       const Eigen::Vector3d& x = before.in_camera[static_cast<size_t>(m.before)];
       const Eigen::Vector3d& y = after.in_camera[static_cast<size_t>(m.after)];
       const double moved = (y - after_from_before_camera * x).norm();
-      if (moved >= options.sff_epsilon && moved <= options.max_motion) report.confirmed.push_back(m);
+      if (moved < options.sff_epsilon || moved > options.max_motion) continue;
+      if (StaticAlternative(before.descriptors, after.in_camera, after.descriptors, m, after_from_before_camera * x,
+                            options.sff_epsilon))
+        continue;
+      report.confirmed.push_back(m);
     }
     report.validated = static_cast<int>(report.confirmed.size()) >= options.min_confirmed;
     if (!report.validated) {

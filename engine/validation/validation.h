@@ -153,10 +153,14 @@ struct ValidationReport {
 
 /// Validates the hypothesis (point indices of `before`) against the cloud after the move.
 /// `after_from_before_camera` is the change of viewpoint of the left camera (the SFF needs it;
-/// the RBMF works in the world frame and ignores it).
+/// the RBMF works in the world frame and ignores it). `all_matches`, when given, are the matches
+/// of all of `before` to `after` (MatchFeatures without a subset, options.matching) that the
+/// caller already has: the RBMF uses them as they are, the SFF those of the hypothesis (which
+/// equals matching the hypothesis alone when the hypothesis is the whole cloud).
 ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
                                     const FeatureCloud& after, ValidationFilter filter,
-                                    const Isometry3d& after_from_before_camera, const ValidationOptions& options);
+                                    const Isometry3d& after_from_before_camera, const ValidationOptions& options,
+                                    const std::vector<FeatureMatch>* all_matches = nullptr);
 
 /// The rigid body motion filter when the object's motion is already known (found in the other
 /// camera pair, or by tracking): the features are matched under `motion` (guided matching), the

@@ -302,6 +302,36 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
   EXPECT_LT(worst_error, 0.03) << "metres: the object's displacement as the peripheral view estimated it";
 }
 
+/// Cameras that disappear after a number of grabs.
+struct FlakyCameras : FrameSource {
+  FrameSource& inner;
+  int left;
+  FlakyCameras(FrameSource& cameras, int grabs) : inner(cameras), left(grabs) {}
+  FrameResult Grab() override {
+    if (left-- > 0) return inner.Grab();
+    return {false, "/dev/video0: device disappeared", {}};
+  }
+};
+
+TEST(LearningOnSimulatedYcbScenes, CamerasThatDisappearStopTheSessionAndKeepWhatWasLearned) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  SceneSession sim(setup, 402);
+  SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", 7);
+  FlakyCameras cameras(sim.cameras, 5);  // start, saccade, move 1 (2 grabs), and the grab after move 2
+  LearningOptions options;
+  options.pushes = 3;
+  LearningSession session(setup.head, sim.actuator, cameras, teacher, options);
+  const auto s = session.Run();
+  EXPECT_EQ(s->step, LearningStep::kFailed);
+  EXPECT_NE(s->error.find("device disappeared"), std::string::npos) << s->error;
+  EXPECT_EQ(s->validated_moves, 1);
+  EXPECT_GT(s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)], 0) << "what move 1 confirmed is kept";
+  EXPECT_EQ(session.Object().Get(Representation::kFovealRbmf).size(),
+            static_cast<size_t>(s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)]));
+}
+
 TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");

@@ -1,0 +1,122 @@
+// The teaching session's state machine over stand-in devices: its options are checked, a device
+// that fails stops it with the device's message and keeps what it had, and its snapshots can be
+// read from another thread while it works. (The whole procedure on rendered scenes is in
+// tests/devices/learning_sim_test.cpp.)
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "engine/session/learning.h"
+
+namespace saccade {
+namespace {
+
+class StillHead : public HeadActuator {
+ public:
+  explicit StillHead(const HeadModel& model) : model_(model) {}
+  JointState State() const override { return q_; }
+  const std::array<JointLimit, kNumJoints>& Limits() const override { return model_.limits(); }
+  HeadMoveResult MoveTo(const JointState& target) override {
+    q_ = target;
+    return {true, "", q_, 0.1};
+  }
+
+ private:
+  const HeadModel& model_;
+  JointState q_ = {0.22, 0.0, 0.0, 0.16, 0.13, -0.048, 0.048};
+};
+
+/// Grey noise images (no objects), or an error once unplugged.
+class NoiseCameras : public FrameSource {
+ public:
+  explicit NoiseCameras(const HeadActuator& head) : head_(head) {}
+  FrameResult Grab() override {
+    FrameResult r;
+    if (unplugged) {
+      r.error = "/dev/video2 disappeared";
+      return r;
+    }
+    for (auto& image : r.frames.images) {
+      image = cv::Mat(480, 640, CV_8UC3);
+      cv::randu(image, cv::Scalar::all(100), cv::Scalar::all(110));
+    }
+    r.frames.joints = head_.State();
+    r.ok = true;
+    return r;
+  }
+  bool unplugged = false;
+
+ private:
+  const HeadActuator& head_;
+};
+
+struct NoTeacher : Teacher {
+  TeacherReply Move(const TeacherRequest&) override { return {false, "nobody is there", ""}; }
+};
+
+struct Rig {
+  Head head = LoadHead(DefaultHeadDirectory());
+  Rig() { head.world_from_base.translation() = Eigen::Vector3d(0, 0, 0.38); }
+};
+
+TEST(LearningSession, OptionsAreChecked) {
+  Rig rig;
+  StillHead head(rig.head.model);
+  NoiseCameras cameras(head);
+  NoTeacher teacher;
+  LearningOptions no_moves;
+  no_moves.pushes = 0;
+  EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, no_moves), std::invalid_argument);
+  LearningOptions no_filter;
+  no_filter.foveal_rbmf = no_filter.foveal_sff = false;
+  EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, no_filter), std::invalid_argument);
+  LearningOptions bad_validation;
+  bad_validation.validation.max_motion = 0.001;
+  EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, bad_validation), std::invalid_argument);
+}
+
+TEST(LearningSession, ACameraThatFailsStopsTheSessionWithTheDevicesMessage) {
+  Rig rig;
+  StillHead head(rig.head.model);
+  NoiseCameras cameras(head);
+  cameras.unplugged = true;
+  NoTeacher teacher;
+  LearningSession session(rig.head, head, cameras, teacher);
+  EXPECT_EQ(session.Snapshot()->step, LearningStep::kStart);
+  const auto s = session.Step();
+  EXPECT_EQ(s->step, LearningStep::kFailed);
+  EXPECT_NE(s->error.find("/dev/video2 disappeared"), std::string::npos) << s->error;
+  // A failed session stays failed and keeps its last snapshot.
+  EXPECT_EQ(session.Step(), s);
+  EXPECT_FALSE(session.Choose(0));
+}
+
+TEST(LearningSession, AViewWithoutObjectsHasNoHypothesisToLearn) {
+  Rig rig;
+  StillHead head(rig.head.model);
+  NoiseCameras cameras(head);
+  NoTeacher teacher;
+  LearningSession session(rig.head, head, cameras, teacher);
+  // Snapshots are read while the step computes (as a front end's UI thread does).
+  std::atomic<bool> done{false};
+  int reads = 0;
+  std::thread reader([&] {
+    while (!done) {
+      const auto s = session.Snapshot();
+      ASSERT_NE(s, nullptr);
+      reads += !s->message.empty();
+    }
+  });
+  const auto s = session.Run();
+  done = true;
+  reader.join();
+  EXPECT_GT(reads, 0);
+  EXPECT_EQ(s->step, LearningStep::kFailed);
+  EXPECT_NE(s->error.find("no object hypotheses"), std::string::npos) << s->error;
+  EXPECT_EQ(s->moves, 0);
+  EXPECT_FALSE(s->timings.empty());
+}
+
+}  // namespace
+}  // namespace saccade
