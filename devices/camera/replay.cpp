@@ -1,10 +1,21 @@
 #include "devices/camera/replay.h"
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
 namespace saccade {
+
+namespace {
+constexpr double kPostureTolerance = 1e-5;  ///< radians
+
+std::string Radians(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.7f", v);
+  return text;
+}
+}  // namespace
 
 struct ReplayDevices::Shared {
   Recording recording;
@@ -58,11 +69,11 @@ struct ReplayDevices::Shared {
       const RecordedEvent* e = s->Next(RecordedEvent::Kind::kMove, &r.error);
       if (!e) return r;
       for (size_t i = 0; i < kNumJoints; ++i) {
-        if (std::abs(target[i] - e->target[i]) > 1e-9) {
+        // (1e-5 rad, 10 micrometres at a metre: what another build's rounding may change)
+        if (std::abs(target[i] - e->target[i]) > kPostureTolerance) {
           r.error = s->recording.directory + "/events.jsonl:" + std::to_string(e->line) +
                     ": the replay diverged: the session commanded another posture than the recorded one (joint " +
-                    JointNames()[i] + ": " + std::to_string(target[i]) + " instead of " + std::to_string(e->target[i]) +
-                    ")";
+                    JointNames()[i] + ": " + Radians(target[i]) + " instead of " + Radians(e->target[i]) + ")";
           return r;
         }
       }

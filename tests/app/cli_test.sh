@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end test of `saccade render`, `move`, `hypotheses` and `look`: outputs exist and make sense, bad
+# End-to-end test of `saccade render`, `move`, `hypotheses`, `look` and `learn`: outputs exist and make sense, bad
 # input gives a clear message and a non-zero exit. Usage: cli_test.sh SACCADE_BINARY SOURCE_DIR
 set -u
 saccade="$1"
@@ -121,6 +121,53 @@ grep -q "no hypothesis 999" "$work/err.txt" || fail "missing hypothesis not repo
 if "$saccade" look --at 1,2 --out "$work/lookbad" >"$work/err.txt" 2>&1; then fail "--at 1,2 accepted"; fi
 grep -q "X,Y,Z" "$work/err.txt" || fail "--at message: $(cat "$work/err.txt")"
 if "$saccade" look --out "$work/lookbad" >"$work/err.txt" 2>&1; then fail "look without a target accepted"; fi
+
+# learn: the procedure with the simulated teacher, recorded; the replay gives the same object.
+if ! "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --pushes 2 --out "$work/learn" \
+  --record "$work/rec" >"$work/out.txt" 2>&1; then
+  fail "learn exited non-zero: $(cat "$work/out.txt")"
+fi
+grep -q "learned in" "$work/out.txt" || fail "learn did not report what it learned: $(cat "$work/out.txt")"
+for f in 01_hypotheses_peripheral.png 02_ready_foveal.png learned.json; do
+  [ -s "$work/learn/$f" ] || fail "learn: missing $f"
+done
+python3 - "$work/learn/learned.json" <<'PY' || fail "learned.json is wrong"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["object"] == "tea" and d["state"] == "done" and d["pushes"] == 2 and len(d["moves"]) == 2
+assert d["validated_moves"] >= 1
+reps = d["representations"]
+assert set(reps) == {"peripheral", "foveal_rbmf", "foveal_sff"}
+assert reps["foveal_sff"]["features"] > reps["peripheral"]["features"]
+assert len(reps["foveal_rbmf"]["points"]) == reps["foveal_rbmf"]["features"]
+PY
+[ -s "$work/rec/events.jsonl" ] && [ -s "$work/rec/session.json" ] || fail "learn --record wrote no recording"
+if ! "$saccade" learn --replay "$work/rec" --out "$work/replay" >"$work/out.txt" 2>&1; then
+  fail "learn --replay exited non-zero: $(cat "$work/out.txt")"
+fi
+python3 - "$work/learn/learned.json" "$work/replay/learned.json" <<'PY' || fail "the replay learned something else"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+assert a["representations"] == b["representations"]
+assert a["world_from_object"] == b["world_from_object"]
+PY
+# Bad input: an unknown object, a folder that is no recording, a recording that exists, a filter.
+if "$saccade" learn --scene "$src/assets/scenes/default.json" --object teapot --out "$work/bad" >"$work/err.txt" 2>&1; then
+  fail "learn accepted an unknown object"
+fi
+grep -q "no object 'teapot'" "$work/err.txt" || fail "unknown object message: $(cat "$work/err.txt")"
+grep -q "cereal" "$work/err.txt" || fail "the message does not list the scene's objects: $(cat "$work/err.txt")"
+if "$saccade" learn --replay "$work/render" --out "$work/bad" >"$work/err.txt" 2>&1; then fail "replay of no recording"; fi
+grep -q "session.json: not found" "$work/err.txt" || fail "not-a-recording message: $(cat "$work/err.txt")"
+if "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --pushes 1 --out "$work/bad" \
+  --record "$work/rec" >"$work/err.txt" 2>&1; then
+  fail "an existing recording was overwritten"
+fi
+grep -q "never overwritten" "$work/err.txt" || fail "existing recording message: $(cat "$work/err.txt")"
+if "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --filter magic --out "$work/bad" \
+  >"$work/err.txt" 2>&1; then
+  fail "--filter magic accepted"
+fi
 
 "$saccade" --version | grep -q "saccade" || fail "--version"
 if [ "$failures" -eq 0 ]; then echo "cli tests: all passed"; exit 0; fi
