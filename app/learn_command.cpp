@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/commands.h"
+#include "app/json_helpers.h"
 #include "devices/camera/replay.h"
 #include "engine/geometry/head_model.h"
 #include "engine/session/learning.h"
@@ -31,14 +32,6 @@ struct LearnArgs {
   int pushes = 6;
   uint64_t seed = 1;
 };
-
-json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-json Matrix(const Isometry3d& t) {
-  json rows = json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
-  return rows;
-}
 
 json ReportJson(const std::optional<ValidationReport>& r) {
   if (!r) return nullptr;

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "app/commands.h"
+#include "app/json_helpers.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
 #include "devices/sim/sim_cameras.h"
@@ -86,12 +87,6 @@ cv::Mat IdsPicture(const cv::Mat& ids) {
     }
   }
   return out;
-}
-
-json Matrix(const Isometry3d& t) {
-  json rows = json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
-  return rows;
 }
 
 void RunRender(const std::string& scene_path, const std::string& joints, const std::string& head_dir,
@@ -176,8 +171,6 @@ cv::Scalar HypothesisColour(int id) {
   const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
   return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
 }
-
-json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 json HypothesisJson(const Hypothesis& h, const StereoMatchReport& stereo) {
   json points = json::array();

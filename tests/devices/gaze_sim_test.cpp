@@ -43,14 +43,9 @@ TEST(GazeOnSimulatedYcbScenes, TheMajorityObjectOfAHypothesisCoversBothFovealCen
     const PeripheralPerception p = PerceivePeripheral(pl.color, before.cameras[Index(CameraId::kPeripheralRight)].color,
                                                       HeadStereo(head, base.joints, false), options);
     for (const Hypothesis& h : p.hypotheses.hypotheses) {
-      std::map<uint16_t, int> count;
-      for (int i : h.points) {
-        const auto& m = p.cloud.stereo.matches[static_cast<size_t>(i)];
-        ++count[test::IdAt(pl.ids, m.left_px.x, m.left_px.y)];
-      }
-      const auto majority =
-          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
-      if (majority->first <= kIdBackground) continue;  // not an object
+      const uint16_t majority = test::MajorityId(
+          pl.ids, h.points, [&](int i) { return p.cloud.stereo.matches[static_cast<size_t>(i)].left_px; });
+      if (majority <= kIdBackground) continue;  // not an object
       actuator = SimHead(head.model, base.joints);
       const LookReport look = LookAtHypothesis(head, actuator, cameras, p.hypotheses, h.id);
       ++trials;
@@ -62,14 +57,14 @@ TEST(GazeOnSimulatedYcbScenes, TheMajorityObjectOfAHypothesisCoversBothFovealCen
       bool both = true;
       for (CameraId c : {CameraId::kFovealLeft, CameraId::kFovealRight}) {
         const auto& k = head.intrinsics[static_cast<size_t>(Index(c))];
-        both = both && test::IdAt(after.cameras[static_cast<size_t>(Index(c))].ids, k.cx, k.cy) == majority->first;
+        both = both && test::IdAt(after.cameras[static_cast<size_t>(Index(c))].ids, k.cx, k.cy) == majority;
       }
       covered += both;
       if (!both) {
         std::printf("[ miss ] scene %d hypothesis %d (%s, %zu points): centre shows %d / %d, majority %d\n",
                     static_cast<int>(200 + seed), h.id, SurfaceName(h.kind), h.points.size(),
                     test::IdAt(after.cameras[Index(CameraId::kFovealLeft)].ids, 319.5, 239.5),
-                    test::IdAt(after.cameras[Index(CameraId::kFovealRight)].ids, 319.5, 239.5), majority->first);
+                    test::IdAt(after.cameras[Index(CameraId::kFovealRight)].ids, 319.5, 239.5), majority);
       }
     }
   }

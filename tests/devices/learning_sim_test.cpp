@@ -87,13 +87,11 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       int chosen = -1;
       uint16_t object = 0;
       for (const Hypothesis& h : s->hypotheses) {
-        std::map<uint16_t, int> count;
-        for (int i : h.points) ++count[test::IdAt(ids0, s->peripheral.left_px[static_cast<size_t>(i)])];
-        const auto best =
-            std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
-        if (best->first > kIdBackground && !done.count(best->first)) {
+        const uint16_t majority =
+            test::MajorityId(ids0, h.points, [&](int i) { return s->peripheral.left_px[static_cast<size_t>(i)]; });
+        if (majority > kIdBackground && !done.count(majority)) {
           chosen = h.id;
-          object = best->first;
+          object = majority;
           break;
         }
       }
@@ -216,11 +214,9 @@ struct SceneSession {
   std::pair<int, uint16_t> ObjectHypothesis(const LearningSnapshot& s) const {
     const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
     for (const Hypothesis& h : s.hypotheses) {
-      std::map<uint16_t, int> count;
-      for (int i : h.points) ++count[test::IdAt(ids, s.peripheral.left_px[static_cast<size_t>(i)])];
-      const auto best =
-          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
-      if (best->first > kIdBackground) return {h.id, best->first};
+      const uint16_t majority =
+          test::MajorityId(ids, h.points, [&](int i) { return s.peripheral.left_px[static_cast<size_t>(i)]; });
+      if (majority > kIdBackground) return {h.id, majority};
     }
     return {-1, 0};
   }

@@ -76,13 +76,11 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
     const Hypothesis* chosen = nullptr;
     uint16_t object = 0;
     for (const Hypothesis& h : p.hypotheses.hypotheses) {
-      std::map<uint16_t, int> count;
-      for (int i : h.points) ++count[test::IdAt(pl.ids, p.cloud.stereo.matches[static_cast<size_t>(i)].left_px)];
-      const auto best =
-          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
-      if (best->first > kIdBackground && (!chosen || h.points.size() > chosen->points.size())) {
+      const uint16_t majority = test::MajorityId(
+          pl.ids, h.points, [&](int i) { return p.cloud.stereo.matches[static_cast<size_t>(i)].left_px; });
+      if (majority > kIdBackground && (!chosen || h.points.size() > chosen->points.size())) {
         chosen = &h;
-        object = best->first;
+        object = majority;
       }
     }
     if (!chosen) continue;
@@ -188,13 +186,11 @@ TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFe
     // The two largest hypotheses on two different objects.
     std::vector<std::pair<const Hypothesis*, uint16_t>> on_objects;
     for (const Hypothesis& h : p.hypotheses.hypotheses) {
-      std::map<uint16_t, int> count;
-      for (int i : h.points) ++count[test::IdAt(pl.ids, p.cloud.stereo.matches[static_cast<size_t>(i)].left_px)];
-      const auto best =
-          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
+      const uint16_t majority = test::MajorityId(
+          pl.ids, h.points, [&](int i) { return p.cloud.stereo.matches[static_cast<size_t>(i)].left_px; });
       bool seen = false;
-      for (const auto& [hh, o] : on_objects) seen = seen || o == best->first;
-      if (best->first > kIdBackground && !seen) on_objects.emplace_back(&h, best->first);
+      for (const auto& [hh, o] : on_objects) seen = seen || o == majority;
+      if (majority > kIdBackground && !seen) on_objects.emplace_back(&h, majority);
     }
     if (on_objects.size() < 2) continue;
     auto [h1, moved] = on_objects[0];

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,15 @@ inline uint16_t IdAt(const cv::Mat& ids, double x, double y) {
   return ids.at<uint16_t>(v, u);
 }
 inline uint16_t IdAt(const cv::Mat& ids, cv::Point2f p) { return IdAt(ids, p.x, p.y); }
+
+/// The ground-truth id that most of `points` show; `pixel_of(i)` gives point i's image position.
+template <typename PixelOf>
+uint16_t MajorityId(const cv::Mat& ids, const std::vector<int>& points, PixelOf pixel_of) {
+  std::map<uint16_t, int> count;
+  for (int i : points) ++count[IdAt(ids, pixel_of(i))];
+  if (count.empty()) return 0;
+  return std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+}
 
 /// Whether a feature is on `object` by the simulator's ground truth: its pixel shows the object,
 /// or (a feature on the object's outline, whose pixel may show what is behind) a pixel within
