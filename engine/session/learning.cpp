@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <future>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <unordered_map>
@@ -128,6 +129,7 @@ void LearningOptions::Check() const {
   if (!(transfer_radius > 0)) throw std::invalid_argument("learning: transfer_radius must be > 0");
   transfer.Check();
   if (min_tracked_features < 1) throw std::invalid_argument("learning: min_tracked_features must be >= 1");
+  if (!(max_hint_distance > 0)) throw std::invalid_argument("learning: max_hint_distance must be > 0");
 }
 
 double LearningSnapshot::EngineMs() const {
@@ -283,8 +285,26 @@ void LearningSession::StepStart(LearningSnapshot& s) {
       return;
     }
   } else if (options_.use_target_hint) {
+    // The hypothesis with the point nearest the hint (a point on or inside the object shown).
+    auto distance = [&](const Hypothesis& h) {
+      double best = std::numeric_limits<double>::max();
+      for (int i : h.points)
+        best = std::min(best, (start_peripheral_.world[static_cast<size_t>(i)] - options_.target_hint).norm());
+      return best;
+    };
     for (const auto& h : hypotheses_) {
-      if ((h.centroid - options_.target_hint).norm() < (chosen->centroid - options_.target_hint).norm()) chosen = &h;
+      if (distance(h) < distance(*chosen)) chosen = &h;
+    }
+    const double d = distance(*chosen);
+    if (d > options_.max_hint_distance) {
+      char text[200];
+      std::snprintf(text, sizeof(text),
+                    "no hypothesis within %.0f cm of the point shown (%.3f, %.3f, %.3f): the nearest, %d, has its "
+                    "nearest point %.0f cm away",
+                    100 * options_.max_hint_distance, options_.target_hint.x(), options_.target_hint.y(),
+                    options_.target_hint.z(), chosen->id, 100 * d);
+      Fail(s, text);
+      return;
     }
   }
   chosen_ = chosen->id;

@@ -52,10 +52,13 @@ struct LearningOptions {
   bool foveal_rbmf = true;     ///< validate in the foveal view with the rigid body motion filter
   bool foveal_sff = true;      ///< and/or with the static feature filter
   int chosen_hypothesis = -1;  ///< peripheral hypothesis to learn (-1: see `target_hint`)
-  /// When no id is given: the hypothesis whose centroid is nearest this world point (a front end
-  /// sets it from a click); without it, the largest hypothesis.
+  /// When no id is given: the hypothesis with the point nearest this world point (a point on or
+  /// in the object: a front end sets it from a click); without it, the largest hypothesis.
   bool use_target_hint = false;
   Eigen::Vector3d target_hint = Eigen::Vector3d::Zero();
+  /// Metres: when no hypothesis has a point this near the hint, the session stops and says so
+  /// (the object shown has no hypothesis in the peripheral view) instead of learning another one.
+  double max_hint_distance = 0.1;
   /// When the peripheral RBMF does not validate but the object's motion was found in the foveal
   /// view, the peripheral features are matched under that motion (guided matching).
   bool peripheral_under_foveal_motion = true;

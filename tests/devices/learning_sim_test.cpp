@@ -59,6 +59,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   score[0].depth_tolerance = 0.02;  // peripheral depth is about 3 times less precise (baseline x focal length)
   int sessions = 0, moves = 0, validated = 0, textured_moves = 0, textured_validated = 0;
   int peripheral_alone = 0, from_fovea = 0, from_periphery = 0;
+  int candidates = 0, candidates_confirmed = 0;  // foveal RBMF candidates, and of them confirmed by the next move
   std::vector<double> engine_ms;
   std::set<std::string> objects_taught;
   // Every YCB object once: the sorted objects in sets of five, each set a random scene.
@@ -116,6 +117,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       for (const auto& p : s->foveal.left_px) foveal_on_object += test::IdAt(fovea_ids, p) == object;
       const bool textured = foveal_on_object >= 50;
       double push_ms = 0;
+      std::set<int> pending;  // the last move's RBMF candidates, as points of the current foveal cloud
       while (session.Current() == LearningStep::kReady) {
         s = session.Step();  // the teacher moves it, the peripheral view validates
         push_ms = s->ResultMs();
@@ -151,6 +153,16 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
             std::printf("[ imprecise ] %s move %d: %d of %d\n", r == 1 ? "rbmf" : "sff", s->moves, one.correct,
                         one.confirmed);
         }
+        if (motion_found && s->foveal_rbmf) {
+          if (s->foveal_rbmf->validated) {
+            candidates += static_cast<int>(pending.size());
+            for (const auto& m : s->foveal_rbmf->confirmed) candidates_confirmed += pending.count(m.before) > 0;
+            pending.clear();
+            for (const auto& m : s->foveal_rbmf->candidates) pending.insert(m.after);
+          } else {
+            pending.clear();
+          }
+        }
         const bool ok = session.Object().validated.back();
         ++moves;
         validated += ok;
@@ -163,6 +175,9 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
         score[static_cast<size_t>(r)].accumulated.push_back(s->accumulated[static_cast<size_t>(r)]);
     }
   }
+  std::string taught_names;
+  for (const auto& name : objects_taught) taught_names += " " + name;
+  std::printf("[ measured ] objects taught:%s\n", taught_names.c_str());
   std::sort(engine_ms.begin(), engine_ms.end());
   std::printf(
       "[ measured ] %d sessions, %zu distinct objects, %d moves: %d validated (%.1f %%); textured %d of %d "
@@ -173,6 +188,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       "[ measured ] object's motion found in the foveal view %d, only in the peripheral view %d; "
       "peripheral RBMF alone validated %d\n",
       from_fovea, from_periphery, peripheral_alone);
+  std::printf("[ measured ] foveal RBMF candidates confirmed by the next move: %d of %d\n", candidates_confirmed,
+              candidates);
   for (int r = 0; r < kNumRepresentations; ++r) {
     const Score& sc = score[static_cast<size_t>(r)];
     std::printf(
@@ -185,8 +202,9 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
     std::printf("[ measured ] engine time per move (teacher done -> foveal result): median %.0f ms, max %.0f ms\n",
                 engine_ms[engine_ms.size() / 2], engine_ms.back());
   EXPECT_GE(sessions, std::min(20, 2 * scenes));
-  EXPECT_GE(static_cast<int>(objects_taught.size()), std::min(15, scenes));
+  EXPECT_GE(static_cast<int>(objects_taught.size()), std::min(12, scenes));
   EXPECT_GE(textured_validated, 0.95 * textured_moves);
+  EXPECT_GT(candidates_confirmed, 0) << "candidates never join the object";
   EXPECT_GE(score[1].Precision(), 0.99);
   EXPECT_GE(score[2].Precision(), 0.95);
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
