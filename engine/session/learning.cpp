@@ -171,6 +171,7 @@ void LearningSession::Publish(LearningSnapshot s) {
   s.motion_source = motion_source_;
   for (int r = 0; r < kNumRepresentations; ++r)
     s.accumulated[static_cast<size_t>(r)] = static_cast<int>(object_.representations[static_cast<size_t>(r)].size());
+  s.object = std::make_shared<const LearnedObject>(object_);
   auto shared = std::make_shared<const LearningSnapshot>(std::move(s));
   std::lock_guard lock(mutex_);
   snapshot_ = std::move(shared);

@@ -95,6 +95,15 @@ struct StageTime {
   bool after_result = false;  ///< spent after the step's foveal result was in (the peripheral update)
 };
 
+/// The result of a whole session, for each representation.
+struct LearnedObject {
+  std::array<AccumulatedObject, kNumRepresentations> representations;
+  /// Per move: whether it was validated (motion found and the foveal validation passed).
+  std::vector<bool> validated;
+  Isometry3d world_from_object = Isometry3d::Identity();  ///< the object's pose now
+  const AccumulatedObject& Get(Representation r) const { return representations[static_cast<size_t>(r)]; }
+};
+
 /// Everything a front end shows after a step. Immutable once published.
 struct LearningSnapshot {
   LearningStep step = LearningStep::kStart;
@@ -111,18 +120,11 @@ struct LearningSnapshot {
   std::optional<ValidationReport> peripheral_validation, tracking, foveal_rbmf, foveal_sff;
   std::string motion_source;  ///< "foveal" or "peripheral": which view found the object's motion
   std::array<int, kNumRepresentations> accumulated{};  ///< features per representation
-  std::vector<StageTime> timings;                      ///< of the last step
-  double EngineMs() const;                             ///< the step's time outside the devices
-  double ResultMs() const;  ///< the same, up to the foveal result (without the peripheral update after it)
-};
-
-/// The result of a whole session, for each representation.
-struct LearnedObject {
-  std::array<AccumulatedObject, kNumRepresentations> representations;
-  /// Per move: whether it was validated (motion found and the foveal validation passed).
-  std::vector<bool> validated;
-  Isometry3d world_from_object = Isometry3d::Identity();  ///< the object's pose now
-  const AccumulatedObject& Get(Representation r) const { return representations[static_cast<size_t>(r)]; }
+  /// The accumulated object as it was after the step (a copy: safe to read while the next runs).
+  std::shared_ptr<const LearnedObject> object;
+  std::vector<StageTime> timings;  ///< of the last step
+  double EngineMs() const;         ///< the step's time outside the devices
+  double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };
 
 class LearningSession {

@@ -344,6 +344,9 @@ TEST(LearningOnSimulatedYcbScenes, CamerasThatDisappearStopTheSessionAndKeepWhat
   EXPECT_GT(s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)], 0) << "what move 1 confirmed is kept";
   EXPECT_EQ(session.Object().Get(Representation::kFovealRbmf).size(),
             static_cast<size_t>(s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)]));
+  ASSERT_NE(s->object, nullptr);
+  EXPECT_EQ(s->object->Get(Representation::kFovealRbmf).size(),
+            session.Object().Get(Representation::kFovealRbmf).size());
 }
 
 TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {

@@ -116,6 +116,8 @@ TEST(LearningSession, AViewWithoutObjectsHasNoHypothesisToLearn) {
   EXPECT_NE(s->error.find("no object hypotheses"), std::string::npos) << s->error;
   EXPECT_EQ(s->moves, 0);
   EXPECT_FALSE(s->timings.empty());
+  ASSERT_NE(s->object, nullptr);
+  EXPECT_EQ(s->object->Get(Representation::kFovealRbmf).size(), 0u);
 }
 
 }  // namespace
