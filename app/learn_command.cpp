@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/commands.h"
-#include "app/json_helpers.h"
+#include "app/output.h"
 #include "devices/camera/replay.h"
 #include "engine/geometry/head_model.h"
 #include "engine/session/learning.h"
@@ -69,11 +69,6 @@ cv::Mat Overlay(const cv::Mat& image, const ViewState& view, const std::string& 
   cv::rectangle(out, {0, 0}, {out.cols, 22}, {0, 0, 0}, cv::FILLED);
   cv::putText(out, title.substr(0, 100), {4, 15}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {255, 255, 255}, 1, cv::LINE_AA);
   return out;
-}
-
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  if (image.empty()) return;
-  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write image");
 }
 
 json RepresentationJson(const AccumulatedObject& rep) {
@@ -197,11 +192,13 @@ void RunLearn(const LearnArgs& a) {
     char prefix[64];
     std::snprintf(prefix, sizeof(prefix), "%02d_%s", step, StepName(s->step));
     const auto& images = s->frames.images;
-    WritePng(fs::path(a.out) / (std::string(prefix) + "_peripheral.png"),
-             Overlay(images[Index(CameraId::kPeripheralLeft)], s->peripheral, s->message));
-    if (!s->foveal.state.empty())
-      WritePng(fs::path(a.out) / (std::string(prefix) + "_foveal.png"),
-               Overlay(images[Index(CameraId::kFovealLeft)], s->foveal, s->message));
+    if (!images[Index(CameraId::kPeripheralLeft)].empty()) {  // (none when the cameras gave no frames)
+      WritePng(fs::path(a.out) / (std::string(prefix) + "_peripheral.png"),
+               Overlay(images[Index(CameraId::kPeripheralLeft)], s->peripheral, s->message));
+      if (!s->foveal.state.empty())
+        WritePng(fs::path(a.out) / (std::string(prefix) + "_foveal.png"),
+                 Overlay(images[Index(CameraId::kFovealLeft)], s->foveal, s->message));
+    }
     if ((s->step == LearningStep::kReady || s->step == LearningStep::kDone) &&
         s->moves > static_cast<int>(moves.size())) {
       json timings = json::array();

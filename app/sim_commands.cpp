@@ -10,7 +10,7 @@
 #include <tuple>
 
 #include "app/commands.h"
-#include "app/json_helpers.h"
+#include "app/output.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
 #include "devices/sim/sim_cameras.h"
@@ -63,10 +63,6 @@ JointState ChosenJoints(const std::string& joints, const sim::Scene& scene, cons
   const JointState q = ParseJoints(joints);
   model.CheckJointState(q);
   return q;
-}
-
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write image");
 }
 
 /// A false-colour picture of an id map, for people (the 16-bit map itself looks black).

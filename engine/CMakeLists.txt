@@ -24,7 +24,7 @@ add_library(saccade_engine STATIC
 )
 target_include_directories(saccade_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(saccade_engine PUBLIC ${OpenCV_LIBS} Eigen3::Eigen spdlog::spdlog PkgConfig::URDFDOM
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(saccade_engine PUBLIC
   SACCADE_DEFAULT_DATA_DIR="${SACCADE_DATA_DIR}"
   SACCADE_SOURCE_ASSETS_DIR="${SACCADE_ASSETS_DIR}"

@@ -132,12 +132,6 @@ void LearningOptions::Check() const {
   if (!(max_hint_distance > 0)) throw std::invalid_argument("learning: max_hint_distance must be > 0");
 }
 
-double LearningSnapshot::EngineMs() const {
-  double ms = 0;
-  for (const auto& t : timings) ms += t.device ? 0 : t.ms;
-  return ms;
-}
-
 double LearningSnapshot::ResultMs() const {
   double ms = 0;
   for (const auto& t : timings) ms += t.device || t.after_result ? 0 : t.ms;
@@ -360,8 +354,7 @@ void LearningSession::StepMove(LearningSnapshot& s) {
   // many and precise there), else in the peripheral view (the paper's tracking, section V-A).
   const FeatureCloud foveal_same = Cloud(frames_, true, "foveal cloud (same posture)", s);
   t0 = Clock::now();
-  const std::vector<int> foveal_hypothesis = options_.foveal_rbmf ? foveal_hypothesis_ : AllPoints(foveal_before_);
-  const ValidationReport tracking = ValidateHypothesis(foveal_before_, foveal_hypothesis, foveal_same,
+  const ValidationReport tracking = ValidateHypothesis(foveal_before_, foveal_hypothesis_, foveal_same,
                                                        ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), v);
   s.timings.push_back({"foveal tracking", Ms(t0), false});
   s.tracking = tracking_report_ = tracking;
@@ -464,9 +457,10 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   if (rbmf) {
     const AccumulatedObject& rep = object_.Get(Representation::kFovealRbmf);
     foveal_candidates_ = rbmf->validated ? AfterPoints(rbmf->candidates) : Carry(foveal_candidates_, Carried());
-    foveal_hypothesis_ = Union(rep.TrackedPoints(), foveal_candidates_);
-    if (static_cast<int>(rep.TrackedPoints().size()) < options_.min_tracked_features)
-      foveal_hypothesis_ = AllPoints(foveal_after);
+    const std::vector<int> tracked = rep.TrackedPoints();
+    foveal_hypothesis_ = static_cast<int>(tracked.size()) < options_.min_tracked_features
+                             ? AllPoints(foveal_after)
+                             : Union(tracked, foveal_candidates_);
   } else {
     foveal_hypothesis_ = AllPoints(foveal_after);
   }

@@ -123,7 +123,6 @@ struct LearningSnapshot {
   /// The accumulated object as it was after the step (a copy: safe to read while the next runs).
   std::shared_ptr<const LearnedObject> object;
   std::vector<StageTime> timings;  ///< of the last step
-  double EngineMs() const;         ///< the step's time outside the devices
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };
 
@@ -178,8 +177,8 @@ class LearningSession {
   CameraFrames moved_frames_;      // the grab right after the move (same posture)
   FeatureCloud peripheral_after_;  // its peripheral cloud
   bool peripheral_after_computed_ = false;
-  Isometry3d motion_ = Isometry3d::Identity();                  // the object's motion found in kTracked
-  std::vector<int> peripheral_candidates_, foveal_candidates_;  // RBMF candidates, in the current clouds
+  Isometry3d motion_ = Isometry3d::Identity();  // the object's motion found in kTracked
+  std::vector<int> foveal_candidates_;          // RBMF candidates, in the current foveal cloud
   std::optional<ValidationReport> peripheral_report_, tracking_report_;
   std::string motion_source_;
 

@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
+#include "engine/util/json_forms.h"
+
 namespace saccade {
 namespace {
 
@@ -25,12 +27,6 @@ JointState ReadJoints(const json& j, const std::string& where) {
     q[i] = j[i].get<double>();
   }
   return q;
-}
-
-json Matrix(const Isometry3d& t) {
-  json rows = json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
-  return rows;
 }
 
 Isometry3d ReadMatrix(const json& j, const std::string& where) {
@@ -76,7 +72,7 @@ SessionRecorder::SessionRecorder(const std::string& directory, const RecordingHe
                         {"initial_joints", Joints(header.initial)},
                         {"limits", limits_json},
                         {"head_directory", header.head_directory},
-                        {"world_from_base", Matrix(header.world_from_base)}};
+                        {"world_from_base", MatrixJson(header.world_from_base)}};
   std::ofstream(dir / "session.json") << session.dump(1) << "\n";
   events_.open(dir / "events.jsonl");
   if (!events_) throw std::runtime_error(directory + ": cannot write events.jsonl");

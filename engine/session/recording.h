@@ -39,8 +39,6 @@ class SessionRecorder {
   /// The session's own inputs that a replay must repeat: the hypothesis chosen (by a click, or by
   /// the simulator's teacher pointing at an object), the number of moves and the foveal filters.
   void Inputs(int hypothesis, int pushes, bool rbmf, bool sff);
-  const std::string& directory() const { return directory_; }
-  int grabs() const { return grabs_; }
 
  private:
   void Write(const std::string& line);

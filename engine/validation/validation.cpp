@@ -34,6 +34,16 @@ bool UmeyamaFit(const std::vector<const PointPair*>& pairs, Isometry3d* motion) 
 /// features that do (candidates). A feature must have moved: a planar push turns the object
 /// about some vertical line, and what stands near that line (a neighbouring object) fits the
 /// motion without moving.
+/// Per point of `before`, whether it belongs to the hypothesis.
+std::vector<char> HypothesisMask(const FeatureCloud& before, const std::vector<int>& hypothesis) {
+  std::vector<char> in_hypothesis(before.size(), 0);
+  for (int i : hypothesis) {
+    if (i < 0 || static_cast<size_t>(i) >= before.size()) throw std::out_of_range("validation: hypothesis index");
+    in_hypothesis[static_cast<size_t>(i)] = 1;
+  }
+  return in_hypothesis;
+}
+
 /// Whether a feature after the move stands within `radius` of `expected` (where the feature
 /// `m.before` would be had it not moved; positions in the frame of `after_positions`) and
 /// describes it at least as well as its match does: then "it stayed" explains the feature as
@@ -351,11 +361,7 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
     report.reason = "the hypothesis has no features";
     return report;
   }
-  std::vector<char> in_hypothesis(before.size(), 0);
-  for (int i : hypothesis) {
-    if (i < 0 || static_cast<size_t>(i) >= before.size()) throw std::out_of_range("validation: hypothesis index");
-    in_hypothesis[static_cast<size_t>(i)] = 1;
-  }
+  const std::vector<char> in_hypothesis = HypothesisMask(before, hypothesis);
   auto t0 = Clock::now();
   // RBMF: the whole cloud is matched, so that the features of the rest of the cloud that follow
   // the object's motion can become candidates (and an object split over several hypotheses moves
@@ -467,16 +473,12 @@ ValidationReport ValidateUnderMotion(const FeatureCloud& before, const std::vect
     report.reason = "the hypothesis has no features";
     return report;
   }
-  std::vector<char> in_hypothesis(before.size(), 0);
-  for (int i : hypothesis) {
-    if (i < 0 || static_cast<size_t>(i) >= before.size()) throw std::out_of_range("validation: hypothesis index");
-    in_hypothesis[static_cast<size_t>(i)] = 1;
-  }
+  const std::vector<char> in_hypothesis = HypothesisMask(before, hypothesis);
   const auto t0 = Clock::now();
   ValidationOptions guided = options;
   guided.guided.enabled = true;
   ConfirmUnderMotion(before, in_hypothesis, after, {}, motion, guided, &report);
-  for (const auto& m : report.confirmed) report.matched += in_hypothesis[static_cast<size_t>(m.before)];
+  report.matched = static_cast<int>(report.confirmed.size());  // (all of the hypothesis)
   report.filter_ms = Ms(t0);
   return report;
 }

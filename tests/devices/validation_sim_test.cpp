@@ -43,6 +43,15 @@ struct Score {
   }
 };
 
+/// The stereo cloud of the foveal or the peripheral pair of a render, at its joint state.
+FeatureCloud PairCloud(const Head& head, const RenderedFrames& f, bool foveal, const PerceptionOptions& perception) {
+  const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
+  const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
+  return FeatureCloud::FromStereo(ComputeStereoCloud(f.cameras[static_cast<size_t>(Index(l))].color,
+                                                     f.cameras[static_cast<size_t>(Index(r))].color,
+                                                     HeadStereo(head, f.joints, foveal), perception));
+}
+
 TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndStillScenesAreNotValidated) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
@@ -53,14 +62,6 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
   const PerceptionOptions perception;
   const ValidationOptions validation;
   Score peripheral, foveal_rbmf, foveal_sff;
-  // The stereo cloud of the foveal or the peripheral pair of a render, at its joint state.
-  auto Cloud = [&](const RenderedFrames& f, bool foveal) {
-    const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
-    const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
-    return ComputeStereoCloud(f.cameras[static_cast<size_t>(Index(l))].color,
-                              f.cameras[static_cast<size_t>(Index(r))].color, HeadStereo(head, f.joints, foveal),
-                              perception);
-  };
   int still_validated = 0, still_trials = 0;
   for (uint64_t seed = 0; seed < 12; ++seed) {
     LoadedScene scene = RandomScene(base, library, 300 + seed);
@@ -90,18 +91,17 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
     ASSERT_TRUE(look.ok) << look.error;
     const RenderedFrames at_object = cameras.LastRender();
     const JointState q1 = actuator.State();
-    const StereoCloud foveal0 = Cloud(at_object, true);
-    const FeatureCloud foveal_before = FeatureCloud::FromStereo(foveal0);
+    const FeatureCloud foveal_before = PairCloud(head, at_object, true, perception);
     std::vector<int> all_foveal(foveal_before.size());
     for (size_t i = 0; i < all_foveal.size(); ++i) all_foveal[i] = static_cast<int>(i);
 
     // A "push" in which nothing moved is not validated (peripheral RBMF and foveal SFF).
     {
-      const StereoCloud again = Cloud(at_object, false);
       ++still_trials;
-      still_validated += ValidateHypothesis(peripheral_before, chosen->points, FeatureCloud::FromStereo(again),
-                                            ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), validation)
-                             .validated;
+      still_validated +=
+          ValidateHypothesis(peripheral_before, chosen->points, PairCloud(head, at_object, false, perception),
+                             ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), validation)
+              .validated;
       ++still_trials;
       still_validated += ValidateHypothesis(foveal_before, all_foveal, foveal_before, ValidationFilter::kStaticFeature,
                                             Isometry3d::Identity(), validation)
@@ -116,9 +116,8 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
     renderer.UpdateObjectPoses(scene);
     ASSERT_TRUE(cameras.Grab().ok);
     const RenderedFrames pushed = cameras.LastRender();
-    const StereoCloud peripheral1 = Cloud(pushed, false);
     const ValidationReport rp =
-        ValidateHypothesis(peripheral_before, chosen->points, FeatureCloud::FromStereo(peripheral1),
+        ValidateHypothesis(peripheral_before, chosen->points, PairCloud(head, pushed, false, perception),
                            ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), validation);
     peripheral.Add(rp, peripheral_before, pl.ids, object);
     std::printf("[ push ] scene %d object %d: hypothesis %zu points, %d matched, %s %s\n", static_cast<int>(300 + seed),
@@ -131,8 +130,7 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
     ASSERT_TRUE(again.ok) << again.error;
     const JointState q2 = actuator.State();
     const RenderedFrames at_moved = cameras.LastRender();
-    const StereoCloud foveal1 = Cloud(at_moved, true);
-    const FeatureCloud foveal_after = FeatureCloud::FromStereo(foveal1);
+    const FeatureCloud foveal_after = PairCloud(head, at_moved, true, perception);
     const Isometry3d after_from_before =
         head.WorldFromCamera(CameraId::kFovealLeft, q2).inverse() * world_from_fovea_before;
     const auto& fovea_ids = at_object.cameras[Index(CameraId::kFovealLeft)].ids;
@@ -200,14 +198,8 @@ TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFe
     const LookReport look = LookAt(head, actuator, cameras, 0.5 * (h1->centroid + h2->centroid));
     if (!look.ok) continue;
     const RenderedFrames before = cameras.LastRender();
-    const auto stereo = [&](const RenderedFrames& f, bool foveal) {
-      const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
-      const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
-      return FeatureCloud::FromStereo(ComputeStereoCloud(f.cameras[static_cast<size_t>(Index(l))].color,
-                                                         f.cameras[static_cast<size_t>(Index(r))].color,
-                                                         HeadStereo(head, f.joints, foveal), perception));
-    };
-    const FeatureCloud foveal_before = stereo(before, true), peripheral_before = stereo(before, false);
+    const FeatureCloud foveal_before = PairCloud(head, before, true, perception),
+                       peripheral_before = PairCloud(head, before, false, perception);
     // The teacher moves the one with more foveal features (a plain object gives nothing to match).
     int count_first = 0, count_second = 0;
     for (const auto& px : foveal_before.image) {
@@ -265,7 +257,7 @@ TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFe
       if (first < 3 || second < 3) continue;
       ++*c.trials;
       const ValidationReport r = ValidateHypothesis(
-          c.cloud, c.hypothesis, c.camera == CameraId::kFovealLeft ? stereo(after, true) : stereo(after, false),
+          c.cloud, c.hypothesis, PairCloud(head, after, c.camera == CameraId::kFovealLeft, perception),
           ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), c.options);
       if (!r.validated) continue;
       ++*c.validated;

@@ -1,0 +1,19 @@
+#pragma once
+// What the subcommands write: images (a failure names the file) and the project's JSON forms.
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+
+#include "engine/util/json_forms.h"
+
+namespace saccade::app {
+
+inline nlohmann::json Vec(const Eigen::Vector3d& v) { return VecJson(v); }
+inline nlohmann::json Matrix(const Isometry3d& t) { return MatrixJson(t); }
+
+inline void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write image");
+}
+
+}  // namespace saccade::app
