@@ -14,6 +14,8 @@ add_library(saccade_engine STATIC
   hypotheses/xmeans.cpp
   hypotheses/hypotheses.cpp
   hypotheses/perception.cpp
+  recognition/recognition.cpp
+  recognition/image_views.cpp
   session/learning.cpp
   session/look.cpp
   session/recording.cpp

@@ -13,7 +13,8 @@ saccade_test(saccade_engine_tests
           engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/stereo_calibrator_test.cpp
           engine/hypotheses_test.cpp engine/gaze_test.cpp
           engine/look_test.cpp engine/validation_test.cpp engine/accumulation_test.cpp
-          engine/learning_test.cpp engine/recording_test.cpp
+          engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
+          engine/recognition_test.cpp
   LIBS saccade_engine saccade_camera LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
