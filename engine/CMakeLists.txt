@@ -16,6 +16,7 @@ add_library(saccade_engine STATIC
   hypotheses/perception.cpp
   recognition/recognition.cpp
   recognition/image_views.cpp
+  store/store.cpp
   session/learning.cpp
   session/look.cpp
   session/recording.cpp
@@ -26,7 +27,7 @@ add_library(saccade_engine STATIC
 )
 target_include_directories(saccade_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(saccade_engine PUBLIC ${OpenCV_LIBS} Eigen3::Eigen spdlog::spdlog PkgConfig::URDFDOM
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json SQLite::SQLite3)
 target_compile_definitions(saccade_engine PUBLIC
   SACCADE_DEFAULT_DATA_DIR="${SACCADE_DATA_DIR}"
   SACCADE_SOURCE_ASSETS_DIR="${SACCADE_ASSETS_DIR}"
