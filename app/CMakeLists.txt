@@ -1,4 +1,4 @@
-add_executable(saccade main.cpp engine_commands.cpp learn_command.cpp)
+add_executable(saccade main.cpp engine_commands.cpp learn_command.cpp db_commands.cpp)
 target_link_libraries(saccade PRIVATE saccade_engine saccade_camera CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(SACCADE_BUILD_DEVICES)
   target_sources(saccade PRIVATE sim_commands.cpp)

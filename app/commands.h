@@ -17,5 +17,6 @@ struct Command {
 void RegisterEngineCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands);
+void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands);
 
 }  // namespace saccade::app

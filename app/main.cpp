@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   saccade::app::RegisterSimCommands(app, commands);
 #endif
   saccade::app::RegisterLearnCommand(app, commands);
+  saccade::app::RegisterDbCommands(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,7 +34,10 @@ int main(int argc, char** argv) {
       command.run();
       return 0;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "saccade %s: error: %s\n", command.subcommand->get_name().c_str(), e.what());
+      std::string name = command.subcommand->get_name();
+      for (const CLI::App* p = command.subcommand->get_parent(); p && p != &app; p = p->get_parent())
+        name = p->get_name() + " " + name;
+      std::fprintf(stderr, "saccade %s: error: %s\n", name.c_str(), e.what());
       return 1;
     }
   }

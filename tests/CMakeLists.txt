@@ -26,6 +26,8 @@ set_tests_properties(layering.engine_has_no_ui_or_device_dependencies PROPERTIES
 add_test(NAME cli.calibrate_and_stereo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_engine_test.sh
                                                $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
 set_tests_properties(cli.calibrate_and_stereo PROPERTIES LABELS app)
+add_test(NAME cli.db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_db_test.sh $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
+set_tests_properties(cli.db PROPERTIES LABELS app)
 
 if(SACCADE_BUILD_DEVICES)
   saccade_test(saccade_sim_tests
