@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <opencv2/core/hal/hal.hpp>
+#include <opencv2/core/utility.hpp>
 #include <stdexcept>
 
 #include "engine/util/hash.h"
@@ -252,9 +252,22 @@ RecognitionAnswer RecognitionIndex::Search(const Sparse& bof, bool has_bof, cons
   // Bag of features: shared words only (see the header).
   const bool query_bof = has_bof && !bof.empty() && !postings_.empty();
   std::vector<float> shared(query_bof ? n : 0, 0.0f);
-  if (query_bof)
-    for (const auto& [w, a] : bof)
-      for (const auto& [id, b] : postings_[w]) shared[id] += 2.0f * a * b / (a + b);
+  if (query_bof) {
+    // Posting lists are in view order: with many views, each thread takes a range of views.
+    const int stripes = n >= 20000 ? std::max(1, cv::getNumThreads()) : 1;
+    cv::parallel_for_(cv::Range(0, stripes), [&](const cv::Range& r) {
+      for (int t = r.start; t < r.end; ++t) {
+        const int lo = static_cast<int>(n * t / stripes), hi = static_cast<int>(n * (t + 1) / stripes);
+        for (const auto& [w, a] : bof) {
+          const auto& list = postings_[w];
+          auto it = stripes == 1 ? list.begin()
+                                 : std::lower_bound(list.begin(), list.end(), lo,
+                                                    [](const std::pair<int, float>& p, int v) { return p.first < v; });
+          for (; it != list.end() && it->first < hi; ++it) shared[it->first] += 2.0f * a * it->second / (a + it->second);
+        }
+      }
+    });
+  }
   const bool query_hue = !hue.empty() && !AllZero(hue);
   const double w = options.bof_weight;
 
