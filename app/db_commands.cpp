@@ -116,11 +116,6 @@ ObjectInfo RequireObject(const ObjectStore& store, const std::string& name) {
   return *o;
 }
 
-// The unknown thresholds depend on every stored view: learned again after each change.
-void RelearnThresholds(ObjectStore& store) {
-  for (const char* r : kRepresentationNames) store.LearnUnknownThreshold(r, RecognitionOptions{});
-}
-
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -187,7 +182,7 @@ void RunLearnImages(const LearnArgs& a) {
       ++added;
     }
   }
-  RelearnThresholds(store);
+  store.LearnUnknownThresholds();
   const double threshold = store.UnknownThreshold("image");
   std::printf(
       "learned %zu views (%zu features, %.1f per view) of %zu objects (%d new, %d extended) into %s\n"
@@ -287,7 +282,8 @@ void RunList(const std::string& db, bool as_json) {
   if (as_json) {
     json out = json::array();
     for (const auto& o : objects)
-      out.push_back({{"id", o.id}, {"name", o.name}, {"views", o.views}, {"features", o.features}, {"created", o.created}});
+      out.push_back(
+          {{"id", o.id}, {"name", o.name}, {"views", o.views}, {"features", o.features}, {"created", o.created}});
     std::printf("%s\n", json{{"objects", out}, {"vocabulary", vocabulary ? vocabulary->size() : 0}}.dump(2).c_str());
     return;
   }
@@ -331,8 +327,7 @@ void RunShow(const std::string& db, const std::string& name, bool as_json, const
   for (const auto& v : out["views"])
     std::printf("  view %lld: %s%s, step %d, %d features%s%s\n", static_cast<long long>(v["id"].get<int64_t>()),
                 v["representation"].get<std::string>().c_str(), v["accumulated"].get<bool>() ? " (accumulated)" : "",
-                v["step"].get<int>(), v["features"].get<int>(),
-                v["source"].get<std::string>().empty() ? "" : ", from ",
+                v["step"].get<int>(), v["features"].get<int>(), v["source"].get<std::string>().empty() ? "" : ", from ",
                 v["source"].get<std::string>().c_str());
 }
 
@@ -346,14 +341,16 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
   auto la = std::make_shared<LearnArgs>();
   learn->add_option("--db", la->db, "database file (created when missing)")->required();
   learn->add_option("--dir", la->dir, "folder of photographs")->required();
-  learn->add_option("--pattern", la->pattern,
-                    "instead of DIR/<label>/: the files of DIR whose name matches this regular expression, "
-                    "labelled by its first group, e.g. 'obj([0-9]+)__([0-9]*[02468])?0\\.png' (COIL-100 training views)");
+  learn->add_option(
+      "--pattern", la->pattern,
+      "instead of DIR/<label>/: the files of DIR whose name matches this regular expression, "
+      "labelled by its first group, e.g. 'obj([0-9]+)__([0-9]*[02468])?0\\.png' (COIL-100 training views)");
   learn->add_option("--words", la->words, "vocabulary size when one is built")->check(CLI::Range(2, 100000));
   learn->add_flag("--rebuild-vocabulary", la->rebuild, "build the vocabulary again from all stored features");
   commands.push_back({learn, [la] { RunLearnImages(*la); }});
 
-  auto* rec = db->add_subcommand("recognize", "recognise photographs, DIR/<label>/*.png; prints accuracy and confusion");
+  auto* rec =
+      db->add_subcommand("recognize", "recognise photographs, DIR/<label>/*.png; prints accuracy and confusion");
   auto ra = std::make_shared<RecognizeArgs>();
   rec->add_option("--db", ra->db, "database file")->required();
   rec->add_option("--dir", ra->dir, "folder of photographs")->required();
@@ -402,7 +399,7 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
                         ObjectStore store(*path, ObjectStore::Mode::kReadWrite);
                         const auto from = RequireObject(store, *name), into = RequireObject(store, *other);
                         store.Merge(from.id, into.id);
-                        RelearnThresholds(store);
+                        store.LearnUnknownThresholds();
                         std::printf("merged %s (%d views) into %s\n", from.name.c_str(), from.views, into.name.c_str());
                       }});
 
@@ -413,7 +410,7 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
                         ObjectStore store(*path, ObjectStore::Mode::kReadWrite);
                         const auto o = RequireObject(store, *name);
                         store.Delete(o.id);
-                        RelearnThresholds(store);
+                        store.LearnUnknownThresholds();
                         std::printf("deleted %s (%d views)\n", o.name.c_str(), o.views);
                       }});
 
@@ -438,7 +435,7 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
   commands.push_back({imp, [=] {
                         ObjectStore store(*path, ObjectStore::Mode::kCreate);
                         const auto ids = store.Import(*file);
-                        RelearnThresholds(store);
+                        store.LearnUnknownThresholds();
                         std::printf("imported %zu objects from %s\n", ids.size(), file->c_str());
                       }});
 
@@ -452,7 +449,7 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
                         VocabularyOptions vo;
                         vo.words = *words;
                         store.SetVocabulary(Vocabulary::Build(all, vo));
-                        RelearnThresholds(store);
+                        store.LearnUnknownThresholds();
                         std::printf("vocabulary of %d words from %d descriptors\n", vo.words, all.rows);
                       }});
 }

@@ -12,6 +12,7 @@
 #include "app/output.h"
 #include "devices/camera/replay.h"
 #include "engine/geometry/head_model.h"
+#include "engine/session/learned_views.h"
 #include "engine/session/learning.h"
 #include "engine/session/recording.h"
 #ifdef SACCADE_HAVE_SIM
@@ -28,7 +29,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct LearnArgs {
-  std::string scene, object, filter = "both", out = "saccade-learn", record, replay, head;
+  std::string scene, object, filter = "both", out = "saccade-learn", record, replay, head, db, name;
   int pushes = 6;
   uint64_t seed = 1;
 };
@@ -85,12 +86,48 @@ json RepresentationJson(const AccumulatedObject& rep) {
   return {{"features", rep.size()}, {"views", views}, {"points", points}};
 }
 
+json RecognitionJson(const LearningSnapshot& s, const LearningOptions& options) {
+  if (!options.recogniser) return nullptr;
+  json out = json::object();
+  for (int r = 0; r < kNumRepresentations; ++r) {
+    const auto& answer = s.recognition[static_cast<size_t>(r)];
+    if (!answer) continue;
+    json nearest = json::array();
+    for (const auto& m : answer->nearest)
+      nearest.push_back({{"object", options.recogniser->Name(m.object)}, {"distance", m.distance}});
+    out[RepresentationName(static_cast<Representation>(r))] = {
+        {"answer", options.recogniser->Name(answer->object)}, {"distance", answer->distance}, {"nearest", nearest}};
+  }
+  return out;
+}
+
+void PrintRecognition(const LearningSnapshot& s, const LearningOptions& options) {
+  if (!options.recogniser) return;
+  std::string line;
+  for (int r = 0; r < kNumRepresentations; ++r) {
+    const auto& answer = s.recognition[static_cast<size_t>(r)];
+    if (!answer) continue;
+    char text[160];
+    std::snprintf(text, sizeof text, "%s%s: %s (%.3f)", line.empty() ? "" : ", ",
+                  RepresentationName(static_cast<Representation>(r)), options.recogniser->Name(answer->object).c_str(),
+                  answer->distance);
+    line += text;
+  }
+  if (!line.empty()) std::printf("             recognised as %s\n", line.c_str());
+}
+
 void RunLearn(const LearnArgs& a) {
   LearningOptions options;
   options.pushes = a.pushes;
   options.foveal_rbmf = a.filter != "sff";
   options.foveal_sff = a.filter != "rbmf";
   if (!a.replay.empty() && !a.scene.empty()) throw std::invalid_argument("give --scene or --replay, not both");
+  // The database first: a damaged one is refused before the session starts.
+  std::unique_ptr<ObjectStore> store;
+  if (!a.db.empty()) {
+    store = std::make_unique<ObjectStore>(a.db, ObjectStore::Mode::kCreate);
+    if (!store->Objects().empty()) options.recogniser = std::make_shared<const Recogniser>(store->LoadRecogniser());
+  }
 
   Head head;
   HeadActuator* actuator = nullptr;
@@ -180,6 +217,7 @@ void RunLearn(const LearnArgs& a) {
   fs::create_directories(a.out);
   LearningSession session(head, *actuator, *cameras, *teacher, options);
   json moves = json::array();
+  json initial_recognition = nullptr;
   int step = 0;
   std::shared_ptr<const LearningSnapshot> s = session.Snapshot();
   while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
@@ -213,8 +251,12 @@ void RunLearn(const LearnArgs& a) {
            {"foveal_sff", ReportJson(s->foveal_sff)},
            {"accumulated",
             {{"peripheral", s->accumulated[0]}, {"foveal_rbmf", s->accumulated[1]}, {"foveal_sff", s->accumulated[2]}}},
+           {"recognition", RecognitionJson(*s, options)},
            {"timings", timings}});
     }
+    if (options.recogniser && s->step == LearningStep::kReady && s->moves == 0)
+      initial_recognition = RecognitionJson(*s, options);
+    PrintRecognition(*s, options);
   }
   json reps = json::object();
   for (int r = 0; r < kNumRepresentations; ++r)
@@ -231,6 +273,7 @@ void RunLearn(const LearnArgs& a) {
                     {"validated_moves", s->validated_moves},
                     {"chosen_hypothesis", s->chosen},
                     {"world_from_object", Matrix(session.Object().world_from_object)},
+                    {"initial_recognition", initial_recognition},
                     {"moves", moves},
                     {"representations", reps}};
   const fs::path json_path = fs::path(a.out) / "learned.json";
@@ -241,6 +284,28 @@ void RunLearn(const LearnArgs& a) {
   std::printf("learned in %d of %d moves: %d peripheral, %d foveal RBMF, %d foveal SFF features; %s\n",
               s->validated_moves, s->moves, s->accumulated[0], s->accumulated[1], s->accumulated[2],
               fs::absolute(json_path).string().c_str());
+  if (store) {
+    const std::string name = a.name.empty() ? a.object : a.name;
+    if (name.empty()) throw std::invalid_argument("--db needs --name for a replayed session");
+    SessionRecord record;
+    record.kind = a.replay.empty() ? "simulated" : "replay";
+    record.source = fs::absolute(a.replay.empty() ? source : a.replay).string();
+    record.parameters =
+        json{{"object", a.object}, {"pushes", options.pushes}, {"filter", a.filter}, {"seed", a.seed}}.dump();
+    const int64_t session_id = store->AddSession(record);
+    auto views = SessionViewRecords(session.Object(), session_id);
+    const size_t n = views.size();
+    const auto existing = store->FindObject(name);
+    if (existing && existing->name == name)
+      store->AddViews(existing->id, std::move(views));
+    else
+      store->AddObject(name, std::move(views));
+    store->LearnUnknownThresholds();
+    std::printf("stored %zu views of \"%s\" in %s%s\n", n, name.c_str(), a.db.c_str(),
+                store->LoadVocabulary() ? ""
+                                        : " (no vocabulary yet: recognition uses the hue histograms until "
+                                          "`saccade db vocabulary` builds one)");
+  }
 }
 
 }  // namespace
@@ -259,6 +324,10 @@ void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
   sub->add_option("--out", a->out, "output directory")->capture_default_str();
   sub->add_option("--record", a->record, "record the session (images, joint states, events) to this new folder");
   sub->add_option("--replay", a->replay, "replay a recorded session instead of the simulator");
+  sub->add_option("--db", a->db,
+                  "object database: recognise the object with what it holds, then store what was learned (created "
+                  "when missing)");
+  sub->add_option("--name", a->name, "the learned object's name in the database (default: --object)");
   commands.push_back({sub, [a] { RunLearn(*a); }});
 }
 

@@ -18,6 +18,7 @@ add_library(saccade_engine STATIC
   recognition/image_views.cpp
   store/store.cpp
   session/learning.cpp
+  session/learned_views.cpp
   session/look.cpp
   session/recording.cpp
   validation/accumulation.cpp

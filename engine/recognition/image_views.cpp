@@ -33,7 +33,8 @@ ImageView ExtractImageView(const cv::Mat& image, const ImageViewOptions& options
   view.descriptors = f.descriptors;
   view.image.reserve(f.keypoints.size());
   for (const auto& k : f.keypoints) {
-    const cv::Point2f p(static_cast<float>((k.pt.x + 0.5) / scale - 0.5), static_cast<float>((k.pt.y + 0.5) / scale - 0.5));
+    const cv::Point2f p(static_cast<float>((k.pt.x + 0.5) / scale - 0.5),
+                        static_cast<float>((k.pt.y + 0.5) / scale - 0.5));
     view.image.push_back(p);
     const int x = std::clamp(static_cast<int>(p.x + 0.5f), 0, bgr.cols - 1);
     const int y = std::clamp(static_cast<int>(p.y + 0.5f), 0, bgr.rows - 1);

@@ -21,10 +21,10 @@ struct ImageViewOptions {
 
 /// One photograph's confirmed features, in the photograph's own pixel coordinates.
 struct ImageView {
-  cv::Mat descriptors;               ///< CV_32F, one SIFT descriptor per row
-  std::vector<cv::Point2f> image;    ///< positions
-  std::vector<cv::Vec3b> colour;     ///< BGR at each position
-  std::vector<float> hue;            ///< hue histogram inside the features' ellipse
+  cv::Mat descriptors;             ///< CV_32F, one SIFT descriptor per row
+  std::vector<cv::Point2f> image;  ///< positions
+  std::vector<cv::Vec3b> colour;   ///< BGR at each position
+  std::vector<float> hue;          ///< hue histogram inside the features' ellipse
 };
 
 /// Throws std::invalid_argument for an empty image or one that is not 8-bit grey or BGR.

@@ -73,8 +73,7 @@ Vocabulary Vocabulary::Build(const cv::Mat& descriptors, const VocabularyOptions
   if (descriptors.rows > options.max_descriptors) {
     data.create(options.max_descriptors, descriptors.cols, CV_32F);
     const double step = static_cast<double>(descriptors.rows) / options.max_descriptors;
-    for (int i = 0; i < options.max_descriptors; ++i)
-      descriptors.row(static_cast<int>(i * step)).copyTo(data.row(i));
+    for (int i = 0; i < options.max_descriptors; ++i) descriptors.row(static_cast<int>(i * step)).copyTo(data.row(i));
   }
   cv::setRNGSeed(static_cast<int>(options.seed & 0x7fffffff));
   cv::Mat labels, centers;
@@ -147,8 +146,7 @@ FeatureEllipse EllipseOfPoints(const std::vector<cv::Point2f>& points, double si
   return e;
 }
 
-std::vector<float> HueHistogram(const cv::Mat& bgr, const std::vector<cv::Point2f>& points,
-                                const HueOptions& options) {
+std::vector<float> HueHistogram(const cv::Mat& bgr, const std::vector<cv::Point2f>& points, const HueOptions& options) {
   return HueHistogram(bgr, EllipseOfPoints(points, options.ellipse_sigmas), options);
 }
 
@@ -263,7 +261,8 @@ RecognitionAnswer RecognitionIndex::Search(const Sparse& bof, bool has_bof, cons
           auto it = stripes == 1 ? list.begin()
                                  : std::lower_bound(list.begin(), list.end(), lo,
                                                     [](const std::pair<int, float>& p, int v) { return p.first < v; });
-          for (; it != list.end() && it->first < hi; ++it) shared[it->first] += 2.0f * a * it->second / (a + it->second);
+          for (; it != list.end() && it->first < hi; ++it)
+            shared[it->first] += 2.0f * a * it->second / (a + it->second);
         }
       }
     });
@@ -272,8 +271,8 @@ RecognitionAnswer RecognitionIndex::Search(const Sparse& bof, bool has_bof, cons
   const double w = options.bof_weight;
 
   const size_t m = static_cast<size_t>(std::max(options.k, options.best_objects));
-  std::vector<ObjectMatch> top_objects;                // at most m, unsorted
-  std::vector<std::pair<double, int>> top_entries;     // at most k
+  std::vector<ObjectMatch> top_objects;             // at most m, unsorted
+  std::vector<std::pair<double, int>> top_entries;  // at most k
   auto bound = [&] {
     double b = std::numeric_limits<double>::infinity();
     if (top_objects.size() >= m) {
@@ -406,6 +405,21 @@ double RecognitionIndex::LearnUnknownThreshold(const RecognitionOptions& options
   std::sort(d.begin(), d.end());
   const size_t i = std::min(d.size() - 1, static_cast<size_t>(std::ceil(known_quantile * d.size())) - 1);
   return d[i];
+}
+
+RecognitionAnswer Recogniser::Recognise(const std::string& representation, const Appearance& query) const {
+  const auto it = index.find(representation);
+  if (it == index.end() || it->second.empty()) return {};
+  RecognitionOptions o = options;
+  const auto t = unknown_threshold.find(representation);
+  o.unknown_threshold = t == unknown_threshold.end() ? -1 : t->second;
+  return it->second.Recognise(query, o);
+}
+
+std::string Recogniser::Name(int64_t object) const {
+  if (object < 0) return "unknown";
+  const auto it = names.find(object);
+  return it == names.end() ? "object " + std::to_string(object) : it->second;
 }
 
 }  // namespace saccade

@@ -21,6 +21,7 @@
 //   `known_quantile` quantile.
 
 #include <cstdint>
+#include <map>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -28,11 +29,11 @@
 namespace saccade {
 
 struct VocabularyOptions {
-  int words = 500;                 ///< vocabulary size (k of k-means)
-  int iterations = 15;             ///< k-means iterations at most
-  double epsilon = 1e-4;           ///< k-means stops when no centre moves more than this (relative)
-  int max_descriptors = 100000;    ///< a larger training set is subsampled (evenly, deterministic)
-  uint64_t seed = 0x5acade;        ///< of k-means++ seeding
+  int words = 500;               ///< vocabulary size (k of k-means)
+  int iterations = 15;           ///< k-means iterations at most
+  double epsilon = 1e-4;         ///< k-means stops when no centre moves more than this (relative)
+  int max_descriptors = 100000;  ///< a larger training set is subsampled (evenly, deterministic)
+  uint64_t seed = 0x5acade;      ///< of k-means++ seeding
   void Check() const;
 };
 
@@ -78,8 +79,7 @@ FeatureEllipse EllipseOfPoints(const std::vector<cv::Point2f>& points, double si
 
 /// The saturation-weighted hue histogram of the BGR image inside the ellipse of `points`
 /// (L1-normalised; all zero when nothing in it has colour).
-std::vector<float> HueHistogram(const cv::Mat& bgr, const std::vector<cv::Point2f>& points,
-                                const HueOptions& options);
+std::vector<float> HueHistogram(const cv::Mat& bgr, const std::vector<cv::Point2f>& points, const HueOptions& options);
 std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& ellipse, const HueOptions& options);
 
 /// The appearance of an object in one view, or accumulated over views.
@@ -151,6 +151,20 @@ class RecognitionIndex {
                            const RecognitionOptions& options) const;
   std::vector<Entry> entries_;
   std::vector<std::vector<std::pair<int, float>>> postings_;  // per word: (entry, value)
+};
+
+/// What recognition needs: the vocabulary and, per representation ("image", "peripheral",
+/// "foveal_rbmf", "foveal_sff"), the stored views and the learned unknown threshold
+/// (ObjectStore::LoadRecogniser builds one from a database).
+struct Recogniser {
+  Vocabulary vocabulary;  ///< empty: the hue histogram alone
+  RecognitionOptions options;
+  std::map<std::string, RecognitionIndex> index;
+  std::map<std::string, double> unknown_threshold;
+  std::map<int64_t, std::string> names;  ///< object id -> name
+  /// The answer for `representation` (an empty answer when nothing of it is stored).
+  RecognitionAnswer Recognise(const std::string& representation, const Appearance& query) const;
+  std::string Name(int64_t object) const;  ///< "unknown" for -1
 };
 
 }  // namespace saccade

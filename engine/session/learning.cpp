@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "engine/geometry/stereo.h"
+#include "engine/recognition/image_views.h"
 
 namespace saccade {
 namespace {
@@ -18,6 +19,48 @@ using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
 
 constexpr const char* kPrompt = "Please move the object I am looking at";
+
+cv::Vec3b ColourAt(const cv::Mat& bgr, const cv::Point2f& p) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) return {};
+  const int x = std::clamp(static_cast<int>(p.x + 0.5f), 0, bgr.cols - 1);
+  const int y = std::clamp(static_cast<int>(p.y + 0.5f), 0, bgr.rows - 1);
+  return bgr.at<cv::Vec3b>(y, x);
+}
+
+/// The object's features tracked in `cloud` (the view `bgr` is the left image of).
+LearnedView MakeLearnedView(const AccumulatedObject& rep, const FeatureCloud& cloud, const cv::Mat& bgr,
+                            const Isometry3d& object_from_world, int step, const HueOptions& hue) {
+  LearnedView v;
+  v.step = step;
+  v.descriptors.create(0, cloud.descriptors.cols > 0 ? cloud.descriptors.cols : 128, CV_32F);
+  for (const auto& [point, id] : rep.Tracked()) {
+    const auto p = static_cast<size_t>(point);
+    v.feature_ids.push_back(id);
+    v.descriptors.push_back(cloud.descriptors.row(point));
+    v.image.push_back(cloud.image[p]);
+    v.in_object.push_back((object_from_world * cloud.world[p]).cast<float>());
+    v.colour.push_back(ColourAt(bgr, cloud.image[p]));
+  }
+  if (!bgr.empty() && bgr.type() == CV_8UC3) {
+    v.hue = HueHistogram(bgr, v.image, hue);
+    v.thumbnail = Thumbnail(bgr, v.image, hue.ellipse_sigmas);
+  }
+  return v;
+}
+
+/// The appearance of `points` of `cloud` (an initial hypothesis).
+Appearance DescribePoints(const Recogniser& recogniser, const FeatureCloud& cloud, const std::vector<int>& points,
+                          const cv::Mat& bgr, const HueOptions& hue) {
+  cv::Mat descriptors(0, cloud.descriptors.cols > 0 ? cloud.descriptors.cols : 128, CV_32F);
+  std::vector<cv::Point2f> image;
+  for (int p : points) {
+    descriptors.push_back(cloud.descriptors.row(p));
+    image.push_back(cloud.image[static_cast<size_t>(p)]);
+  }
+  std::vector<float> h;
+  if (!bgr.empty() && bgr.type() == CV_8UC3) h = HueHistogram(bgr, image, hue);
+  return Describe(recogniser.vocabulary, descriptors, std::move(h));
+}
 
 std::vector<int> AllPoints(const FeatureCloud& cloud) {
   std::vector<int> out(cloud.size());
@@ -130,6 +173,8 @@ void LearningOptions::Check() const {
   transfer.Check();
   if (min_tracked_features < 1) throw std::invalid_argument("learning: min_tracked_features must be >= 1");
   if (!(max_hint_distance > 0)) throw std::invalid_argument("learning: max_hint_distance must be > 0");
+  hue.Check();
+  if (recogniser) recogniser->options.Check();
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -330,6 +375,21 @@ void LearningSession::StepLook(LearningSnapshot& s) {
                                       options_.transfer_radius);
   s.timings.push_back({"hypothesis transfer", Ms(t0), false});
   world_from_fovea_before_ = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  if (options_.recogniser) {
+    const auto t1 = Clock::now();
+    const Recogniser& rec = *options_.recogniser;
+    const Appearance foveal =
+        DescribePoints(rec, foveal_before_, foveal_hypothesis_,
+                       frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
+    const Appearance peripheral =
+        DescribePoints(rec, peripheral_before_, peripheral_hypothesis_,
+                       frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))], options_.hue);
+    for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff})
+      s.recognition[static_cast<size_t>(r)] = rec.Recognise(RepresentationName(r), foveal);
+    s.recognition[static_cast<size_t>(Representation::kPeripheral)] =
+        rec.Recognise(RepresentationName(Representation::kPeripheral), peripheral);
+    s.timings.push_back({"recognition", Ms(t1), false});
+  }
   step_ = LearningStep::kReady;
   s.peripheral = MakeView(peripheral_before_, peripheral_hypothesis_);
   s.foveal = MakeView(foveal_before_, foveal_hypothesis_);
@@ -443,6 +503,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     if (!carried) carried = MatchGuided(foveal_before_, {}, foveal_after, motion, v.guided);
     return *carried;
   };
+  const cv::Mat& foveal_image = frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
   for (const auto& [report, r] : {std::pair{&rbmf, Representation::kFovealRbmf}, {&sff, Representation::kFovealSff}}) {
     if (!*report) continue;
     AccumulatedObject& rep = object_.representations[static_cast<size_t>(r)];
@@ -452,6 +513,13 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     } else {
       rep.Reindex(Carried());
     }
+    LearnedView view = MakeLearnedView(rep, foveal_after, foveal_image, object_from_world_after, moves_, options_.hue);
+    if (options_.recogniser) {
+      const Recogniser& rec = *options_.recogniser;
+      s.recognition[static_cast<size_t>(r)] =
+          rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
+    }
+    if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
   }
   // The next RBMF hypothesis: the object's tracked features and its candidates.
   if (rbmf) {
@@ -497,6 +565,18 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     prep.Reindex(MatchGuided(peripheral_before_, prep.TrackedPoints(), peripheral_after_, motion, options_.transfer));
   }
   peripheral_hypothesis_ = hypothesis;
+  {
+    LearnedView view = MakeLearnedView(prep, peripheral_after_,
+                                       moved_frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))],
+                                       object_from_world_after, moves_, options_.hue);
+    if (options_.recogniser) {
+      const Recogniser& rec = *options_.recogniser;
+      s.recognition[static_cast<size_t>(Representation::kPeripheral)] = rec.Recognise(
+          RepresentationName(Representation::kPeripheral), Describe(rec.vocabulary, view.descriptors, view.hue));
+    }
+    if (peripheral.validated)
+      object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(std::move(view));
+  }
   s.timings.push_back({"peripheral validation", Ms(t0), false, true});
   const FeatureCloud peripheral_new = Cloud(frames_, false, "peripheral cloud (new posture)", s);
   s.timings.back().after_result = true;

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "engine/hypotheses/perception.h"
+#include "engine/recognition/recognition.h"
 #include "engine/session/look.h"
 #include "engine/session/ports.h"
 #include "engine/validation/accumulation.h"
@@ -75,6 +76,10 @@ struct LearningOptions {
   /// Fewer tracked object features than this in the foveal view and the RBMF hypothesis of the
   /// next move is the whole foveal cloud again (as for the first move).
   int min_tracked_features = 10;
+  HueOptions hue;  ///< the learned views' hue histograms
+  /// Recognises the initial hypothesis and the object after every move (an answer per
+  /// representation in the snapshot); none: no recognition.
+  std::shared_ptr<const Recogniser> recogniser;
   void Check() const;
 };
 
@@ -95,9 +100,23 @@ struct StageTime {
   bool after_result = false;  ///< spent after the step's foveal result was in (the peripheral update)
 };
 
+/// The object in one view of one representation, after a validated move: the features it has
+/// there (what the paper's per-view histograms are made of).
+struct LearnedView {
+  int step = 0;                            ///< the move
+  std::vector<int> feature_ids;            ///< in the representation's AccumulatedObject
+  cv::Mat descriptors;                     ///< CV_32F, one per feature
+  std::vector<cv::Point2f> image;          ///< left image positions
+  std::vector<Eigen::Vector3f> in_object;  ///< positions in the object's frame
+  std::vector<cv::Vec3b> colour;           ///< BGR
+  std::vector<float> hue;                  ///< hue histogram inside the features' ellipse
+  cv::Mat thumbnail;                       ///< BGR
+};
+
 /// The result of a whole session, for each representation.
 struct LearnedObject {
   std::array<AccumulatedObject, kNumRepresentations> representations;
+  std::array<std::vector<LearnedView>, kNumRepresentations> views;  ///< per validated move
   /// Per move: whether it was validated (motion found and the foveal validation passed).
   std::vector<bool> validated;
   Isometry3d world_from_object = Isometry3d::Identity();  ///< the object's pose now
@@ -122,6 +141,9 @@ struct LearningSnapshot {
   std::array<int, kNumRepresentations> accumulated{};  ///< features per representation
   /// The accumulated object as it was after the step (a copy: safe to read while the next runs).
   std::shared_ptr<const LearnedObject> object;
+  /// With a recogniser: per representation, the answer for the step's view of the object (after
+  /// the saccade: the initial hypotheses; after a move: the features tracked on the object).
+  std::array<std::optional<RecognitionAnswer>, kNumRepresentations> recognition;
   std::vector<StageTime> timings;  ///< of the last step
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };

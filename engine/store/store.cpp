@@ -213,7 +213,8 @@ ObjectStore::ObjectStore(const std::string& path, Mode mode) : path_(path), read
     if (!in) throw StoreError(path + ": cannot be opened for reading");
     in.read(reinterpret_cast<char*>(header), sizeof header);
     if (in.gcount() < 100 || std::memcmp(header, "SQLite format 3", 16) != 0)
-      throw StoreError(path + ": not an SQLite database (the file's header is wrong): damaged or not a Saccade database");
+      throw StoreError(path +
+                       ": not an SQLite database (the file's header is wrong): damaged or not a Saccade database");
     const uint32_t page_size_raw = (header[16] << 8) | header[17];
     const uint64_t page_size = page_size_raw == 1 ? 65536 : page_size_raw;
     const uint64_t pages = BigEndian32(header + 28);
@@ -486,7 +487,8 @@ std::vector<ViewRecord> ObjectStore::Views(int64_t object, bool features) const 
       }
       f.Reset();
       if (!positions) v.position.clear();
-      if (!rows.empty()) v.descriptors = cv::Mat(static_cast<int>(rows.size() / kDims), kDims, CV_32F, rows.data()).clone();
+      if (!rows.empty())
+        v.descriptors = cv::Mat(static_cast<int>(rows.size() / kDims), kDims, CV_32F, rows.data()).clone();
     }
   }
   return out;
@@ -641,6 +643,22 @@ double ObjectStore::LearnUnknownThreshold(const std::string& representation, con
   return t;
 }
 
+void ObjectStore::LearnUnknownThresholds(const RecognitionOptions& options) {
+  for (const char* name : kRepresentationNames) LearnUnknownThreshold(name, options);
+}
+
+Recogniser ObjectStore::LoadRecogniser(const RecognitionOptions& options) const {
+  Recogniser r;
+  if (auto v = LoadVocabulary()) r.vocabulary = std::move(*v);
+  r.options = options;
+  for (const char* name : kRepresentationNames) {
+    r.index[name] = Index(name);
+    r.unknown_threshold[name] = UnknownThreshold(name);
+  }
+  for (const auto& o : Objects()) r.names[o.id] = o.name;
+  return r;
+}
+
 // --- export / import -------------------------------------------------------------------------
 
 void ObjectStore::Export(const std::vector<int64_t>& objects, const std::string& file) const {
@@ -659,12 +677,16 @@ void ObjectStore::Export(const std::vector<int64_t>& objects, const std::string&
   for (const auto& o : chosen) {
     json jo = {{"name", o.name}, {"created", o.created}, {"views", json::array()}};
     for (const auto& v : Views(o.id, true)) {
-      json jv = {{"representation", v.representation}, {"accumulated", v.accumulated}, {"step", v.step},
-                 {"source", v.source}, {"created", v.created}, {"hue", v.appearance.hue}};
+      json jv = {{"representation", v.representation},
+                 {"accumulated", v.accumulated},
+                 {"step", v.step},
+                 {"source", v.source},
+                 {"created", v.created},
+                 {"hue", v.appearance.hue}};
       if (v.session >= 0) {
         if (const auto s = Session(v.session))
-          jv["session"] = {{"kind", s->kind}, {"source", s->source}, {"parameters", s->parameters},
-                           {"created", s->created}};
+          jv["session"] = {
+              {"kind", s->kind}, {"source", s->source}, {"parameters", s->parameters}, {"created", s->created}};
       }
       std::vector<uint8_t> desc;
       for (int i = 0; i < v.descriptors.rows; ++i) {

@@ -56,12 +56,12 @@ struct ViewRecord {
   int step = 0;              ///< the move after which it was seen (0: before the first); photographs: 0
   std::string source;        ///< the photograph's path, or empty
   // The confirmed features, one per row / element.
-  cv::Mat descriptors;                  ///< CV_32F x 128 (stored as 8-bit, rounded: SIFT's range is 0-255)
-  std::vector<cv::Point2f> image;       ///< image position (left camera, or the photograph)
+  cv::Mat descriptors;                    ///< CV_32F x 128 (stored as 8-bit, rounded: SIFT's range is 0-255)
+  std::vector<cv::Point2f> image;         ///< image position (left camera, or the photograph)
   std::vector<Eigen::Vector3f> position;  ///< in the object's frame, metres (empty for photographs)
-  std::vector<cv::Vec3b> colour;        ///< BGR
-  Appearance appearance;                ///< hue set by the caller; bof computed by the store
-  cv::Mat thumbnail;                    ///< BGR, small
+  std::vector<cv::Vec3b> colour;          ///< BGR
+  Appearance appearance;                  ///< hue set by the caller; bof computed by the store
+  cv::Mat thumbnail;                      ///< BGR, small
   std::string created;
   int features() const { return descriptors.rows; }
 };
@@ -120,6 +120,11 @@ class ObjectStore {
   /// Learns and stores the unknown threshold of `representation` (leave-one-out, see
   /// recognition.h); returns it (negative: not enough views).
   double LearnUnknownThreshold(const std::string& representation, const RecognitionOptions& options);
+  /// The same for every representation: after any change of the stored views.
+  void LearnUnknownThresholds(const RecognitionOptions& options = {});
+
+  /// The vocabulary, every representation's views and thresholds, and the objects' names.
+  Recogniser LoadRecogniser(const RecognitionOptions& options = {}) const;
 
   /// Writes the objects (all when `objects` is empty) with their views, features, hue histograms,
   /// thumbnails and sessions to a portable JSON file (bags of features are not written: they

@@ -57,6 +57,8 @@ class AccumulatedObject {
 
   /// Points of the current cloud that carry a feature of the object.
   std::vector<int> TrackedPoints() const;
+  /// (point of the current cloud, feature id) of every tracked feature.
+  const std::vector<std::pair<int, int>>& Tracked() const { return tracked_; }
 
   const std::vector<ObjectFeature>& Features() const { return features_; }
   const std::vector<AccumulatedView>& Views() const { return views_; }

@@ -151,6 +151,34 @@ a, b = (json.load(open(p)) for p in sys.argv[1:])
 assert a["representations"] == b["representations"]
 assert a["world_from_object"] == b["world_from_object"]
 PY
+# learn --db: the session's representations go into the database; the next session recognises.
+"$saccade" learn --replay "$work/rec" --out "$work/db1" --db "$work/objects.db" --name tea >"$work/out.txt" 2>&1 ||
+  fail "learn --db exited non-zero: $(cat "$work/out.txt")"
+grep -q 'stored [0-9]* views of "tea"' "$work/out.txt" || fail "learn --db stored nothing: $(cat "$work/out.txt")"
+"$saccade" learn --scene "$src/assets/scenes/default.json" --object cereal --pushes 2 --out "$work/db2" \
+  --db "$work/objects.db" >"$work/out.txt" 2>&1 || fail "learn --db (second object): $(cat "$work/out.txt")"
+grep -q "recognised as" "$work/out.txt" || fail "the second session did not recognise: $(cat "$work/out.txt")"
+python3 - "$work/db2/learned.json" <<'PY' || fail "learned.json lacks the recognition answers"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert set(d["initial_recognition"]) == {"peripheral", "foveal_rbmf", "foveal_sff"}, d["initial_recognition"]
+assert all("recognition" in m for m in d["moves"])
+PY
+"$saccade" db list --db "$work/objects.db" --json >"$work/list.json" || fail "db list after learn --db"
+python3 - "$work/list.json" <<'PY' || fail "the database does not hold tea and cereal"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert sorted(o["name"] for o in d["objects"]) == ["cereal", "tea"], d
+assert all(o["views"] >= 2 for o in d["objects"])
+PY
+echo "not a database" >"$work/bad.db"
+if "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --pushes 1 --out "$work/bad" \
+  --db "$work/bad.db" >"$work/err.txt" 2>&1; then
+  fail "learn accepted a damaged database"
+fi
+grep -q "bad.db: not an SQLite database" "$work/err.txt" || fail "damaged database message: $(cat "$work/err.txt")"
+grep -q "^not a database$" "$work/bad.db" || fail "the damaged database was changed"
+[ ! -e "$work/bad/01_hypotheses_peripheral.png" ] || fail "the session ran although the database was refused"
 # Bad input: an unknown object, a folder that is no recording, a recording that exists, a filter.
 if "$saccade" learn --scene "$src/assets/scenes/default.json" --object teapot --out "$work/bad" >"$work/err.txt" 2>&1; then
   fail "learn accepted an unknown object"

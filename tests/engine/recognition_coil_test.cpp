@@ -88,7 +88,8 @@ class CoilRecognition : public ::testing::Test {
     RecognitionIndex index;
     for (size_t i = 0; i < images_->size(); ++i) {
       const auto& im = (*images_)[i];
-      if (im.train() && known(im.object)) index.Add(im.object, static_cast<int64_t>(i), static_cast<int64_t>(i), part(im.appearance));
+      if (im.train() && known(im.object))
+        index.Add(im.object, static_cast<int64_t>(i), static_cast<int64_t>(i), part(im.appearance));
     }
     Result r;
     if (reject) options.unknown_threshold = r.threshold = index.LearnUnknownThreshold(options);
@@ -121,8 +122,8 @@ TEST_F(CoilRecognition, BagOfFeaturesWithHueReaches99PercentAndBeatsEitherAlone)
   const double both = Run(o, true, true, all).known;
   const double bof = Run(o, true, false, all).known;
   const double hue = Run(o, false, true, all).known;
-  std::printf("COIL-100, 1-NN, 1800 test views: BoF + hue %.2f %%, BoF alone %.2f %%, hue alone %.2f %%\n",
-              100 * both, 100 * bof, 100 * hue);
+  std::printf("COIL-100, 1-NN, 1800 test views: BoF + hue %.2f %%, BoF alone %.2f %%, hue alone %.2f %%\n", 100 * both,
+              100 * bof, 100 * hue);
   for (double w : {0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0}) {
     RecognitionOptions ow;
     ow.bof_weight = w;
@@ -143,7 +144,8 @@ TEST_F(CoilRecognition, UnknownObjectsAreRejectedWhileKnownOnesAreRecognised) {
     Result mean;
     mean.threshold = 0;
     for (int f = 0; f < 5; ++f) {
-      const Result r = Run(o, true, true, [f](int obj) { return obj % 5 != f; }, true);
+      const Result r = Run(
+          o, true, true, [f](int obj) { return obj % 5 != f; }, true);
       mean.known += r.known / 5;
       mean.unknown += r.unknown / 5;
       mean.threshold += r.threshold / 5;

@@ -148,9 +148,7 @@ TEST(RecognitionIndex, KNearestViewsVoteForTheirObject) {
 TEST(RecognitionIndex, UnknownThresholdIsTheQuantileOfLeaveOneOutDistances) {
   RecognitionIndex index;
   // Object 0: three views from different groups with known pairwise distances on the hue alone.
-  auto hue = [](float x) {
-    return Appearance{{}, {x, 1 - x}, 0};
-  };
+  auto hue = [](float x) { return Appearance{{}, {x, 1 - x}, 0}; };
   index.Add(0, 0, 100, hue(0.5f));
   index.Add(0, 1, 101, hue(0.6f));
   index.Add(0, 2, 101, hue(0.62f));  // same group as view 1: not its leave-one-out neighbour

@@ -308,7 +308,7 @@ TEST(ObjectStore, SigkillWhileWritingLosesNothingCommitted) {
 
   ObjectStore store(path, ObjectStore::Mode::kReadWrite);  // opens, quick_check passes
   const auto objects = store.Objects();
-  EXPECT_GE(static_cast<int>(objects.size()), got);   // committed ones (and perhaps one not yet reported)
+  EXPECT_GE(static_cast<int>(objects.size()), got);  // committed ones (and perhaps one not yet reported)
   EXPECT_LE(static_cast<int>(objects.size()), got + 1);
   for (int i = 0; i < got; ++i) {
     const auto o = store.FindObject("object " + std::to_string(i));

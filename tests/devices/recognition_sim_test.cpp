@@ -1,0 +1,157 @@
+// Objects taught in one simulated arrangement, stored in the object database, and recognised by
+// the session in another arrangement (the paper's section VI on the simulator). Needs an X
+// display and the YCB data.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <set>
+
+#include "devices/sim/random_scene.h"
+#include "devices/sim/renderer.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
+#include "devices/sim/sim_teacher.h"
+#include "engine/session/learned_views.h"
+#include "engine/session/learning.h"
+#include "engine/store/store.h"
+#include "tests/support/test_data.h"
+#include "tests/support/ycb_scenes.h"
+
+namespace saccade::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Taught {
+  std::string name;
+  std::shared_ptr<const LearningSnapshot> last;
+};
+
+// Teaches every object of `scene` that has a hypothesis of its own (as the main session test
+// chooses them); `configure` sets the session's options; `on_step` sees every snapshot.
+template <typename OnStep>
+std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, uint64_t seed, int pushes,
+                             std::shared_ptr<const Recogniser> recogniser, OnStep on_step) {
+  SceneRenderer renderer(scene, setup.head);
+  std::set<uint16_t> done;
+  std::vector<Taught> out;
+  for (size_t taught = 0; taught < scene.scene.objects.size(); ++taught) {
+    SimHead actuator(setup.head.model, setup.base.joints);
+    SimCameras cameras(renderer, actuator);
+    LearningOptions options;
+    options.pushes = pushes;
+    options.recogniser = recogniser;
+    SimTeacher teacher(scene, renderer, setup.head, actuator, "", seed * 100 + taught);
+    LearningSession session(setup.head, actuator, cameras, teacher, options);
+    auto s = session.Step();
+    if (s->step != LearningStep::kHypotheses) break;
+    const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
+    int chosen = -1;
+    uint16_t object = 0;
+    for (const Hypothesis& h : s->hypotheses) {
+      const uint16_t majority =
+          test::MajorityId(ids, h.points, [&](int i) { return s->peripheral.left_px[static_cast<size_t>(i)]; });
+      if (majority > kIdBackground && !done.count(majority)) {
+        chosen = h.id;
+        object = majority;
+        break;
+      }
+    }
+    if (chosen < 0) break;
+    done.insert(object);
+    const std::string name = scene.scene.objects[object - 2].name;
+    teacher.SetObject(name);
+    if (!session.Choose(chosen)) break;
+    while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
+      s = session.Step();
+      on_step(name, *s);
+    }
+    if (s->step == LearningStep::kDone) out.push_back({name, s});
+  }
+  return out;
+}
+
+TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognisedInAnother) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const std::vector<std::string> refs = test::YcbMeshReferences(ycb);
+  // Five textured objects: the boxes and cans after the first (the coffee can is hard to separate).
+  const MeshLibrary set({refs[1], refs[2], refs[3], refs[4], refs[5]});
+  RandomSceneOptions placement;
+  placement.objects = 5;
+  const std::string path =
+      (fs::temp_directory_path() / ("saccade_recognition_sim_" + std::to_string(getpid()) + ".db")).string();
+  fs::remove(path);
+
+  // Learning: 3 moves each, stored as the session gives them.
+  LoadedScene first = RandomScene(setup.base, set, 610, placement);
+  ObjectStore store(path, ObjectStore::Mode::kCreate);
+  int stored = 0;
+  for (const Taught& t : TeachAll(setup, first, 610, 3, nullptr, [](const std::string&, const LearningSnapshot&) {})) {
+    if (t.last->validated_moves == 0) continue;
+    const int64_t session = store.AddSession({-1, "simulated", "random scene 610", "{}", ""});
+    const auto views = SessionViewRecords(*t.last->object, session);
+    // Per representation: one view per validated move, and the accumulation.
+    for (int r = 0; r < kNumRepresentations; ++r) {
+      const auto rep = static_cast<Representation>(r);
+      const auto& v = t.last->object->views[static_cast<size_t>(r)];
+      int in_records = 0, accumulated = 0;
+      for (const auto& rec : views)
+        if (rec.representation == RepresentationName(rep)) (rec.accumulated ? accumulated : in_records) += 1;
+      EXPECT_EQ(in_records, static_cast<int>(v.size()));
+      EXPECT_EQ(accumulated, v.empty() ? 0 : 1);
+      if (!v.empty()) {
+        const LearnedView acc = AccumulatedView(*t.last->object, rep);
+        EXPECT_EQ(acc.descriptors.rows, t.last->accumulated[static_cast<size_t>(r)]);
+      }
+    }
+    store.AddObject(t.name, views);
+    ++stored;
+    std::printf("[ learned ] %s: %d of 3 moves validated; %d / %d / %d features\n", t.name.c_str(),
+                t.last->validated_moves, t.last->accumulated[0], t.last->accumulated[1], t.last->accumulated[2]);
+  }
+  ASSERT_GE(stored, 3) << "too few objects were learned to test recognition";
+  VocabularyOptions vo;
+  vo.words = 200;
+  store.SetVocabulary(Vocabulary::Build(store.AllDescriptors(), vo));
+  store.LearnUnknownThresholds();
+  const auto recogniser = std::make_shared<const Recogniser>(store.LoadRecogniser());
+  std::set<std::string> known;
+  for (const auto& o : store.Objects()) known.insert(o.name);
+
+  // Recognition in another arrangement of the same objects, after the saccade and after 1 move.
+  LoadedScene second = RandomScene(setup.base, set, 611, placement);
+  std::array<int, kNumRepresentations> initial_ok{}, moved_ok{};
+  int initial_n = 0, moved_n = 0;
+  TeachAll(setup, second, 611, 1, recogniser, [&](const std::string& truth, const LearningSnapshot& s) {
+    if (!known.count(truth)) return;
+    const bool initial = s.step == LearningStep::kReady && s.moves == 0;
+    const bool moved = s.step == LearningStep::kDone && s.validated_moves == 1;
+    if (!initial && !moved) return;
+    (initial ? initial_n : moved_n) += 1;
+    std::string line;
+    for (int r = 0; r < kNumRepresentations; ++r) {
+      const auto& a = s.recognition[static_cast<size_t>(r)];
+      ASSERT_TRUE(a) << "no answer for " << RepresentationName(static_cast<Representation>(r));
+      const bool ok = recogniser->Name(a->object) == truth;
+      (initial ? initial_ok : moved_ok)[static_cast<size_t>(r)] += ok;
+      line += std::string(" ") + RepresentationName(static_cast<Representation>(r)) + "=" +
+              recogniser->Name(a->object) + (ok ? "" : "(wrong)");
+    }
+    std::printf("[ %s ] %s:%s\n", initial ? "initial" : "moved 1", truth.c_str(), line.c_str());
+  });
+  std::printf("[ measured ] initial hypothesis, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n",
+              initial_n, initial_ok[0], initial_ok[1], initial_ok[2]);
+  std::printf("[ measured ] after 1 move, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n", moved_n,
+              moved_ok[0], moved_ok[1], moved_ok[2]);
+  ASSERT_GE(moved_n, 3);
+  // After a move the object's own features describe it: the foveal representations recognise it.
+  EXPECT_GE(moved_ok[1], moved_n - 1);
+  EXPECT_GE(moved_ok[2], moved_n - 1);
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace saccade::sim
