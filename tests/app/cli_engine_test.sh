@@ -4,19 +4,7 @@
 set -u
 saccade="$1"
 data="${SACCADE_DATA_DIR:-$2}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_error() {  # expect_error "what" "substring of the message" command...
-  local what="$1" needle="$2"
-  shift 2
-  if "$@" >"$work/err.txt" 2>&1; then
-    fail "$what: accepted"
-  elif ! grep -q -- "$needle" "$work/err.txt"; then
-    fail "$what: message lacks '$needle': $(cat "$work/err.txt")"
-  fi
-}
+source "$(dirname "$0")/cli_common.sh"
 
 python3 - "$work" <<'PY'
 import sys, zlib, struct

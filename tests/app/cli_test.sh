@@ -4,10 +4,7 @@
 set -u
 saccade="$1"
 src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "$0")/cli_common.sh"
 
 # render: four colour images, id maps, depth maps and the camera JSON.
 if ! "$saccade" render --scene "$src/assets/scenes/default.json" --out "$work/render" >"$work/out.txt" 2>&1; then

@@ -85,17 +85,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       // The largest hypothesis on an object not taught yet (ground truth only chooses it, as a
       // teacher pointing at an object would).
       const cv::Mat& ids0 = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
-      int chosen = -1;
-      uint16_t object = 0;
-      for (const Hypothesis& h : s->hypotheses) {
-        const uint16_t majority =
-            test::MajorityId(ids0, h.points, [&](int i) { return s->peripheral.left_px[static_cast<size_t>(i)]; });
-        if (majority > kIdBackground && !done.count(majority)) {
-          chosen = h.id;
-          object = majority;
-          break;
-        }
-      }
+      const auto [chosen, object] = test::HypothesisOnNewObject(ids0, *s, done);
       if (chosen < 0) {
         std::printf("[ scene ] %d: %d taught, no hypothesis on another object (%zu hypotheses)\n", 400 + n, taught,
                     s->hypotheses.size());
@@ -230,13 +220,7 @@ struct SceneSession {
         cameras(renderer, actuator) {}
   /// The hypothesis of the session's first snapshot whose majority is an object, and that object.
   std::pair<int, uint16_t> ObjectHypothesis(const LearningSnapshot& s) const {
-    const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
-    for (const Hypothesis& h : s.hypotheses) {
-      const uint16_t majority =
-          test::MajorityId(ids, h.points, [&](int i) { return s.peripheral.left_px[static_cast<size_t>(i)]; });
-      if (majority > kIdBackground) return {h.id, majority};
-    }
-    return {-1, 0};
+    return test::HypothesisOnNewObject(cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids, s);
   }
 };
 

@@ -46,18 +46,8 @@ std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, u
     LearningSession session(setup.head, actuator, cameras, teacher, options);
     auto s = session.Step();
     if (s->step != LearningStep::kHypotheses) break;
-    const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
-    int chosen = -1;
-    uint16_t object = 0;
-    for (const Hypothesis& h : s->hypotheses) {
-      const uint16_t majority =
-          test::MajorityId(ids, h.points, [&](int i) { return s->peripheral.left_px[static_cast<size_t>(i)]; });
-      if (majority > kIdBackground && !done.count(majority)) {
-        chosen = h.id;
-        object = majority;
-        break;
-      }
-    }
+    const auto [chosen, object] =
+        test::HypothesisOnNewObject(cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids, *s, done);
     if (chosen < 0) break;
     done.insert(object);
     const std::string name = scene.scene.objects[object - 2].name;

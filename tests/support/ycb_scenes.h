@@ -6,12 +6,14 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "devices/sim/random_scene.h"
 #include "devices/sim/renderer.h"
 #include "engine/geometry/head_model.h"
+#include "engine/session/learning.h"
 #include "engine/util/data_dir.h"
 
 namespace saccade::test {
@@ -75,6 +77,18 @@ inline bool OnObject(const sim::CameraRender& truth, const Isometry3d& camera_fr
     }
   }
   return false;
+}
+
+/// The first of a session's peripheral hypotheses whose majority ground-truth id (in `ids`, the
+/// first view's id map) is an object not in `done`: its id and that object, or (-1, 0).
+inline std::pair<int, uint16_t> HypothesisOnNewObject(const cv::Mat& ids, const LearningSnapshot& s,
+                                                      const std::set<uint16_t>& done = {}) {
+  for (const Hypothesis& h : s.hypotheses) {
+    const uint16_t majority =
+        MajorityId(ids, h.points, [&](int i) { return s.peripheral.left_px[static_cast<size_t>(i)]; });
+    if (majority > sim::kIdBackground && !done.count(majority)) return {h.id, majority};
+  }
+  return {-1, 0};
 }
 
 }  // namespace saccade::test
