@@ -15,6 +15,7 @@ saccade_test(saccade_engine_tests
           engine/look_test.cpp engine/validation_test.cpp engine/accumulation_test.cpp
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
+          engine/learned_views_test.cpp
   LIBS saccade_engine saccade_camera LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.

@@ -1,0 +1,76 @@
+// What a session stores: per representation, each validated view and the accumulation.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "engine/session/learned_views.h"
+
+namespace saccade {
+namespace {
+
+FeatureCloud Cloud(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 100);
+  FeatureCloud c;
+  c.descriptors.create(n, 128, CV_32F);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 128; ++k) c.descriptors.at<float>(i, k) = u(rng);
+    const Eigen::Vector3d p(1.0, 0.01 * i, 0.0);
+    c.world.push_back(p);
+    c.in_camera.push_back(p);
+    c.image.emplace_back(static_cast<float>(10 * i), 5.f);
+  }
+  return c;
+}
+
+LearnedView View(int step, const std::vector<int>& ids, cv::Vec3b colour, std::vector<float> hue) {
+  LearnedView v;
+  v.step = step;
+  v.feature_ids = ids;
+  v.descriptors = cv::Mat::zeros(static_cast<int>(ids.size()), 128, CV_32F);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    v.image.emplace_back(1.f, 2.f);
+    v.in_object.emplace_back(0.f, 0.f, 0.f);
+    v.colour.push_back(colour);
+  }
+  v.hue = std::move(hue);
+  v.thumbnail = cv::Mat(4, 4, CV_8UC3, cv::Scalar(step, step, step));
+  return v;
+}
+
+TEST(LearnedViews, EachValidatedViewAndTheAccumulationAreStoredPerRepresentation) {
+  LearnedObject object;
+  const FeatureCloud a = Cloud(6, 1), b = Cloud(6, 2);
+  std::vector<FeatureMatch> all;
+  for (int i = 0; i < 6; ++i) all.push_back({i, i, 0});
+  AccumulatedObject& rbmf = object.representations[static_cast<size_t>(Representation::kFovealRbmf)];
+  rbmf.Add(a, b, all, Isometry3d::Identity(), Isometry3d::Identity(), 1);
+  auto& views = object.views[static_cast<size_t>(Representation::kFovealRbmf)];
+  views.push_back(View(1, {0, 1, 2, 3}, {10, 20, 30}, {1.0f, 0.0f}));
+  views.push_back(View(2, {2, 3, 4, 5}, {40, 50, 60}, {0.0f, 1.0f}));
+
+  const LearnedView acc = AccumulatedView(object, Representation::kFovealRbmf);
+  EXPECT_EQ(acc.step, 2);
+  ASSERT_EQ(acc.descriptors.rows, static_cast<int>(rbmf.size()));
+  EXPECT_EQ(cv::norm(acc.descriptors, b.descriptors, cv::NORM_INF), 0);  // the latest observations
+  // Each feature's colour comes from the latest view it was seen in.
+  EXPECT_EQ(acc.colour[0], cv::Vec3b(10, 20, 30));
+  EXPECT_EQ(acc.colour[3], cv::Vec3b(40, 50, 60));
+  EXPECT_EQ(acc.hue, (std::vector<float>{0.5f, 0.5f}));  // the mean of the views'
+  EXPECT_EQ(acc.thumbnail.at<cv::Vec3b>(0, 0), cv::Vec3b(2, 2, 2));
+  EXPECT_TRUE(AccumulatedView(object, Representation::kPeripheral).descriptors.empty());
+
+  const auto records = SessionViewRecords(object, 7);
+  ASSERT_EQ(records.size(), 3u);  // two views and the accumulation, of the one representation with views
+  for (const auto& r : records) {
+    EXPECT_EQ(r.representation, "foveal_rbmf");
+    EXPECT_EQ(r.session, 7);
+  }
+  EXPECT_FALSE(records[0].accumulated);
+  EXPECT_EQ(records[1].step, 2);
+  EXPECT_TRUE(records[2].accumulated);
+  EXPECT_EQ(records[2].features(), 6);
+}
+
+}  // namespace
+}  // namespace saccade
