@@ -31,6 +31,25 @@ bool IsImageFile(const fs::path& p) {
   return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".bmp";
 }
 
+// A sort key that orders the numbers in a name by value ("obj9" before "obj10").
+std::vector<std::pair<long, std::string>> NaturalKey(const std::string& s) {
+  std::vector<std::pair<long, std::string>> k;
+  std::string text;
+  for (size_t i = 0; i < s.size();) {
+    if (std::isdigit(static_cast<unsigned char>(s[i]))) {
+      size_t j = i;
+      while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j]))) ++j;
+      k.emplace_back(std::stol(s.substr(i, std::min<size_t>(j - i, 15))), text);
+      text.clear();
+      i = j;
+    } else {
+      text += s[i++];
+    }
+  }
+  k.emplace_back(-1, text);
+  return k;
+}
+
 // DIR/<label>/*.png, or with `pattern` the files of DIR whose name matches it wholly, labelled by
 // its first group.
 std::vector<Photograph> FindPhotographs(const std::string& dir, const std::string& pattern) {
@@ -58,27 +77,10 @@ std::vector<Photograph> FindPhotographs(const std::string& dir, const std::strin
     }
   }
   // Natural order: by label, then by the file name's numbers.
-  auto key = [](const std::string& s) {
-    std::vector<std::pair<long, std::string>> k;
-    std::string text;
-    for (size_t i = 0; i < s.size();) {
-      if (std::isdigit(static_cast<unsigned char>(s[i]))) {
-        size_t j = i;
-        while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j]))) ++j;
-        k.emplace_back(std::stol(s.substr(i, std::min<size_t>(j - i, 15))), text);
-        text.clear();
-        i = j;
-      } else {
-        text += s[i++];
-      }
-    }
-    k.emplace_back(-1, text);
-    return k;
-  };
   std::sort(out.begin(), out.end(), [&](const Photograph& a, const Photograph& b) {
-    const auto ka = key(a.label), kb = key(b.label);
+    const auto ka = NaturalKey(a.label), kb = NaturalKey(b.label);
     if (ka != kb) return ka < kb;
-    return key(a.path) < key(b.path);
+    return NaturalKey(a.path) < NaturalKey(b.path);
   });
   if (out.empty())
     throw std::runtime_error(dir + ": no photographs found" +
@@ -277,7 +279,9 @@ void RunRecognize(const RecognizeArgs& a) {
 
 void RunList(const std::string& db, bool as_json) {
   ObjectStore store(db, ObjectStore::Mode::kReadOnly);
-  const auto objects = store.Objects();
+  auto objects = store.Objects();
+  std::sort(objects.begin(), objects.end(),
+            [](const ObjectInfo& a, const ObjectInfo& b) { return NaturalKey(a.name) < NaturalKey(b.name); });
   const auto vocabulary = store.LoadVocabulary();
   if (as_json) {
     json out = json::array();
