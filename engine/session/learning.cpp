@@ -175,6 +175,7 @@ void LearningOptions::Check() const {
   if (!(max_hint_distance > 0)) throw std::invalid_argument("learning: max_hint_distance must be > 0");
   hue.Check();
   if (recogniser) recogniser->options.Check();
+  if (!(recognition_radius > 0)) throw std::invalid_argument("learning: recognition_radius must be > 0");
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -378,9 +379,11 @@ void LearningSession::StepLook(LearningSnapshot& s) {
   if (options_.recogniser) {
     const auto t1 = Clock::now();
     const Recogniser& rec = *options_.recogniser;
-    const Appearance foveal =
-        DescribePoints(rec, foveal_before_, foveal_hypothesis_,
-                       frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
+    std::vector<int> near = NearPoints(foveal_before_, peripheral_before_, peripheral_hypothesis_,
+                                       Isometry3d::Identity(), options_.recognition_radius);
+    if (static_cast<int>(near.size()) < options_.min_tracked_features) near = foveal_hypothesis_;
+    const Appearance foveal = DescribePoints(
+        rec, foveal_before_, near, frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
     const Appearance peripheral =
         DescribePoints(rec, peripheral_before_, peripheral_hypothesis_,
                        frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))], options_.hue);

@@ -77,6 +77,10 @@ struct LearningOptions {
   /// next move is the whole foveal cloud again (as for the first move).
   int min_tracked_features = 10;
   HueOptions hue;  ///< the learned views' hue histograms
+  /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
+  /// of the peripheral hypothesis's points (the whole foveal view, as validation uses, holds the
+  /// background too); the whole view when fewer than `min_tracked_features` are that near.
+  double recognition_radius = 0.03;
   /// Recognises the initial hypothesis and the object after every move (an answer per
   /// representation in the snapshot); none: no recognition.
   std::shared_ptr<const Recogniser> recogniser;
