@@ -18,5 +18,6 @@ void RegisterEngineCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands);
 void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands);
+void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands);
 
 }  // namespace saccade::app

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   saccade::app::RegisterEngineCommands(app, commands);
 #ifdef SACCADE_HAVE_SIM
   saccade::app::RegisterSimCommands(app, commands);
+  saccade::app::RegisterExperimentCommand(app, commands);
 #endif
   saccade::app::RegisterLearnCommand(app, commands);
   saccade::app::RegisterDbCommands(app, commands);

@@ -42,6 +42,9 @@ if(SACCADE_BUILD_DEVICES)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.render_and_move PROPERTIES LABELS display)
+  add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_experiment_test.sh
+                                       $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
+  set_tests_properties(cli.experiment PROPERTIES LABELS display)
 endif()
 
 find_program(CLANG_FORMAT clang-format)

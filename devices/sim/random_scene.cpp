@@ -14,6 +14,7 @@ void RandomSceneOptions::Check() const {
     throw std::invalid_argument("random scene: empty region");
   }
   if (clearance < 0 || max_attempts < 1) throw std::invalid_argument("random scene: bad clearance or attempts");
+  if (!(yaw_spread >= 0)) throw std::invalid_argument("random scene: yaw_spread must not be negative");
 }
 
 MeshLibrary::MeshLibrary(const std::vector<std::string>& references, const SceneLoadOptions& options)
@@ -52,7 +53,9 @@ LoadedScene RandomScene(const Scene& base, const MeshLibrary& library, uint64_t 
     for (int attempt = 0; attempt < options.max_attempts && !done; ++attempt) {
       const double x = uniform(options.region_min.x(), options.region_max.x());
       const double y = uniform(options.region_min.y(), options.region_max.y());
-      const double yaw = uniform(-M_PI, M_PI);
+      const auto fixed = options.yaw.find(library.references()[m]);
+      const double yaw = fixed == options.yaw.end() ? uniform(-M_PI, M_PI)
+                                                    : fixed->second + uniform(-options.yaw_spread, options.yaw_spread);
       const Polygon f = Place(library.footprint(m), x, y, yaw);
       if (!InsideRect(f, base.table.Min(), base.table.Max(), options.clearance)) continue;
       bool free = true;

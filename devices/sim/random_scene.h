@@ -18,6 +18,10 @@ struct RandomSceneOptions {
   Eigen::Vector2d region_min{0.72, -0.30};  ///< where object centres may stand (x, y)
   Eigen::Vector2d region_max{1.05, 0.30};
   double clearance = 0.02;  ///< metres between footprints
+  /// Orientation (radians about the vertical) per mesh reference: an object listed here is turned
+  /// to its yaw plus a uniform angle within +-yaw_spread; the others to a uniform random yaw.
+  std::map<std::string, double> yaw;
+  double yaw_spread = 0.2;
   int max_attempts = 5000;
   void Check() const;
 };

@@ -1,0 +1,76 @@
+#pragma once
+// The paper's experiment (section VII, Table I) on the simulator: objects are learned in sets on
+// the table, each through consecutive teacher moves, stored in the object database, then mixed
+// into new random sets and positions and recognised: the initial hypothesis after the saccade,
+// then after each of the teacher's moves, in each representation (peripheral, foveal RBMF,
+// foveal SFF). Deterministic given the seed.
+
+#include <array>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "devices/sim/random_scene.h"
+#include "engine/geometry/head_model.h"
+#include "engine/session/learning.h"
+
+namespace saccade::sim {
+
+struct ExperimentOptions {
+  std::vector<std::string> objects;  ///< mesh references ("data:ycb/NAME", a folder, "builtin:NAME")
+  uint64_t seed = 1;
+  int set_size = 5;      ///< objects on the table at a time
+  int learn_pushes = 6;  ///< teacher moves while learning an object
+  int test_pushes = 3;   ///< teacher moves while recognising it
+  int vocabulary_words = 500;
+  /// Metres between the objects' footprints in the arrangements (the paper's sets stand apart,
+  /// with "some occlusions at times").
+  double clearance = 0.04;
+  /// In the recognition arrangements each object faces the head as it did at the end of its
+  /// learning, turned by up to this many radians (the paper's objects were learned "mainly from
+  /// one viewpoint"; a side never seen cannot be recognised).
+  double yaw_spread = 0.35;
+  std::string database;    ///< the object database to create (must not exist)
+  std::string scenes_dir;  ///< when set, each arrangement is written there as a scene file
+  void Check() const;
+};
+
+struct ExperimentTrial {
+  std::string object;
+  int step = 0;  ///< 0: the initial hypothesis; k: after move k
+  Representation representation = Representation::kPeripheral;
+  std::string answer;  ///< an object's name, "unknown", or "none" (no answer: the object was lost)
+  double distance = 0;
+  int features = 0;  ///< of the representation after the step (accumulated in this session)
+  bool correct = false;
+};
+
+struct ExperimentLearned {
+  std::string object;
+  int moves = 0, validated_moves = 0;
+  std::array<int, kNumRepresentations> features{};          ///< after the last move
+  std::array<int, kNumRepresentations> features_after_3{};  ///< after move 3 (or the last before it)
+  std::string error;                                        ///< why it was not learned (empty: learned)
+};
+
+struct ExperimentResult {
+  std::vector<ExperimentLearned> learned;
+  std::vector<ExperimentTrial> trials;
+  /// Per representation, per step (0 = initial, 1..test_pushes): correct answers / objects tested.
+  std::array<std::vector<double>, kNumRepresentations> rate;
+  std::array<double, kNumRepresentations> features_after_last_push{};  ///< learning, mean over objects
+  std::array<double, kNumRepresentations> features_after_3{};          ///< learning, mean after move 3
+  int tested = 0;
+  /// Seconds per stage: "scenes" (loading and arranging), "learning: devices" (rendering, head,
+  /// teacher), "learning: engine", "vocabulary", "database", "recognition: devices",
+  /// "recognition: engine".
+  std::map<std::string, double> stage_seconds;
+};
+
+/// Runs the experiment; `progress` receives one line per event (may be empty). Throws
+/// std::invalid_argument for bad options and SceneError for meshes that cannot be loaded.
+ExperimentResult RunExperiment(const Head& head, const Scene& base, const ExperimentOptions& options,
+                               const std::function<void(const std::string&)>& progress);
+
+}  // namespace saccade::sim
