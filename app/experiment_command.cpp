@@ -70,7 +70,7 @@ const char* kRepTitles[] = {"peripheral", "foveal (RBMF)", "foveal (SFF)"};
 
 // Three rates over the steps: axes, grid, one polyline per representation, a legend.
 cv::Mat Plot(const sim::ExperimentResult& r) {
-  const int w = 720, h = 440, left = 70, right = 20, top = 40, bottom = 60;
+  const int w = 720, h = 440, left = 70, right = 50, top = 40, bottom = 60;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   const size_t steps = r.rate[0].size();
   auto px = [&](size_t k, double v) {
