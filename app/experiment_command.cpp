@@ -136,10 +136,12 @@ void RunExperiment(const ExperimentArgs& a) {
 
   std::vector<std::string> names;
   for (const auto& ref : options.objects) names.push_back(fs::path(ref).filename().string());
-  json rates = json::object(), features = json::object(), features3 = json::object(), confusion = json::object();
+  json rates = json::object(), features = json::object(), learned_features = json::object(), features3 = json::object(),
+       confusion = json::object();
   for (int rep = 0; rep < 3; ++rep) {
     rates[kRepNames[rep]] = r.rate[static_cast<size_t>(rep)];
     features[kRepNames[rep]] = r.features_after_last_push[static_cast<size_t>(rep)];
+    learned_features[kRepNames[rep]] = r.features_learned[static_cast<size_t>(rep)];
     features3[kRepNames[rep]] = r.features_after_3[static_cast<size_t>(rep)];
   }
   json trials = json::array();
@@ -179,7 +181,8 @@ void RunExperiment(const ExperimentArgs& a) {
                       {"clearance_m", options.clearance}}},
                     {"recognition_rate", rates},
                     {"features_after_last_push", features},
-                    {"features_after_3_pushes", features3},
+                    {"learning_features_after_last_push", learned_features},
+                    {"learning_features_after_3_pushes", features3},
                     {"tested", r.tested},
                     {"learned", learned},
                     {"confusion_after_pushes", confusion},
@@ -192,8 +195,9 @@ void RunExperiment(const ExperimentArgs& a) {
   std::ostringstream md;
   md << "| representation | initial hypothesis";
   for (int k = 1; k <= options.test_pushes; ++k) md << " | push " << k;
-  md << " | features after " << options.learn_pushes << " learning pushes (after 3) |\n|---";
-  for (int k = 0; k <= options.test_pushes + 1; ++k) md << "|---";
+  md << " | features after " << options.test_pushes << " pushes | learned features after " << options.learn_pushes
+     << " pushes (after 3) |\n|---";
+  for (int k = 0; k <= options.test_pushes + 2; ++k) md << "|---";
   md << "|\n";
   for (int rep = 0; rep < 3; ++rep) {
     md << "| " << kRepTitles[rep];
@@ -202,9 +206,9 @@ void RunExperiment(const ExperimentArgs& a) {
       std::snprintf(cell, sizeof cell, "%.0f %%", 100 * x);
       md << " | " << cell;
     }
-    char cell[48];
-    std::snprintf(cell, sizeof cell, "%.1f (%.1f)", r.features_after_last_push[static_cast<size_t>(rep)],
-                  r.features_after_3[static_cast<size_t>(rep)]);
+    char cell[80];
+    std::snprintf(cell, sizeof cell, "%.1f | %.1f (%.1f)", r.features_after_last_push[static_cast<size_t>(rep)],
+                  r.features_learned[static_cast<size_t>(rep)], r.features_after_3[static_cast<size_t>(rep)]);
     md << " | " << cell << " |\n";
   }
   md << "\n" << r.tested << " objects recognised, seed " << a.seed << ", " << static_cast<int>(wall) << " s.\n";

@@ -199,13 +199,13 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
     if (!l.error.empty()) continue;
     ++learned_n;
     for (int r = 0; r < kNumRepresentations; ++r) {
-      result.features_after_last_push[static_cast<size_t>(r)] += l.features[static_cast<size_t>(r)];
+      result.features_learned[static_cast<size_t>(r)] += l.features[static_cast<size_t>(r)];
       result.features_after_3[static_cast<size_t>(r)] += l.features_after_3[static_cast<size_t>(r)];
     }
   }
   for (int r = 0; r < kNumRepresentations; ++r) {
     if (learned_n == 0) break;
-    result.features_after_last_push[static_cast<size_t>(r)] /= learned_n;
+    result.features_learned[static_cast<size_t>(r)] /= learned_n;
     result.features_after_3[static_cast<size_t>(r)] /= learned_n;
   }
 
@@ -281,6 +281,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
         for (int r = 0; r < kNumRepresentations; ++r) {
           const ExperimentTrial& t = steps[k][static_cast<size_t>(r)];
           result.rate[static_cast<size_t>(r)][k] += t.correct;
+          if (k + 1 == steps.size()) result.features_after_last_push[static_cast<size_t>(r)] += t.features;
           line += t.correct ? " +" : " -";
           result.trials.push_back(t);
         }
@@ -292,6 +293,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
   }
   for (auto& rate : result.rate)
     for (auto& x : rate) x /= std::max(1, result.tested);
+  for (auto& f : result.features_after_last_push) f /= std::max(1, result.tested);
   result.stage_seconds["recognition: devices"] = test_timing.device;
   result.stage_seconds["recognition: engine"] = test_timing.engine;
   return result;

@@ -59,8 +59,11 @@ struct ExperimentResult {
   std::vector<ExperimentTrial> trials;
   /// Per representation, per step (0 = initial, 1..test_pushes): correct answers / objects tested.
   std::array<std::vector<double>, kNumRepresentations> rate;
-  std::array<double, kNumRepresentations> features_after_last_push{};  ///< learning, mean over objects
-  std::array<double, kNumRepresentations> features_after_3{};          ///< learning, mean after move 3
+  /// Recognition (as the paper's Table I counts them): mean features accumulated in the
+  /// recognition session after its last move, over the objects tested.
+  std::array<double, kNumRepresentations> features_after_last_push{};
+  std::array<double, kNumRepresentations> features_learned{};  ///< learning: mean after the last move
+  std::array<double, kNumRepresentations> features_after_3{};  ///< learning: mean after move 3
   int tested = 0;
   /// Seconds per stage: "scenes" (loading and arranging), "learning: devices" (rendering, head,
   /// teacher), "learning: engine", "vocabulary", "database", "recognition: devices",
