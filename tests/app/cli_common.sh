@@ -13,3 +13,9 @@ expect_error() {  # expect_error "what" "substring of the message" command...
     fail "$what: message lacks '$needle': $(cat "$work/err.txt")"
   fi
 }
+skip_without() {  # skip_without FILE: ends the test (passing) with a message when the real data is absent
+  if [ ! -e "$1" ]; then
+    echo "skipped: real data not found: $1"
+    exit 0
+  fi
+}

@@ -7,10 +7,7 @@ saccade="$1"
 data="${SACCADE_DATA_DIR:-$2}"
 source "$(dirname "$0")/cli_common.sh"
 coil="$data/coil-100"
-if [ ! -f "$coil/obj1__0.png" ]; then
-  echo "skipped: real data not found: $coil"
-  exit 0
-fi
+skip_without "$coil/obj1__0.png"
 # Training views of objects 1-12 in the DIR/<label>/ layout (links, not copies).
 for n in $(seq 1 12); do
   mkdir -p "$work/train/coil$n"

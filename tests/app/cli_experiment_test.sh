@@ -7,10 +7,7 @@ saccade="$1"
 data="${SACCADE_DATA_DIR:-$2}"
 source "$(dirname "$0")/cli_common.sh"
 ycb="$data/ycb"
-if [ ! -f "$ycb/003_cracker_box/textured.obj" ]; then
-  echo "skipped: real data not found: $ycb"
-  exit 0
-fi
+skip_without "$ycb/003_cracker_box/textured.obj"
 objects=003_cracker_box,004_sugar_box,005_tomato_soup_can,006_mustard_bottle
 for run in a b; do
   "$saccade" experiment --objects "$ycb" --select "$objects" --set-size 2 --learn-pushes 2 --test-pushes 1 \

@@ -6,29 +6,15 @@
 #include <random>
 
 #include "engine/validation/accumulation.h"
+#include "tests/support/feature_clouds.h"
 
 namespace saccade {
 namespace {
 
-/// A cloud of `n` points with random descriptors (two of them about 460 apart, as unrelated SIFT
-/// descriptors are); point i at (1, i cm, 0).
-FeatureCloud MakeCloud(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(0, 100);
-  FeatureCloud c;
-  c.descriptors.create(n, 128, CV_32F);
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < 128; ++k) c.descriptors.at<float>(i, k) = u(rng);
-    const Eigen::Vector3d p(1.0, 0.01 * i, 0.0);
-    c.world.push_back(p);
-    c.in_camera.push_back(p);
-    c.image.emplace_back(static_cast<float>(10 * i), 0.f);
-  }
-  return c;
-}
+using test::RandomCloud;
 
 TEST(Accumulation, AFeatureFollowedOverMovesIsCountedOnce) {
-  const FeatureCloud a = MakeCloud(10, 1);
+  const FeatureCloud a = RandomCloud(10, 1);
   // The same ten features, listed in reverse order after each move.
   FeatureCloud b = a, c = a;
   for (int i = 0; i < 10; ++i) {
@@ -56,7 +42,7 @@ TEST(Accumulation, AFeatureFollowedOverMovesIsCountedOnce) {
 }
 
 TEST(Accumulation, PositionsAreKeptInTheObjectsFrameAndLostFeaturesMergeWhenFoundAgain) {
-  const FeatureCloud a = MakeCloud(5, 2);
+  const FeatureCloud a = RandomCloud(5, 2);
   // The object moved 5 cm along y: the "after" cloud holds the moved points.
   Isometry3d motion = Isometry3d::Identity();
   motion.translation() = Eigen::Vector3d(0, 0.05, 0);
@@ -74,7 +60,7 @@ TEST(Accumulation, PositionsAreKeptInTheObjectsFrameAndLostFeaturesMergeWhenFoun
   object.Add(b, b, ab, motion.inverse(), motion.inverse(), 2);
   EXPECT_EQ(object.size(), 5u) << "same place in the object's frame, same descriptors: the same features";
   // Another descriptor at the same place is another feature.
-  FeatureCloud other = MakeCloud(5, 3);
+  FeatureCloud other = RandomCloud(5, 3);
   for (size_t i = 0; i < 5; ++i) other.world[i] = b.world[i];
   object.Reindex({});
   object.Add(other, other, ab, motion.inverse(), motion.inverse(), 3);
@@ -82,7 +68,7 @@ TEST(Accumulation, PositionsAreKeptInTheObjectsFrameAndLostFeaturesMergeWhenFoun
 }
 
 TEST(Accumulation, RejectsMatchesOutsideTheClouds) {
-  const FeatureCloud a = MakeCloud(3, 4);
+  const FeatureCloud a = RandomCloud(3, 4);
   AccumulatedObject object;
   EXPECT_THROW(object.Add(a, a, {{0, 7, 0}}, Isometry3d::Identity(), Isometry3d::Identity(), 1), std::out_of_range);
   EXPECT_THROW(AccumulatedObject({-1, 250}), std::invalid_argument);

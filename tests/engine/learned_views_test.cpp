@@ -4,24 +4,10 @@
 #include <random>
 
 #include "engine/session/learned_views.h"
+#include "tests/support/feature_clouds.h"
 
 namespace saccade {
 namespace {
-
-FeatureCloud Cloud(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(0, 100);
-  FeatureCloud c;
-  c.descriptors.create(n, 128, CV_32F);
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < 128; ++k) c.descriptors.at<float>(i, k) = u(rng);
-    const Eigen::Vector3d p(1.0, 0.01 * i, 0.0);
-    c.world.push_back(p);
-    c.in_camera.push_back(p);
-    c.image.emplace_back(static_cast<float>(10 * i), 5.f);
-  }
-  return c;
-}
 
 LearnedView View(int step, const std::vector<int>& ids, cv::Vec3b colour, std::vector<float> hue) {
   LearnedView v;
@@ -40,7 +26,7 @@ LearnedView View(int step, const std::vector<int>& ids, cv::Vec3b colour, std::v
 
 TEST(LearnedViews, EachValidatedViewAndTheAccumulationAreStoredPerRepresentation) {
   LearnedObject object;
-  const FeatureCloud a = Cloud(6, 1), b = Cloud(6, 2);
+  const FeatureCloud a = test::RandomCloud(6, 1), b = test::RandomCloud(6, 2);
   std::vector<FeatureMatch> all;
   for (int i = 0; i < 6; ++i) all.push_back({i, i, 0});
   AccumulatedObject& rbmf = object.representations[static_cast<size_t>(Representation::kFovealRbmf)];
