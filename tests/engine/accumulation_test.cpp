@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <random>
 
 #include "engine/validation/accumulation.h"
 #include "tests/support/feature_clouds.h"
