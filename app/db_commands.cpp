@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -131,12 +132,17 @@ struct LearnArgs {
 void RunLearnImages(const LearnArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto photos = FindPhotographs(a.dir, a.pattern);
-  ObjectStore store(a.db, ObjectStore::Mode::kCreate);  // refuses a damaged file before anything else
+  // An existing database is checked (and a damaged one refused) before the photographs are read;
+  // a new one is made only once they all could be.
+  std::unique_ptr<ObjectStore> opened;
+  if (fs::exists(a.db)) opened = std::make_unique<ObjectStore>(a.db, ObjectStore::Mode::kReadWrite);
   const ImageViewOptions options;
   std::printf("%zu photographs in %s: extracting features...\n", photos.size(), a.dir.c_str());
   std::fflush(stdout);
   const auto views = ExtractAll(photos, options);
   const double extract_s = Seconds(t0);
+  if (!opened) opened = std::make_unique<ObjectStore>(a.db, ObjectStore::Mode::kCreate);
+  ObjectStore& store = *opened;
   // The vocabulary: the store's, or built now from everything stored and these photographs.
   double vocabulary_s = 0;
   auto vocabulary = store.LoadVocabulary();

@@ -73,6 +73,8 @@ echo "not a png" >"$work/bad/cup/b.png"
 expect_error "unreadable photograph" "b.png" "$saccade" db learn-images --db "$db" --dir "$work/bad"
 python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['objects'])==10" <("$saccade" db list --db "$db" --json) ||
   fail "a failed learn-images changed the database"
+expect_error "unreadable photograph, new database" "b.png" "$saccade" db learn-images --db "$work/new.db" --dir "$work/bad"
+[ ! -e "$work/new.db" ] || fail "a failed learn-images left a new database behind"
 mkdir -p "$work/nothing"
 expect_error "no photographs" "no photographs found" "$saccade" db learn-images --db "$db" --dir "$work/nothing"
 expect_error "pattern without a group" "needs a group" "$saccade" db recognize --db "$db" --dir "$work/test" --pattern 'coil.*'
