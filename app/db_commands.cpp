@@ -90,10 +90,13 @@ std::vector<Photograph> FindPhotographs(const std::string& dir, const std::strin
   return out;
 }
 
-// Features of every photograph (in parallel); throws naming the first unreadable one.
-std::vector<ImageView> ExtractAll(const std::vector<Photograph>& photos, const ImageViewOptions& options) {
+// Features of every photograph (in parallel), and with `thumbnails` each one's thumbnail; throws
+// naming the first unreadable one.
+std::vector<ImageView> ExtractAll(const std::vector<Photograph>& photos, const ImageViewOptions& options,
+                                  std::vector<cv::Mat>* thumbnails = nullptr) {
   std::vector<ImageView> views(photos.size());
   std::vector<std::string> errors(photos.size());
+  if (thumbnails) thumbnails->assign(photos.size(), cv::Mat());
   cv::parallel_for_(cv::Range(0, static_cast<int>(photos.size())), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       cv::Mat img = cv::imread(photos[i].path, cv::IMREAD_COLOR);
@@ -103,6 +106,7 @@ std::vector<ImageView> ExtractAll(const std::vector<Photograph>& photos, const I
       }
       try {
         views[i] = ExtractImageView(img, options);
+        if (thumbnails) (*thumbnails)[i] = Thumbnail(img, views[i].image, options.hue.ellipse_sigmas);
       } catch (const std::exception& e) {
         errors[i] = photos[i].path + ": " + e.what();
       }
@@ -139,7 +143,8 @@ void RunLearnImages(const LearnArgs& a) {
   const ImageViewOptions options;
   std::printf("%zu photographs in %s: extracting features...\n", photos.size(), a.dir.c_str());
   std::fflush(stdout);
-  const auto views = ExtractAll(photos, options);
+  std::vector<cv::Mat> thumbnails;
+  const auto views = ExtractAll(photos, options, &thumbnails);
   const double extract_s = Seconds(t0);
   if (!opened) opened = std::make_unique<ObjectStore>(a.db, ObjectStore::Mode::kCreate);
   ObjectStore& store = *opened;
@@ -176,13 +181,13 @@ void RunLearnImages(const LearnArgs& a) {
     v.image = views[i].image;
     v.colour = views[i].colour;
     v.appearance.hue = views[i].hue;
-    v.thumbnail = Thumbnail(cv::imread(photos[i].path, cv::IMREAD_COLOR), v.image, options.hue.ellipse_sigmas);
+    v.thumbnail = thumbnails[i];
     features += v.descriptors.rows;
     by_label[photos[i].label].push_back(std::move(v));
   }
   int added = 0, extended = 0;
   for (auto& [label, vs] : by_label) {
-    if (const auto o = store.FindObject(label); o && o->name == label) {
+    if (const auto o = store.ObjectNamed(label)) {
       store.AddViews(o->id, std::move(vs));
       ++extended;
     } else {

@@ -295,8 +295,8 @@ void RunLearn(const LearnArgs& a) {
     const int64_t session_id = store->AddSession(record);
     auto views = SessionViewRecords(session.Object(), session_id);
     const size_t n = views.size();
-    const auto existing = store->FindObject(name);
-    if (existing && existing->name == name)
+    const auto existing = store->ObjectNamed(name);
+    if (existing)
       store->AddViews(existing->id, std::move(views));
     else
       store->AddObject(name, std::move(views));

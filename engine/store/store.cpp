@@ -250,7 +250,7 @@ ObjectStore::ObjectStore(const std::string& path, Mode mode) : path_(path), read
       throw StoreError(path + ": " + m);
     }
     try {
-      CheckBeforeWrites(mode);
+      CheckBeforeWrites();
     } catch (...) {
       sqlite3_close(db_);
       db_ = nullptr;
@@ -293,7 +293,7 @@ ObjectStore::ObjectStore(const std::string& path, Mode mode) : path_(path), read
   }
 }
 
-void ObjectStore::CheckBeforeWrites(Mode) {
+void ObjectStore::CheckBeforeWrites() {
   auto pragma_int = [&](const char* sql) -> int64_t {
     try {
       Stmt s(db_, sql, path_);
@@ -431,13 +431,25 @@ std::vector<ObjectInfo> ObjectStore::Objects() const {
   return out;
 }
 
+std::optional<ObjectInfo> ObjectStore::ObjectWhere(const char* condition, const std::string& value) const {
+  const std::string sql =
+      std::string(
+          "SELECT o.id, o.name, o.created, count(v.id), coalesce(sum(v.features), 0) FROM objects o "
+          "LEFT JOIN views v ON v.object_id = o.id WHERE ") +
+      condition + " GROUP BY o.id";
+  Stmt s(db_, sql.c_str(), path_);
+  s.Bind(1, value);
+  if (!s.Step()) return std::nullopt;
+  return ObjectInfo{s.Int(0), s.Text(1), s.Text(2), static_cast<int>(s.Int(3)), static_cast<int>(s.Int(4))};
+}
+
+std::optional<ObjectInfo> ObjectStore::ObjectNamed(const std::string& name) const {
+  return ObjectWhere("o.name = ?", name);
+}
+
 std::optional<ObjectInfo> ObjectStore::FindObject(const std::string& name_or_id) const {
-  const auto all = Objects();
-  for (const auto& o : all)
-    if (o.name == name_or_id) return o;
-  for (const auto& o : all)
-    if (std::to_string(o.id) == name_or_id) return o;
-  return std::nullopt;
+  if (auto o = ObjectNamed(name_or_id)) return o;
+  return ObjectWhere("CAST(o.id AS TEXT) = ?", name_or_id);
 }
 
 std::vector<ViewRecord> ObjectStore::Views(int64_t object, bool features) const {

@@ -94,6 +94,8 @@ class ObjectStore {
   std::vector<ObjectInfo> Objects() const;
   /// By name, or by id when `name_or_id` is a number that no object has as its name.
   std::optional<ObjectInfo> FindObject(const std::string& name_or_id) const;
+  /// By name only.
+  std::optional<ObjectInfo> ObjectNamed(const std::string& name) const;
   /// Views of an object (with their features when `features` is set), in insertion order.
   std::vector<ViewRecord> Views(int64_t object, bool features) const;
   std::optional<SessionRecord> Session(int64_t id) const;
@@ -136,7 +138,8 @@ class ObjectStore {
 
  private:
   void Exec(const char* sql) const;
-  void CheckBeforeWrites(Mode mode);
+  void CheckBeforeWrites();
+  std::optional<ObjectInfo> ObjectWhere(const char* condition, const std::string& value) const;
   void InsertViews(int64_t object, std::vector<ViewRecord>& views, const std::optional<Vocabulary>& vocabulary);
   [[noreturn]] void Fail(const std::string& what) const;
 
