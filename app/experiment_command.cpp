@@ -165,6 +165,7 @@ void RunExperiment(const ExperimentArgs& a) {
         {{"object", l.object},
          {"moves", l.moves},
          {"validated_moves", l.validated_moves},
+         {"shown_by_a_move", l.shown},
          {"features", {{"peripheral", l.features[0]}, {"foveal_rbmf", l.features[1]}, {"foveal_sff", l.features[2]}}},
          {"features_after_3",
           {{"peripheral", l.features_after_3[0]},

@@ -13,6 +13,7 @@ add_library(saccade_engine STATIC
   hypotheses/surfaces.cpp
   hypotheses/xmeans.cpp
   hypotheses/hypotheses.cpp
+  hypotheses/change.cpp
   hypotheses/perception.cpp
   recognition/recognition.cpp
   recognition/image_views.cpp

@@ -15,7 +15,7 @@ saccade_test(saccade_engine_tests
           engine/look_test.cpp engine/validation_test.cpp engine/accumulation_test.cpp
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
-          engine/learned_views_test.cpp
+          engine/learned_views_test.cpp engine/change_test.cpp
   LIBS saccade_engine saccade_camera LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
@@ -37,7 +37,7 @@ if(SACCADE_BUILD_DEVICES)
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp
-            devices/recognition_sim_test.cpp
+            devices/recognition_sim_test.cpp devices/show_sim_test.cpp
     LIBS saccade_sim saccade_camera LABELS display)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <stdexcept>
@@ -61,7 +62,7 @@ struct Timing {
 template <typename OnStep>
 std::shared_ptr<const LearningSnapshot> Teach(const Head& head, const Scene& base, LoadedScene& scene,
                                               SceneRenderer& renderer, size_t index, uint64_t seed,
-                                              LearningOptions options, Timing& timing, std::string* error,
+                                              LearningOptions options, Timing& timing, std::string* error, bool* shown,
                                               OnStep on_step) {
   SimHead actuator(head.model, base.joints);
   SimCameras cameras(renderer, actuator);
@@ -76,11 +77,22 @@ std::shared_ptr<const LearningSnapshot> Teach(const Head& head, const Scene& bas
   }
   const int chosen = HypothesisOnObject(*s, cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids,
                                         static_cast<uint16_t>(index + 2));
-  if (chosen < 0) {
-    *error = "no peripheral hypothesis on it (hidden, or merged with another object's)";
-    return nullptr;
+  if (chosen >= 0) {
+    session.Choose(chosen);
+  } else {
+    // No hypothesis of its own (plain, small, or half hidden): the teacher moves it once to show
+    // it, and the session finds it by what changed.
+    *shown = true;
+    if (!session.FindByMotion()) {
+      s = session.Snapshot();
+      timing.Add(*s);
+      *error = s->step == LearningStep::kFailed
+                   ? s->error
+                   : "no peripheral hypothesis on it, and its move was not seen (" + s->message + ")";
+      return nullptr;
+    }
+    timing.Add(*session.Snapshot());
   }
-  session.Choose(chosen);
   while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
     s = session.Step();
     timing.Add(*s);
@@ -154,11 +166,13 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
       lo.pushes = options.learn_pushes;
       std::string error;
       std::array<int, kNumRepresentations> after3{};
+      std::string last_failure;
       const auto s =
           Teach(head, base, scene, renderer, i, options.seed * 100000 + set * 100 + i, lo, learn_timing, &error,
-                [&](const LearningSnapshot& snap) {
+                &learned.shown, [&](const LearningSnapshot& snap) {
                   if (snap.moves <= 3 && (snap.step == LearningStep::kReady || snap.step == LearningStep::kDone))
                     after3 = snap.accumulated;
+                  if (snap.message.find("not validated") != std::string::npos) last_failure = snap.message;
                 });
       if (s) {
         learned.moves = s->moves;
@@ -178,7 +192,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
         store.AddObject(learned.object, SessionViewRecords(*s->object, store.AddSession(record)));
         result.stage_seconds["database"] += Seconds(t0);
       } else if (learned.error.empty()) {
-        learned.error = "no move was validated";
+        learned.error = "no move was validated (the last: " + last_failure + ")";
       }
       char line[300];
       std::snprintf(line, sizeof line, "learn  set %zu/%zu  %-28s %s", set + 1, sets, learned.object.c_str(),
@@ -188,6 +202,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
                            std::to_string(learned.features[1]) + " / " + std::to_string(learned.features[2]))
                               .c_str()
                         : ("not learned: " + learned.error).c_str());
+      if (learned.shown) std::strncat(line, "  (shown by a move)", sizeof line - std::strlen(line) - 1);
       say(line);
       result.learned.push_back(learned);
     }
@@ -260,8 +275,9 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
           steps[k][static_cast<size_t>(r)] = {truth, static_cast<int>(k), static_cast<Representation>(r), "none", 0, 0,
                                               false};
       std::string error;
+      bool shown = false;
       Teach(head, base, scene, renderer, i, options.seed * 100000 + 50000 + set * 100 + i, lo, test_timing, &error,
-            [&](const LearningSnapshot& snap) {
+            &shown, [&](const LearningSnapshot& snap) {
               if (snap.step != LearningStep::kReady && snap.step != LearningStep::kDone) return;
               const auto k = static_cast<size_t>(snap.moves);
               if (k >= steps.size()) return;
@@ -286,6 +302,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
           result.trials.push_back(t);
         }
       }
+      if (shown) line += "  (shown by a move)";
       if (!error.empty()) line += "  (" + error + ")";
       say(line);
       ++result.tested;

@@ -52,6 +52,7 @@ struct ExperimentLearned {
   std::array<int, kNumRepresentations> features{};          ///< after the last move
   std::array<int, kNumRepresentations> features_after_3{};  ///< after move 3 (or the last before it)
   std::string error;                                        ///< why it was not learned (empty: learned)
+  bool shown = false;  ///< it had no hypothesis of its own: the teacher moved it to show it
 };
 
 struct ExperimentResult {

@@ -296,17 +296,13 @@ void SceneRenderer::UpdateObjectPoses(const LoadedScene& loaded) {
   }
 }
 
-RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
+// Points each camera of the window's 2x2 grid as the head's camera at `world_from_camera`.
+void SceneRenderer::SetCameras(const std::array<Isometry3d, kNumCameras>& world_from_camera) {
   Impl& m = *impl_;
-  m.head.model.CheckJointState(q);
-  const auto t0 = Clock::now();
-  RenderedFrames out;
-  out.joints = q;
-  out.world_from_camera = m.head.WorldFromCameras(q);
   const double n = m.options.near_clip, f = m.options.far_clip;
   for (int i = 0; i < kNumCameras; ++i) {
     const auto& k = m.head.intrinsics[static_cast<size_t>(i)];
-    const Isometry3d& world_from_cam = out.world_from_camera[static_cast<size_t>(i)];
+    const Isometry3d& world_from_cam = world_from_camera[static_cast<size_t>(i)];
     const Eigen::Vector3d centre = world_from_cam.translation();
     const Eigen::Vector3d forward = world_from_cam.linear().col(2), down = world_from_cam.linear().col(1);
     vtkCamera* cam = m.renderers[static_cast<size_t>(i)]->GetActiveCamera();
@@ -330,6 +326,17 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
     cam->UseExplicitProjectionTransformMatrixOn();
     cam->SetClippingRange(n, f);
   }
+}
+
+RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
+  Impl& m = *impl_;
+  m.head.model.CheckJointState(q);
+  const auto t0 = Clock::now();
+  RenderedFrames out;
+  out.joints = q;
+  out.world_from_camera = m.head.WorldFromCameras(q);
+  const double n = m.options.near_clip, f = m.options.far_clip;
+  SetCameras(out.world_from_camera);
   const int width = 2 * m.cell_w, height = 2 * m.cell_h;
   vtkNew<vtkUnsignedCharArray> pixels;
   auto grab_rgb = [&]() {
@@ -408,6 +415,31 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
   out.timings.readback_ms = read_ms;
   out.timings.total_ms = Ms(t0, Clock::now());
   return out;
+}
+
+cv::Mat SceneRenderer::RenderIds(const JointState& q, CameraId camera) {
+  Impl& m = *impl_;
+  m.head.model.CheckJointState(q);
+  SetCameras(m.head.WorldFromCameras(q));
+  const int width = 2 * m.cell_w, height = 2 * m.cell_h;
+  m.SetPass(true);
+  m.window->Render();
+  vtkNew<vtkUnsignedCharArray> pixels;
+  m.window->GetPixelData(0, 0, width - 1, height - 1, 0, pixels, 0);
+  m.SetPass(false);
+  const cv::Mat whole(height, width, CV_8UC3, pixels->GetPointer(0));
+  const int i = Index(camera);
+  const auto& k = m.head.intrinsics[static_cast<size_t>(i)];
+  const int col = i % 2, row = i / 2;
+  cv::Mat block;
+  cv::flip(whole(cv::Rect(col * m.cell_w, (1 - row) * m.cell_h, k.width, k.height)), block, 0);
+  cv::Mat ids(block.size(), CV_16UC1);
+  for (int y = 0; y < ids.rows; ++y) {
+    const cv::Vec3b* src = block.ptr<cv::Vec3b>(y);
+    auto* id_row = ids.ptr<uint16_t>(y);
+    for (int x = 0; x < ids.cols; ++x) id_row[x] = static_cast<uint16_t>(src[x][0] | (src[x][1] << 8));
+  }
+  return ids;
 }
 
 }  // namespace saccade::sim

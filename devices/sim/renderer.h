@@ -76,10 +76,14 @@ class SceneRenderer {
 
   /// Renders the four cameras at joint state q (checked against the limits).
   RenderedFrames Render(const JointState& q, bool ground_truth = true);
+  /// The object ids one camera sees at joint state q (the id pass alone: ObjectId(i) for object
+  /// i, 0 elsewhere), e.g. to tell how much of an object is in view.
+  cv::Mat RenderIds(const JointState& q, CameraId camera);
   /// Takes the objects' poses from `scene` (same objects, e.g. after a teacher move).
   void UpdateObjectPoses(const LoadedScene& scene);
 
  private:
+  void SetCameras(const std::array<Isometry3d, kNumCameras>& world_from_camera);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

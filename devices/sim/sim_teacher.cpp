@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <opencv2/core.hpp>
 
 namespace saccade::sim {
 
@@ -45,11 +46,35 @@ TeacherReply SimTeacher::Move(const TeacherRequest& request) {
   const JointState q = actuator_.State();
   const Eigen::Vector3d viewer = 0.5 * (head_.WorldFromCamera(CameraId::kPeripheralLeft, q).translation() +
                                         head_.WorldFromCamera(CameraId::kPeripheralRight, q).translation());
-  const TeacherMove move =
-      PlanTeacherMove(scene_, name, seed_ + static_cast<uint64_t>(std::max(0, request.push)), viewer, options_);
+  const uint64_t stream = seed_ + static_cast<uint64_t>(std::max(0, request.push));
+  TeacherMove move = PlanTeacherMove(scene_, name, stream, viewer, options_);
   if (!move.ok) {
     reply.error = move.error;
     return reply;
+  }
+  if (options_.min_visible_kept > 0) {
+    // Keep the object in view: the pixels of it the left peripheral camera sees, before and after.
+    const uint16_t id = ObjectId(static_cast<size_t>(move.object));
+    auto visible = [&]() { return cv::countNonZero(renderer_.RenderIds(q, CameraId::kPeripheralLeft) == id); };
+    const int before = visible();
+    TeacherMove best = move;
+    double best_kept = -1;
+    for (int attempt = 0; attempt < options_.visibility_attempts; ++attempt) {
+      TeacherMove m = attempt == 0 ? move
+                                   : PlanTeacherMove(scene_, name, stream + 1000003ull * static_cast<uint64_t>(attempt),
+                                                     viewer, options_);
+      if (!m.ok) continue;
+      ApplyTeacherMove(scene_, m);
+      renderer_.UpdateObjectPoses(scene_);
+      const double kept = before > 0 ? static_cast<double>(visible()) / before : 1.0;
+      scene_.scene.objects[static_cast<size_t>(m.object)] = m.before;
+      if (kept > best_kept) {
+        best = m;
+        best_kept = kept;
+      }
+      if (kept >= options_.min_visible_kept) break;
+    }
+    move = best;
   }
   ApplyTeacherMove(scene_, move);
   renderer_.UpdateObjectPoses(scene_);

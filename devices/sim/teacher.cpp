@@ -17,6 +17,9 @@ void TeacherOptions::Check() const {
     throw std::invalid_argument("teacher: lateral_cone must be in [0, pi/2]");
   if (clearance < 0) throw std::invalid_argument("teacher: clearance must be >= 0");
   if (max_attempts < 1) throw std::invalid_argument("teacher: max_attempts must be >= 1");
+  if (!(min_visible_kept >= 0 && min_visible_kept <= 1))
+    throw std::invalid_argument("teacher: min_visible_kept must be in [0, 1]");
+  if (visibility_attempts < 1) throw std::invalid_argument("teacher: visibility_attempts must be >= 1");
 }
 
 double TeacherMove::Shift() const { return std::hypot(after.x - before.x, after.y - before.y); }

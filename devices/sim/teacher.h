@@ -19,6 +19,12 @@ struct TeacherOptions {
   double lateral_cone = 30.0 * M_PI / 180.0;  ///< radians, largest angle between shift and lateral
   double clearance = 0.01;                    ///< metres kept free to other objects and the table's edge
   int max_attempts = 500;                     ///< random proposals tried before giving up
+  /// The simulated teacher (SimTeacher) keeps the object in view, as the paper's teacher did: a
+  /// move after which the left peripheral camera sees less than this fraction of the object's
+  /// pixels it saw before is replaced by another (0: no check), up to `visibility_attempts`
+  /// moves; of those, the one that hides least is made.
+  double min_visible_kept = 0.7;
+  int visibility_attempts = 20;
   void Check() const;
 };
 

@@ -6,10 +6,12 @@
 #include <future>
 #include <limits>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <unordered_map>
 
 #include "engine/geometry/stereo.h"
+#include "engine/hypotheses/change.h"
 #include "engine/recognition/image_views.h"
 
 namespace saccade {
@@ -19,6 +21,7 @@ using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
 
 constexpr const char* kPrompt = "Please move the object I am looking at";
+constexpr const char* kShowPrompt = "Please move the object you mean: I do not see it yet";
 
 cv::Vec3b ColourAt(const cv::Mat& bgr, const cv::Point2f& p) {
   if (bgr.empty() || bgr.type() != CV_8UC3) return {};
@@ -176,6 +179,8 @@ void LearningOptions::Check() const {
   hue.Check();
   if (recogniser) recogniser->options.Check();
   if (!(recognition_radius > 0)) throw std::invalid_argument("learning: recognition_radius must be > 0");
+  change.Check();
+  if (min_moved_points < 1) throw std::invalid_argument("learning: min_moved_points must be >= 1");
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -267,6 +272,98 @@ bool LearningSession::Choose(int hypothesis_id) {
     return true;
   }
   return false;
+}
+
+bool LearningSession::FindByMotion() {
+  if (step_ != LearningStep::kHypotheses) return false;
+  LearningSnapshot s;
+  auto t0 = Clock::now();
+  const TeacherReply reply = teacher_.Move({0, target_, kShowPrompt});
+  s.timings.push_back({"teacher", Ms(t0), true});
+  if (!reply.ok) {
+    Fail(s, "the teacher could not move the object: " + reply.error);
+    s.frames = frames_;
+    Publish(std::move(s));
+    return false;
+  }
+  const cv::Mat before_left = frames_.images[Index(CameraId::kPeripheralLeft)].clone();
+  const JointState before_joints = frames_.joints;
+  if (!GrabInto(&frames_, "grab", s)) {
+    Publish(std::move(s));
+    return false;
+  }
+  s.frames = frames_;
+  if (before_left.empty() || before_left.size() != frames_.images[Index(CameraId::kPeripheralLeft)].size() ||
+      before_joints != frames_.joints) {
+    throw std::logic_error("learning: FindByMotion needs the view before the move, in the same posture");
+  }
+  t0 = Clock::now();
+  const auto& images = frames_.images;
+  PeripheralPerception p =
+      PerceivePeripheral(images[Index(CameraId::kPeripheralLeft)], images[Index(CameraId::kPeripheralRight)],
+                         HeadStereo(head_, frames_.joints, false), options_.perception);
+  FeatureCloud after = FeatureCloud::FromStereo(p.cloud);
+  // What changed in the left image (the head has not moved): the region the object left and
+  // the one it went to. The hypothesis: the points there above the table; it stands where the
+  // region meets the table.
+  const ChangedRegion region = LargestChange(before_left, images[Index(CameraId::kPeripheralLeft)], options_.change);
+  std::vector<char> table(after.size(), 0);
+  for (int i : p.hypotheses.table.points) table[static_cast<size_t>(i)] = 1;
+  const Eigen::Vector3d up = options_.perception.hypotheses.up.normalized();
+  const double floor = p.hypotheses.table.plane.offset + options_.perception.hypotheses.table_threshold;
+  std::vector<int> best;
+  if (region.found) {
+    for (size_t i = 0; i < after.size(); ++i) {
+      if (table[i] || (p.hypotheses.table.found && up.dot(after.world[i]) < floor)) continue;
+      const int u = static_cast<int>(std::lround(after.image[i].x)),
+                v = static_cast<int>(std::lround(after.image[i].y));
+      if (u >= 0 && v >= 0 && u < region.mask.cols && v < region.mask.rows && region.mask.at<uchar>(v, u))
+        best.push_back(static_cast<int>(i));
+    }
+  }
+  std::optional<Eigen::Vector3d> where;
+  if (p.hypotheses.table.found) {
+    where = RegionOnTable(region, HeadStereo(head_, frames_.joints, false), p.hypotheses.table.plane);
+  } else if (static_cast<int>(best.size()) >= options_.min_moved_points) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int i : best) c += after.world[static_cast<size_t>(i)];
+    where = c / static_cast<double>(best.size());
+  }
+  s.timings.push_back({"peripheral hypotheses and changes", Ms(t0), false});
+  start_peripheral_ = std::move(after);
+  hypotheses_ = std::move(p.hypotheses.hypotheses);
+  if (!where) {
+    // The scene is the new one now; the hypotheses are those formed in it.
+    if (!hypotheses_.empty()) {
+      chosen_ = hypotheses_.front().id;
+      target_ = hypotheses_.front().centroid;
+    }
+    s.message = !region.found ? "nothing that moved was seen (" + std::to_string(region.changed_pixels) +
+                                    " changed pixels, no region of " + std::to_string(options_.change.min_area) + ")"
+                              : "what moved could not be placed (no table seen, and " + std::to_string(best.size()) +
+                                    " points where the image changed)";
+    s.peripheral = MakeView(start_peripheral_, {});
+    Publish(std::move(s));
+    return false;
+  }
+  std::sort(best.begin(), best.end());
+  Hypothesis moved;
+  moved.id = static_cast<int>(hypotheses_.size());
+  moved.kind = SurfaceKind::kCluster;
+  moved.points = best;
+  moved.centroid = *where;
+  hypotheses_.push_back(moved);
+  chosen_ = moved.id;
+  target_ = moved.centroid;
+  s.peripheral = MakeView(start_peripheral_, moved.points);
+  char text[200];
+  std::snprintf(text, sizeof(text),
+                "the teacher moved it: hypothesis %d (%d changed pixels, %zu points there) at "
+                "(%.2f, %.2f, %.2f) chosen",
+                moved.id, region.area, moved.points.size(), where->x(), where->y(), where->z());
+  s.message = text;
+  Publish(std::move(s));
+  return true;
 }
 
 std::shared_ptr<const LearningSnapshot> LearningSession::Step() {

@@ -4,6 +4,10 @@
 //
 //   kStart --Step--> kHypotheses      peripheral hypotheses; one is chosen (the largest, the one
 //                                     nearest a point given by the front end, or an id)
+//   kHypotheses --FindByMotion-->     (when the teacher's object has no hypothesis of its own) the
+//        kHypotheses                  teacher moves it once; the largest region of the left
+//                                     peripheral image that changed, placed on the table, is a new
+//                                     hypothesis (with the points in it), which is chosen
 //   kHypotheses --Step--> kReady      saccade to its centroid; the foveal hypothesis (the whole
 //                                     foveal cloud) and the peripheral one in the new view;
 //                                     the prompt asks the teacher to move the object
@@ -27,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/hypotheses/change.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/recognition/recognition.h"
 #include "engine/session/look.h"
@@ -76,6 +81,10 @@ struct LearningOptions {
   /// Fewer tracked object features than this in the foveal view and the RBMF hypothesis of the
   /// next move is the whole foveal cloud again (as for the first move).
   int min_tracked_features = 10;
+  /// FindByMotion: what changed in the left peripheral image (the head has not moved); without a
+  /// table to place it on, the changed points' centroid when there are at least `min_moved_points`.
+  ChangeOptions change;
+  int min_moved_points = 3;
   HueOptions hue;  ///< the learned views' hue histograms
   /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
   /// of the peripheral hypothesis's points (the whole foveal view, as validation uses, holds the
@@ -165,6 +174,16 @@ class LearningSession {
   std::shared_ptr<const LearningSnapshot> Run();
   /// In kHypotheses: learn this hypothesis instead (false when there is no such id).
   bool Choose(int hypothesis_id);
+  /// In kHypotheses: asks the teacher to move the object meant (for one that has no hypothesis of
+  /// its own: plain, small or half hidden) and finds it by what changed in the left peripheral
+  /// image (engine/hypotheses/change.h): the hypotheses are formed again in the new view, and the
+  /// changed region becomes one more, chosen: its centroid is where the region stands on the
+  /// table, its points the new view's points in the region above the table (there may be none).
+  /// This move is not one of the session's moves. False, with the reason in the snapshot's
+  /// message, when nothing that moved was found (the session stays in kHypotheses, with the new
+  /// view's hypotheses) or when not in kHypotheses; the session fails when the teacher or the
+  /// cameras do.
+  bool FindByMotion();
 
   /// The last published snapshot (safe from any thread).
   std::shared_ptr<const LearningSnapshot> Snapshot() const;

@@ -28,31 +28,33 @@ struct Taught {
   std::shared_ptr<const LearningSnapshot> last;
 };
 
-// Teaches every object of `scene` that has a hypothesis of its own (as the main session test
-// chooses them); `configure` sets the session's options; `on_step` sees every snapshot.
+// Teaches every object of `scene`, in turn: the hypothesis whose majority it is when it has one
+// (the largest), else the one the session finds when the teacher moves it (FindByMotion);
+// `on_step` sees every snapshot after that.
 template <typename OnStep>
 std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, uint64_t seed, int pushes,
                              std::shared_ptr<const Recogniser> recogniser, OnStep on_step) {
   SceneRenderer renderer(scene, setup.head);
-  std::set<uint16_t> done;
   std::vector<Taught> out;
-  for (size_t taught = 0; taught < scene.scene.objects.size(); ++taught) {
+  for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
     SimHead actuator(setup.head.model, setup.base.joints);
     SimCameras cameras(renderer, actuator);
     LearningOptions options;
     options.pushes = pushes;
     options.recogniser = recogniser;
-    SimTeacher teacher(scene, renderer, setup.head, actuator, "", seed * 100 + taught);
+    const std::string name = scene.scene.objects[i].name;
+    SimTeacher teacher(scene, renderer, setup.head, actuator, name, seed * 100 + i);
     LearningSession session(setup.head, actuator, cameras, teacher, options);
     auto s = session.Step();
-    if (s->step != LearningStep::kHypotheses) break;
-    const auto [chosen, object] =
-        test::HypothesisOnNewObject(cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids, *s, done);
-    if (chosen < 0) break;
-    done.insert(object);
-    const std::string name = scene.scene.objects[object - 2].name;
-    teacher.SetObject(name);
-    if (!session.Choose(chosen)) break;
+    if (s->step != LearningStep::kHypotheses) continue;
+    const cv::Mat ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
+    int chosen = -1;
+    for (const Hypothesis& h : s->hypotheses) {  // largest first
+      const uint16_t majority =
+          test::MajorityId(ids, h.points, [&](int k) { return s->peripheral.left_px[static_cast<size_t>(k)]; });
+      if (majority == ObjectId(i) && chosen < 0) chosen = h.id;
+    }
+    if (chosen >= 0 ? !session.Choose(chosen) : !session.FindByMotion()) continue;
     while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
       s = session.Step();
       on_step(name, *s);

@@ -174,6 +174,26 @@ TEST(SceneRenderer, ATeacherMoveShowsInTheNextFrame) {
   EXPECT_NEAR(a.x - b.x, 533 * 0.05 / 0.95, 6);
 }
 
+TEST(SceneRenderer, TheIdPassAloneGivesTheSameIdsAsAWholeFrame) {
+  REQUIRE_DISPLAY();
+  const Head head = TheHead();
+  const LoadedScene scene = LoadSceneFile(SceneAsset("ycb_five.json"), head.model);
+  SceneRenderer renderer(scene, head);
+  const RenderedFrames frames = renderer.Render(scene.scene.joints, true);
+  for (CameraId camera : kAllCameras) {
+    const cv::Mat ids = renderer.RenderIds(scene.scene.joints, camera);
+    const cv::Mat& full = frames.cameras[static_cast<size_t>(Index(camera))].ids;
+    ASSERT_EQ(ids.size(), full.size());
+    cv::Mat objects_only = full.clone();
+    objects_only.setTo(0, full <= kIdBackground);
+    EXPECT_EQ(cv::countNonZero(ids != objects_only), 0) << "camera " << Index(camera);
+    EXPECT_GT(cv::countNonZero(ids), 1000) << "camera " << Index(camera) << " sees objects";
+  }
+  // The colour frame after it is the scene's as before.
+  const RenderedFrames again = renderer.Render(scene.scene.joints, false);
+  EXPECT_EQ(cv::norm(again.cameras[0].color, frames.cameras[0].color, cv::NORM_INF), 0);
+}
+
 TEST(SceneRenderer, WithoutADisplayItFailsWithAMessage) {
   const char* display = std::getenv("DISPLAY");
   const std::string saved = display ? display : "";

@@ -1,0 +1,88 @@
+#include "engine/hypotheses/change.h"
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace saccade {
+
+void ChangeOptions::Check() const {
+  if (threshold < 1 || threshold > 254) throw std::invalid_argument("change: threshold must be in [1, 254]");
+  if (opening < 1) throw std::invalid_argument("change: opening must be >= 1");
+  if (min_area < 1) throw std::invalid_argument("change: min_area must be >= 1");
+}
+
+ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
+  options.Check();
+  if (before.empty() || after.empty()) throw std::invalid_argument("change: an empty image");
+  if (before.size() != after.size() || before.type() != after.type())
+    throw std::invalid_argument("change: the two images differ in size or type");
+  if (before.depth() != CV_8U || (before.channels() != 1 && before.channels() != 3))
+    throw std::invalid_argument("change: the images must be 8-bit grey or BGR");
+  cv::Mat a = before, b = after;
+  if (before.channels() == 3) {
+    cv::cvtColor(before, a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(after, b, cv::COLOR_BGR2GRAY);
+  }
+  cv::Mat diff, mask;
+  cv::absdiff(a, b, diff);
+  cv::threshold(diff, mask, options.threshold, 255, cv::THRESH_BINARY);
+  if (options.opening > 1)
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, {options.opening, options.opening}));
+  ChangedRegion out;
+  out.changed_pixels = cv::countNonZero(mask);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int best = 0;
+  for (int k = 1; k < n; ++k) {
+    if (stats.at<int>(k, cv::CC_STAT_AREA) > (best ? stats.at<int>(best, cv::CC_STAT_AREA) : 0)) best = k;
+  }
+  if (best == 0 || stats.at<int>(best, cv::CC_STAT_AREA) < options.min_area) return out;
+  out.found = true;
+  out.area = stats.at<int>(best, cv::CC_STAT_AREA);
+  out.box = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+                     stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  out.mask = labels == best;
+  out.centroid = {static_cast<float>(centroids.at<double>(best, 0)), static_cast<float>(centroids.at<double>(best, 1))};
+  const int bottom = out.box.y + out.box.height - 1;
+  double sum = 0;
+  int count = 0;
+  for (int x = out.box.x; x < out.box.x + out.box.width; ++x) {
+    if (labels.at<int>(bottom, x) == best) {
+      sum += x;
+      ++count;
+    }
+  }
+  out.foot = {static_cast<float>(sum / std::max(count, 1)), static_cast<float>(bottom)};
+  return out;
+}
+
+std::optional<Eigen::Vector3d> RegionOnTable(const ChangedRegion& region, const StereoGeometry& geometry,
+                                             const PlaneModel& table) {
+  if (!region.found) return std::nullopt;
+  const Eigen::Vector3d origin = geometry.world_from_left.translation();
+  auto ray = [&](cv::Point2f px) {
+    const Eigen::Vector2d n = geometry.left.PixelToNormalized({px.x, px.y});
+    return Eigen::Vector3d(geometry.world_from_left.linear() * Eigen::Vector3d(n.x(), n.y(), 1.0)).normalized();
+  };
+  const Eigen::Vector3d up = table.normal.normalized();
+  const Eigen::Vector3d down_ray = ray(region.foot);
+  const double along = up.dot(down_ray);
+  if (std::abs(along) < 1e-9) return std::nullopt;
+  const double t = (table.offset - up.dot(origin)) / along;
+  if (!(t > 0)) return std::nullopt;
+  const Eigen::Vector3d foot = origin + t * down_ray;
+  // The vertical plane through the foot, facing the camera.
+  Eigen::Vector3d facing = foot - origin;
+  facing -= up * up.dot(facing);
+  if (facing.norm() < 1e-9) return foot;
+  facing.normalize();
+  const Eigen::Vector3d centre_ray = ray(region.centroid);
+  const double c = facing.dot(centre_ray);
+  if (!(c > 1e-9)) return foot;
+  const Eigen::Vector3d centre = origin + (facing.dot(foot - origin) / c) * centre_ray;
+  return up.dot(centre) >= table.offset ? centre : foot;
+}
+
+}  // namespace saccade

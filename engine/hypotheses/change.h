@@ -1,0 +1,49 @@
+#pragma once
+// What changed between two views of the same camera in the same posture: how the robot finds an
+// object the teacher moved when it had no hypothesis of its own (plain, small or half hidden
+// objects give the sparse peripheral point cloud too few points; their motion still shows).
+//
+// The changed pixels are those whose grey level differs by more than a threshold; an opening
+// removes isolated pixels; the largest connected region is what the teacher moved (it covers the
+// object's place before and after the move). Where it stands: the region's lowest image point is
+// taken to touch the table (the ray through it meets the table plane there), and the ray through
+// the region's centroid meets the vertical plane through that foot point, facing the camera.
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "engine/geometry/stereo.h"
+#include "engine/hypotheses/surfaces.h"
+
+namespace saccade {
+
+struct ChangeOptions {
+  int threshold = 12;  ///< grey levels: a pixel changed when it differs by more
+  int opening = 3;     ///< pixels: the structuring element of the opening (1: none)
+  int min_area = 40;   ///< pixels: a smaller region is no change
+  void Check() const;
+};
+
+struct ChangedRegion {
+  bool found = false;
+  cv::Mat mask;  ///< CV_8U, 255 inside the region (the image's size)
+  cv::Rect box;
+  int area = 0;            ///< pixels
+  int changed_pixels = 0;  ///< of the whole image, after the opening
+  cv::Point2f centroid;    ///< of the region
+  cv::Point2f foot;        ///< the region's lowest point (mean column of its lowest row)
+};
+
+/// The largest changed region between `before` and `after` (BGR or grey, same size and type).
+/// Throws std::invalid_argument for empty images or different sizes or types.
+ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
+
+/// Where the region stands (world frame), seen by the left camera of `geometry`, on the table
+/// plane `table` (its normal is the world's vertical): nothing when the foot ray misses the table
+/// (parallel to it, or meeting it behind the camera).
+std::optional<Eigen::Vector3d> RegionOnTable(const ChangedRegion& region, const StereoGeometry& geometry,
+                                             const PlaneModel& table);
+
+}  // namespace saccade

@@ -1,0 +1,142 @@
+// Objects without a peripheral hypothesis of their own, on simulated YCB scenes: the simulated
+// teacher keeps the object in view when moving it, and the session finds an object the teacher
+// moves by what changed (LearningSession::FindByMotion), then looks at it. Needs an X display and
+// the YCB data.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "devices/sim/random_scene.h"
+#include "devices/sim/renderer.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
+#include "devices/sim/sim_teacher.h"
+#include "engine/session/learning.h"
+#include "tests/support/test_data.h"
+#include "tests/support/ycb_scenes.h"
+
+namespace saccade::sim {
+namespace {
+
+// Plain, small or low objects: the ones that get no peripheral hypothesis of their own.
+const std::vector<std::string> kPlain = {"data:ycb/016_pear", "data:ycb/011_banana", "data:ycb/026_sponge",
+                                         "data:ycb/025_mug", "data:ycb/036_wood_block"};
+
+int Visible(SceneRenderer& renderer, const JointState& q, size_t object) {
+  return cv::countNonZero(renderer.RenderIds(q, CameraId::kPeripheralLeft) == ObjectId(object));
+}
+
+TEST(ShowingObjects, TheSimulatedTeacherKeepsTheObjectInView) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  // Crowded scenes (small clearance), where moves behind a neighbour are easy to draw.
+  RandomSceneOptions crowded;
+  crowded.clearance = 0.01;
+  crowded.region_min = {0.80, -0.18};
+  crowded.region_max = {1.00, 0.18};
+  int moves = 0, hidden_without = 0, hidden_with = 0;
+  for (const double keep : {0.0, 0.7}) {
+    for (uint64_t seed = 600; seed < 606; ++seed) {
+      LoadedScene scene = RandomScene(setup.base, setup.library, seed, crowded);
+      SceneRenderer renderer(scene, setup.head);
+      SimHead actuator(setup.head.model, setup.base.joints);
+      TeacherOptions options;
+      options.min_visible_kept = keep;
+      for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
+        SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i, options);
+        for (int push = 1; push <= 3; ++push) {
+          const int before = Visible(renderer, setup.base.joints, i);
+          ASSERT_TRUE(teacher.Move({push, Eigen::Vector3d::Zero(), ""}).ok);
+          const int after = Visible(renderer, setup.base.joints, i);
+          const bool hid = before > 0 && after < 0.7 * before;
+          (keep > 0 ? hidden_with : hidden_without) += hid;
+          moves += keep > 0;
+        }
+      }
+    }
+  }
+  std::printf("[ measured ] moves that hid more than 30 %% of the object: %d of %d without the check, %d with it\n",
+              hidden_without, moves, hidden_with);
+  EXPECT_GE(hidden_without, 3) << "the scenes must give the check something to do";
+  EXPECT_LE(hidden_with, hidden_without / 4);
+}
+
+TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const MeshLibrary plain(kPlain);
+  int without = 0, found = 0, in_fovea = 0;
+  for (uint64_t seed = 620; seed < 626; ++seed) {
+    LoadedScene scene = RandomScene(setup.base, plain, seed);
+    SceneRenderer renderer(scene, setup.head);
+    for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
+      SimHead actuator(setup.head.model, setup.base.joints);
+      SimCameras cameras(renderer, actuator);
+      SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i);
+      LearningOptions options;
+      options.pushes = 1;
+      LearningSession session(setup.head, actuator, cameras, teacher, options);
+      const auto s = session.Step();
+      if (s->step != LearningStep::kHypotheses) continue;  // no hypotheses at all: FindByMotion needs the step
+      const cv::Mat ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
+      bool own = false;
+      for (const Hypothesis& h : s->hypotheses) {
+        own = own || test::MajorityId(ids, h.points, [&](int k) {
+                       return s->peripheral.left_px[static_cast<size_t>(k)];
+                     }) == ObjectId(i);
+      }
+      if (own) continue;
+      ++without;
+      if (!session.FindByMotion()) {
+        std::printf("[ note ] seed %llu, %s: %s\n", static_cast<unsigned long long>(seed),
+                    scene.scene.objects[i].name.c_str(), session.Snapshot()->message.c_str());
+        continue;
+      }
+      ++found;
+      const auto shown = session.Snapshot();
+      EXPECT_EQ(shown->step, LearningStep::kHypotheses);
+      EXPECT_EQ(shown->chosen, static_cast<int>(shown->hypotheses.size()) - 1) << "the new hypothesis is chosen";
+      const auto looked = session.Step();
+      ASSERT_EQ(looked->step, LearningStep::kReady) << looked->error;
+      // After the saccade the object fills part of the foveal view around its centre.
+      const cv::Mat fovea = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
+      const cv::Mat centre = fovea(cv::Rect(fovea.cols / 4, fovea.rows / 4, fovea.cols / 2, fovea.rows / 2));
+      in_fovea += cv::countNonZero(centre == ObjectId(i)) >= 0.02 * centre.total();
+    }
+  }
+  std::printf(
+      "[ measured ] objects without a hypothesis of their own: %d; found by their move: %d; in the foveal "
+      "centre after the saccade: %d\n",
+      without, found, in_fovea);
+  EXPECT_GE(without, 8) << "the plain objects must lack hypotheses for this test to mean anything";
+  EXPECT_GE(found, 0.9 * without);
+  EXPECT_GE(in_fovea, 0.9 * found);
+}
+
+TEST(ShowingObjects, NothingMovedIsNothingFound) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  LoadedScene scene = RandomScene(setup.base, setup.library, 630);
+  SceneRenderer renderer(scene, setup.head);
+  SimHead actuator(setup.head.model, setup.base.joints);
+  SimCameras cameras(renderer, actuator);
+  struct Idle : Teacher {
+    TeacherReply Move(const TeacherRequest&) override { return {true, "", "did nothing"}; }
+  } idle;
+  LearningSession session(setup.head, actuator, cameras, idle, {});
+  ASSERT_EQ(session.Step()->step, LearningStep::kHypotheses);
+  EXPECT_FALSE(session.FindByMotion());
+  const auto s = session.Snapshot();
+  EXPECT_EQ(s->step, LearningStep::kHypotheses) << "the session goes on with the hypotheses it has";
+  EXPECT_NE(s->message.find("nothing that moved"), std::string::npos) << s->message;
+  EXPECT_FALSE(s->hypotheses.empty());
+  // Not in the hypotheses step: refused.
+  ASSERT_EQ(session.Step()->step, LearningStep::kReady);
+  EXPECT_FALSE(session.FindByMotion());
+}
+
+}  // namespace
+}  // namespace saccade::sim

@@ -1,0 +1,139 @@
+// What changed between two views in the same posture (engine/hypotheses/change.h): the region an
+// object left and went to, found among camera noise, and where it stands on the table.
+#include "engine/hypotheses/change.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+namespace saccade {
+namespace {
+
+cv::Mat Noise(cv::Size size, unsigned seed, int low, int high) {
+  cv::RNG rng(seed);
+  cv::Mat small(size.height / 8, size.width / 8, CV_8UC3);
+  rng.fill(small, cv::RNG::UNIFORM, low, high);
+  cv::Mat out;
+  cv::resize(small, out, size, 0, 0, cv::INTER_CUBIC);
+  return out;
+}
+
+/// `background` with `object` pasted at (x, y), plus camera noise of one grey level.
+cv::Mat View(const cv::Mat& background, const cv::Mat& object, int x, int y, unsigned noise_seed) {
+  cv::Mat img = background.clone();
+  object.copyTo(img(cv::Rect(x, y, object.cols, object.rows)));
+  cv::Mat noise(img.size(), CV_16SC3);
+  cv::RNG(noise_seed).fill(noise, cv::RNG::NORMAL, 0, 1);
+  cv::Mat out;
+  img.convertTo(out, CV_16SC3);
+  out += noise;
+  out.convertTo(out, CV_8UC3);
+  return out;
+}
+
+TEST(Change, FindsTheRegionATexturedObjectLeftAndWentTo) {
+  const cv::Size size(640, 480);
+  const cv::Mat background = Noise(size, 1, 60, 200);
+  const cv::Mat object = Noise({64, 80}, 2, 0, 255);
+  const cv::Mat before = View(background, object, 300, 200, 3);
+  cv::Mat after = View(background, object, 330, 210, 4);
+  // A few single pixels that flicker: no object.
+  cv::RNG rng(5);
+  for (int k = 0; k < 30; ++k) after.at<cv::Vec3b>(rng.uniform(0, 480), rng.uniform(0, 200)) = {255, 255, 255};
+  const ChangedRegion r = LargestChange(before, after, {});
+  ASSERT_TRUE(r.found);
+  // The union of the places before and after: x 300..393, y 200..289.
+  EXPECT_NEAR(r.box.x, 300, 2);
+  EXPECT_NEAR(r.box.y, 200, 2);
+  EXPECT_NEAR(r.box.x + r.box.width, 394, 2);
+  EXPECT_NEAR(r.box.y + r.box.height, 290, 2);
+  EXPECT_NEAR(r.foot.y, 289, 2);
+  // The bottom row is the object's after the move (x 330..393); where its smooth texture happens
+  // to look like the background's it did not change.
+  EXPECT_GE(r.foot.x, 330);
+  EXPECT_LE(r.foot.x, 394);
+  // Most of the union of both places (7,860 pixels) changed.
+  EXPECT_GT(r.area, 0.6 * 7860);
+  EXPECT_EQ(r.mask.size(), size);
+  EXPECT_EQ(cv::countNonZero(r.mask), r.area);
+}
+
+TEST(Change, APlainObjectGivesTheCrescentsBesideIt) {
+  // The part of a plain object that overlaps its old place looks the same before and after; what
+  // changed is beside it, and the largest changed region is one of those parts.
+  const cv::Size size(640, 480);
+  const cv::Mat background = Noise(size, 11, 60, 200);
+  const cv::Mat object(80, 60, CV_8UC3, cv::Scalar(30, 30, 200));
+  const ChangedRegion r =
+      LargestChange(View(background, object, 300, 200, 12), View(background, object, 325, 200, 13), {});
+  ASSERT_TRUE(r.found);
+  EXPECT_GE(r.box.x, 298);
+  EXPECT_LE(r.box.x + r.box.width, 387);
+  EXPECT_NEAR(r.box.width, 25, 3);
+  EXPECT_NEAR(r.box.height, 80, 3);
+}
+
+TEST(Change, CameraNoiseAloneIsNoChange) {
+  const cv::Size size(640, 480);
+  const cv::Mat background = Noise(size, 21, 0, 255);
+  const cv::Mat nothing(1, 1, CV_8UC3, cv::Scalar(0, 0, 0));
+  const ChangedRegion r = LargestChange(View(background, nothing, 0, 0, 22), View(background, nothing, 0, 0, 23), {});
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.changed_pixels, 0);
+  // A change smaller than the smallest region is none either.
+  cv::Mat after = background.clone();
+  after(cv::Rect(100, 100, 5, 5)).setTo(cv::Scalar(255, 0, 255));
+  EXPECT_FALSE(LargestChange(background, after, {}).found);
+}
+
+TEST(Change, RefusesImagesThatCannotBeCompared) {
+  const cv::Mat a(480, 640, CV_8UC3, cv::Scalar::all(0));
+  EXPECT_THROW(LargestChange(a, cv::Mat(), {}), std::invalid_argument);
+  EXPECT_THROW(LargestChange(a, cv::Mat(240, 320, CV_8UC3), {}), std::invalid_argument);
+  EXPECT_THROW(LargestChange(a, cv::Mat(480, 640, CV_8UC1), {}), std::invalid_argument);
+  EXPECT_THROW(LargestChange(cv::Mat(480, 640, CV_32FC1), cv::Mat(480, 640, CV_32FC1), {}), std::invalid_argument);
+  ChangeOptions bad;
+  bad.threshold = 0;
+  EXPECT_THROW(LargestChange(a, a, bad), std::invalid_argument);
+}
+
+TEST(Change, PlacesTheRegionOnTheTable) {
+  // A camera 0.5 m above the table, looking forward and 10 degrees down.
+  CameraIntrinsics k;
+  k.width = 640;
+  k.height = 480;
+  k.fx = k.fy = 500;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  StereoGeometry g;
+  g.left = PinholeCamera(k);
+  const double a = 10 * M_PI / 180;
+  const Eigen::Vector3d z(std::cos(a), 0, -std::sin(a)), x(0, -1, 0);
+  Eigen::Matrix3d r;
+  r << x, z.cross(x), z;
+  g.world_from_left.linear() = r;
+  g.world_from_left.translation() = Eigen::Vector3d(0, 0, 0.5);
+  auto pixel = [&](const Eigen::Vector3d& world) {
+    const auto p = g.left.Project(g.world_from_left.inverse() * world);
+    EXPECT_TRUE(p.has_value());
+    return cv::Point2f(static_cast<float>(p->x()), static_cast<float>(p->y()));
+  };
+  PlaneModel table;  // z = 0
+  const Eigen::Vector3d foot(1.0, 0.1, 0), centre(1.0, 0.1, 0.06);
+  ChangedRegion region;
+  region.found = true;
+  region.foot = pixel(foot);
+  region.centroid = pixel(centre);
+  const auto at = RegionOnTable(region, g, table);
+  ASSERT_TRUE(at.has_value());
+  EXPECT_LT((*at - centre).norm(), 1e-3) << at->transpose();
+  // A region whose lowest point lies above the horizon does not stand on the table.
+  region.foot = region.centroid = {320, 0};
+  EXPECT_FALSE(RegionOnTable(region, g, table).has_value());
+  region.found = false;
+  EXPECT_FALSE(RegionOnTable(region, g, table).has_value());
+}
+
+}  // namespace
+}  // namespace saccade
