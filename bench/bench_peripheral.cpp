@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/features/stereo_matcher.h"
+#include "engine/hypotheses/change.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/util/data_dir.h"
 #ifdef SACCADE_HAVE_SIM
@@ -114,7 +115,7 @@ BENCHMARK(BM_PeripheralStageOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2
 // simulated 5-object YCB scene (needs an X display and the YCB data), beside OpenCV's SIFT on
 // the same two images.
 struct SimPair {
-  cv::Mat left, right;
+  cv::Mat left, right, moved_left;
   StereoGeometry geometry;
   std::string error;
   SimPair() {
@@ -128,6 +129,11 @@ struct SimPair {
     const sim::RenderedFrames f = renderer.Render(scene.scene.joints, false);
     left = f.cameras[Index(CameraId::kPeripheralLeft)].color;
     right = f.cameras[Index(CameraId::kPeripheralRight)].color;
+    // The same view after the first object moved 6 cm sideways (for the change detection).
+    sim::LoadedScene moved = scene;
+    moved.scene.objects[0].y += 0.06;
+    renderer.UpdateObjectPoses(moved);
+    moved_left = renderer.Render(scene.scene.joints, false).cameras[Index(CameraId::kPeripheralLeft)].color;
     head.world_from_base = scene.scene.WorldFromHeadBase();
     geometry = HeadStereo(head, scene.scene.joints, false);
   }
@@ -179,6 +185,24 @@ void BM_PeripheralStageWithHypothesesOnTheSimulatedPair(benchmark::State& state)
   state.counters["ratio_to_sift"] = total / n / sift;
 }
 
+// FindByMotion's own work besides the peripheral stage: the changed region and where it stands.
+void BM_ChangedRegionOnTheSimulatedPeripheralView(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const PlaneModel table;  // the simulated table top is z = 0
+  int area = 0;
+  for (auto _ : state) {
+    const ChangedRegion region = LargestChange(p.left, p.moved_left, {});
+    benchmark::DoNotOptimize(RegionOnTable(region, p.geometry, table));
+    area = region.area;
+  }
+  state.counters["region_px"] = area;
+}
+
+BENCHMARK(BM_ChangedRegionOnTheSimulatedPeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_OpenCvSiftOnTheSimulatedPeripheralPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PeripheralStageWithHypothesesOnTheSimulatedPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 #endif
