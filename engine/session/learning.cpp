@@ -6,7 +6,6 @@
 #include <future>
 #include <limits>
 #include <numeric>
-#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -181,6 +180,7 @@ void LearningOptions::Check() const {
   if (!(recognition_radius > 0)) throw std::invalid_argument("learning: recognition_radius must be > 0");
   change.Check();
   if (min_moved_points < 1) throw std::invalid_argument("learning: min_moved_points must be >= 1");
+  if (!(max_posture_change >= 0)) throw std::invalid_argument("learning: max_posture_change must be >= 0");
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -277,25 +277,38 @@ bool LearningSession::Choose(int hypothesis_id) {
 bool LearningSession::FindByMotion() {
   if (step_ != LearningStep::kHypotheses) return false;
   LearningSnapshot s;
+  bool found = false;
+  try {
+    found = StepFindByMotion(s);
+  } catch (const std::exception& e) {  // a broken contract: report it, keep the data
+    Fail(s, e.what());
+  }
+  if (s.frames.images[0].empty()) s.frames = frames_;
+  Publish(std::move(s));
+  return found;
+}
+
+bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   auto t0 = Clock::now();
   const TeacherReply reply = teacher_.Move({0, target_, kShowPrompt});
   s.timings.push_back({"teacher", Ms(t0), true});
   if (!reply.ok) {
     Fail(s, "the teacher could not move the object: " + reply.error);
-    s.frames = frames_;
-    Publish(std::move(s));
     return false;
   }
   const cv::Mat before_left = frames_.images[Index(CameraId::kPeripheralLeft)].clone();
   const JointState before_joints = frames_.joints;
-  if (!GrabInto(&frames_, "grab", s)) {
-    Publish(std::move(s));
-    return false;
-  }
+  if (!GrabInto(&frames_, "grab", s)) return false;
   s.frames = frames_;
+  double posture_change = 0;
+  for (size_t j = 0; j < before_joints.size(); ++j)
+    posture_change = std::max(posture_change, std::abs(before_joints[j] - frames_.joints[j]));
   if (before_left.empty() || before_left.size() != frames_.images[Index(CameraId::kPeripheralLeft)].size() ||
-      before_joints != frames_.joints) {
-    throw std::logic_error("learning: FindByMotion needs the view before the move, in the same posture");
+      before_left.type() != frames_.images[Index(CameraId::kPeripheralLeft)].type() ||
+      posture_change > options_.max_posture_change) {
+    Fail(s, "the view before the teacher's move cannot be compared with the view after it (the head moved by up to " +
+                std::to_string(posture_change) + " rad, or the images differ in size)");
+    return false;
   }
   t0 = Clock::now();
   const auto& images = frames_.images;
@@ -334,16 +347,17 @@ bool LearningSession::FindByMotion() {
   hypotheses_ = std::move(p.hypotheses.hypotheses);
   if (!where) {
     // The scene is the new one now; the hypotheses are those formed in it.
-    if (!hypotheses_.empty()) {
-      chosen_ = hypotheses_.front().id;
-      target_ = hypotheses_.front().centroid;
+    if (hypotheses_.empty()) {
+      Fail(s, "nothing that moved was seen, and the new view has no object hypotheses");
+      return false;
     }
+    chosen_ = hypotheses_.front().id;
+    target_ = hypotheses_.front().centroid;
     s.message = !region.found ? "nothing that moved was seen (" + std::to_string(region.changed_pixels) +
                                     " changed pixels, no region of " + std::to_string(options_.change.min_area) + ")"
                               : "what moved could not be placed (no table seen, and " + std::to_string(best.size()) +
                                     " points where the image changed)";
     s.peripheral = MakeView(start_peripheral_, {});
-    Publish(std::move(s));
     return false;
   }
   std::sort(best.begin(), best.end());
@@ -362,7 +376,6 @@ bool LearningSession::FindByMotion() {
                 "(%.2f, %.2f, %.2f) chosen",
                 moved.id, region.area, moved.points.size(), where->x(), where->y(), where->z());
   s.message = text;
-  Publish(std::move(s));
   return true;
 }
 

@@ -85,6 +85,9 @@ struct LearningOptions {
   /// table to place it on, the changed points' centroid when there are at least `min_moved_points`.
   ChangeOptions change;
   int min_moved_points = 3;
+  /// Radians: FindByMotion compares the two views only when no joint moved more than this
+  /// between them (a real head's encoders jitter a little).
+  double max_posture_change = 1e-3;
   HueOptions hue;  ///< the learned views' hue histograms
   /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
   /// of the peripheral hypothesis's points (the whole foveal view, as validation uses, holds the
@@ -195,6 +198,7 @@ class LearningSession {
   void StepLook(LearningSnapshot& s);
   void StepMove(LearningSnapshot& s);
   void StepValidate(LearningSnapshot& s);
+  bool StepFindByMotion(LearningSnapshot& s);
   void Publish(LearningSnapshot s);
   void Fail(LearningSnapshot& s, const std::string& error);
   FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;

@@ -138,5 +138,46 @@ TEST(ShowingObjects, NothingMovedIsNothingFound) {
   EXPECT_FALSE(session.FindByMotion());
 }
 
+TEST(ShowingObjects, ATeacherWhoCannotMoveOrAHeadThatMovedStopsWithTheReason) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  LoadedScene scene = RandomScene(setup.base, setup.library, 631);
+  SceneRenderer renderer(scene, setup.head);
+  {
+    SimHead actuator(setup.head.model, setup.base.joints);
+    SimCameras cameras(renderer, actuator);
+    struct Stuck : Teacher {
+      TeacherReply Move(const TeacherRequest&) override { return {false, "the object is glued down", ""}; }
+    } stuck;
+    LearningSession session(setup.head, actuator, cameras, stuck, {});
+    ASSERT_EQ(session.Step()->step, LearningStep::kHypotheses);
+    EXPECT_FALSE(session.FindByMotion());
+    EXPECT_EQ(session.Snapshot()->step, LearningStep::kFailed);
+    EXPECT_NE(session.Snapshot()->error.find("glued down"), std::string::npos) << session.Snapshot()->error;
+  }
+  {
+    // Cameras whose joint state after the first grab is off by 0.01 rad: the views cannot be compared.
+    SimHead actuator(setup.head.model, setup.base.joints);
+    SimCameras inner(renderer, actuator);
+    struct Jittering : FrameSource {
+      FrameSource& inner;
+      int grabs = 0;
+      explicit Jittering(FrameSource& f) : inner(f) {}
+      FrameResult Grab() override {
+        FrameResult r = inner.Grab();
+        if (grabs++ > 0) r.frames.joints[0] += 0.01;
+        return r;
+      }
+    } cameras(inner);
+    SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[0].name, 1);
+    LearningSession session(setup.head, actuator, cameras, teacher, {});
+    ASSERT_EQ(session.Step()->step, LearningStep::kHypotheses);
+    EXPECT_FALSE(session.FindByMotion());
+    EXPECT_EQ(session.Snapshot()->step, LearningStep::kFailed);
+    EXPECT_NE(session.Snapshot()->error.find("cannot be compared"), std::string::npos) << session.Snapshot()->error;
+  }
+}
+
 }  // namespace
 }  // namespace saccade::sim
