@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <random>
 #include <stdexcept>
@@ -194,15 +193,15 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
       } else if (learned.error.empty()) {
         learned.error = "no move was validated (the last: " + last_failure + ")";
       }
-      char line[300];
-      std::snprintf(line, sizeof line, "learn  set %zu/%zu  %-28s %s", set + 1, sets, learned.object.c_str(),
-                    learned.error.empty()
-                        ? (std::to_string(learned.validated_moves) + " of " + std::to_string(learned.moves) +
-                           " moves validated; features " + std::to_string(learned.features[0]) + " / " +
-                           std::to_string(learned.features[1]) + " / " + std::to_string(learned.features[2]))
-                              .c_str()
-                        : ("not learned: " + learned.error).c_str());
-      if (learned.shown) std::strncat(line, "  (shown by a move)", sizeof line - std::strlen(line) - 1);
+      char head_text[120];
+      std::snprintf(head_text, sizeof head_text, "learn  set %zu/%zu  %-28s ", set + 1, sets, learned.object.c_str());
+      std::string line = head_text;
+      if (learned.shown) line += "(shown by a move) ";
+      line += learned.error.empty()
+                  ? std::to_string(learned.validated_moves) + " of " + std::to_string(learned.moves) +
+                        " moves validated; features " + std::to_string(learned.features[0]) + " / " +
+                        std::to_string(learned.features[1]) + " / " + std::to_string(learned.features[2])
+                  : "not learned: " + learned.error;
       say(line);
       result.learned.push_back(learned);
     }
