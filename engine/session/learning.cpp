@@ -312,9 +312,10 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   }
   t0 = Clock::now();
   const auto& images = frames_.images;
+  const StereoGeometry peripheral = HeadStereo(head_, frames_.joints, false);
   PeripheralPerception p =
       PerceivePeripheral(images[Index(CameraId::kPeripheralLeft)], images[Index(CameraId::kPeripheralRight)],
-                         HeadStereo(head_, frames_.joints, false), options_.perception);
+                         peripheral, options_.perception);
   FeatureCloud after = FeatureCloud::FromStereo(p.cloud);
   // What changed in the left image (the head has not moved): the region the object left and
   // the one it went to. The hypothesis: the points there above the table; it stands where the
@@ -336,7 +337,7 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   }
   std::optional<Eigen::Vector3d> where;
   if (p.hypotheses.table.found) {
-    where = RegionOnTable(region, HeadStereo(head_, frames_.joints, false), p.hypotheses.table.plane);
+    where = RegionOnTable(region, peripheral, p.hypotheses.table.plane);
   } else if (static_cast<int>(best.size()) >= options_.min_moved_points) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (int i : best) c += after.world[static_cast<size_t>(i)];
