@@ -246,6 +246,9 @@ RecognitionAnswer RecognitionIndex::Search(const Sparse& bof, bool has_bof, cons
                                            const RecognitionOptions& options) const {
   RecognitionAnswer answer;
   if (entries_.empty()) return answer;
+  // A query without words and without colour (a view with no features) has nothing to be
+  // recognised by: no answer, rather than the first of the views it is equally far from.
+  if (bof.empty() && (hue.empty() || AllZero(hue))) return answer;
   const size_t n = entries_.size();
   // Bag of features: shared words only (see the header).
   const bool query_bof = has_bof && !bof.empty() && !postings_.empty();

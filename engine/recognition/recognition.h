@@ -117,7 +117,7 @@ struct ObjectMatch {
 };
 
 struct RecognitionAnswer {
-  int64_t object = -1;  ///< the answer; -1 when unknown or when the database is empty
+  int64_t object = -1;  ///< the answer; -1 when unknown, the database is empty or the query holds nothing
   bool unknown = false;
   double distance = 0;               ///< to the nearest view
   std::vector<ObjectMatch> nearest;  ///< the nearest objects, nearest first

@@ -145,6 +145,24 @@ TEST(RecognitionIndex, KNearestViewsVoteForTheirObject) {
   EXPECT_EQ(a.nearest.front().object, 7);  // the nearest object is still listed first
 }
 
+TEST(RecognitionIndex, AQueryWithNothingInItHasNoAnswer) {
+  // A view without features: no words, a hue histogram of zeros. It is as far from every view,
+  // and naming the first of them would be a guess.
+  RecognitionIndex index;
+  index.Add(7, 0, 0, Appearance{{0.f, 1.f}, {0.5f, 0.5f}, 0});
+  index.Add(8, 1, 1, Appearance{{1.f, 0.f}, {0.2f, 0.8f}, 0});
+  const RecognitionOptions o;
+  for (const Appearance& empty : {Appearance{{0.f, 0.f}, {0.f, 0.f}, 0}, Appearance{{}, {}, 0}}) {
+    const RecognitionAnswer a = index.Recognise(empty, o);
+    EXPECT_EQ(a.object, -1);
+    EXPECT_FALSE(a.unknown);
+    EXPECT_TRUE(a.nearest.empty());
+  }
+  // Colour alone, or words alone, still answer.
+  EXPECT_EQ(index.Recognise(Appearance{{0.f, 0.f}, {0.2f, 0.8f}, 0}, o).object, 8);
+  EXPECT_EQ(index.Recognise(Appearance{{0.f, 1.f}, {0.f, 0.f}, 0}, o).object, 7);
+}
+
 TEST(RecognitionIndex, UnknownThresholdIsTheQuantileOfLeaveOneOutDistances) {
   RecognitionIndex index;
   // Object 0: three views from different groups with known pairwise distances on the hue alone.
