@@ -1,6 +1,7 @@
 #include "engine/hypotheses/change.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -12,7 +13,7 @@ void ChangeOptions::Check() const {
   if (min_area < 1) throw std::invalid_argument("change: min_area must be >= 1");
 }
 
-ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
+std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
   options.Check();
   if (before.empty() || after.empty()) throw std::invalid_argument("change: an empty image");
   if (before.size() != after.size() || before.type() != after.type())
@@ -30,32 +31,47 @@ ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const C
   if (options.opening > 1)
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, {options.opening, options.opening}));
-  ChangedRegion out;
-  out.changed_pixels = cv::countNonZero(mask);
+  const int changed = cv::countNonZero(mask);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = 0;
-  for (int k = 1; k < n; ++k) {
-    if (stats.at<int>(k, cv::CC_STAT_AREA) > (best ? stats.at<int>(best, cv::CC_STAT_AREA) : 0)) best = k;
-  }
-  if (best == 0 || stats.at<int>(best, cv::CC_STAT_AREA) < options.min_area) return out;
-  out.found = true;
-  out.area = stats.at<int>(best, cv::CC_STAT_AREA);
-  out.box = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                     stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
-  out.mask = labels == best;
-  out.centroid = {static_cast<float>(centroids.at<double>(best, 0)), static_cast<float>(centroids.at<double>(best, 1))};
-  const int bottom = out.box.y + out.box.height - 1;
-  double sum = 0;
-  int count = 0;
-  for (int x = out.box.x; x < out.box.x + out.box.width; ++x) {
-    if (labels.at<int>(bottom, x) == best) {
-      sum += x;
-      ++count;
+  std::vector<int> order;
+  for (int k = 1; k < n; ++k)
+    if (stats.at<int>(k, cv::CC_STAT_AREA) >= options.min_area) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) {
+    return stats.at<int>(x, cv::CC_STAT_AREA) > stats.at<int>(y, cv::CC_STAT_AREA);
+  });
+  std::vector<ChangedRegion> out;
+  for (int k : order) {
+    ChangedRegion r;
+    r.found = true;
+    r.changed_pixels = changed;
+    r.area = stats.at<int>(k, cv::CC_STAT_AREA);
+    r.box = cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                     stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+    r.mask = labels == k;
+    r.centroid = {static_cast<float>(centroids.at<double>(k, 0)), static_cast<float>(centroids.at<double>(k, 1))};
+    const int bottom = r.box.y + r.box.height - 1;
+    double sum = 0;
+    int count = 0;
+    for (int x = r.box.x; x < r.box.x + r.box.width; ++x) {
+      if (labels.at<int>(bottom, x) == k) {
+        sum += x;
+        ++count;
+      }
     }
+    r.foot = {static_cast<float>(sum / std::max(count, 1)), static_cast<float>(bottom)};
+    out.push_back(std::move(r));
   }
-  out.foot = {static_cast<float>(sum / std::max(count, 1)), static_cast<float>(bottom)};
+  if (out.empty()) {
+    ChangedRegion none;
+    none.changed_pixels = changed;
+    out.push_back(std::move(none));
+  }
   return out;
+}
+
+ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
+  return ChangedRegions(before, after, options).front();
 }
 
 std::optional<Eigen::Vector3d> RegionOnTable(const ChangedRegion& region, const StereoGeometry& geometry,

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "engine/geometry/stereo.h"
 #include "engine/hypotheses/surfaces.h"
@@ -36,8 +37,14 @@ struct ChangedRegion {
   cv::Point2f foot;        ///< the region's lowest point (mean column of its lowest row)
 };
 
-/// The largest changed region between `before` and `after` (BGR or grey, same size and type).
-/// Throws std::invalid_argument for empty images or different sizes or types.
+/// The changed regions between `before` and `after` (BGR or grey, same size and type), each of
+/// at least `min_area` pixels, largest first; when there is none, one region with `found` false
+/// (and the changed pixels counted). An object moved further than its own size leaves two: the
+/// place it left and the one it went to. Throws std::invalid_argument for empty images or
+/// different sizes or types.
+std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
+
+/// The largest of them (ChangedRegions(...).front()).
 ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
 
 /// Where the region stands (world frame), seen by the left camera of `geometry`, on the table

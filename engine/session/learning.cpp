@@ -181,6 +181,7 @@ void LearningOptions::Check() const {
   change.Check();
   if (min_moved_points < 1) throw std::invalid_argument("learning: min_moved_points must be >= 1");
   if (!(max_posture_change >= 0)) throw std::invalid_argument("learning: max_posture_change must be >= 0");
+  if (!(lost_change_margin >= 0)) throw std::invalid_argument("learning: lost_change_margin must be >= 0");
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -346,6 +347,8 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   s.timings.push_back({"peripheral hypotheses and changes", Ms(t0), false});
   start_peripheral_ = std::move(after);
   hypotheses_ = std::move(p.hypotheses.hypotheses);
+  table_.reset();
+  if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
   if (!where) {
     // The scene is the new one now; the hypotheses are those formed in it.
     if (hypotheses_.empty()) {
@@ -422,6 +425,8 @@ void LearningSession::StepStart(LearningSnapshot& s) {
                          HeadStereo(head_, frames_.joints, false), options_.perception);
   start_peripheral_ = FeatureCloud::FromStereo(p.cloud);
   hypotheses_ = p.hypotheses.hypotheses;
+  table_.reset();
+  if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
   s.timings.push_back({"peripheral hypotheses", Ms(t0), false});
   if (hypotheses_.empty()) {
     Fail(s, "no object hypotheses in the peripheral view");
@@ -520,6 +525,9 @@ void LearningSession::StepMove(LearningSnapshot& s) {
     Fail(s, "the teacher could not move the object: " + reply.error);
     return;
   }
+  // The view before the move (same posture), to see where the object went if it is not tracked.
+  const cv::Mat before_left = frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))];
+  const JointState before_joints = frames_.joints;
   if (!GrabInto(&frames_, "grab", s)) return;
   moved_frames_ = frames_;
   peripheral_after_computed_ = false;
@@ -551,6 +559,17 @@ void LearningSession::StepMove(LearningSnapshot& s) {
       motion_source_ = "peripheral";
     }
   }
+  std::string lost;  // why the object was not found by what changed either
+  if (motion_source_.empty() && options_.find_lost_by_change) {
+    t0 = Clock::now();
+    const std::optional<Eigen::Vector3d> went = WhereItWent(before_left, before_joints, &lost);
+    s.timings.push_back({"change", Ms(t0), false});
+    if (went) {
+      // Only where it went: the foveal validation after the saccade finds the motion.
+      motion_ = Isometry3d(Eigen::Translation3d(*went - target_));
+      motion_source_ = "change";
+    }
+  }
   if (motion_source_.empty()) {
     // Nothing moved, or the object was lost: not validated; the clouds before the move stay the
     // reference for the next one.
@@ -558,7 +577,7 @@ void LearningSession::StepMove(LearningSnapshot& s) {
     step_ = moves_ >= options_.pushes ? LearningStep::kDone : LearningStep::kReady;
     s.message = "move " + std::to_string(moves_) +
                 " not validated: the object's motion was not found (foveal: " + tracking.reason +
-                "; peripheral: " + peripheral_report_->reason + ")";
+                "; peripheral: " + peripheral_report_->reason + (lost.empty() ? "" : "; " + lost) + ")";
     s.peripheral = MakeView(peripheral_before_, peripheral_hypothesis_);
     s.foveal = MakeView(foveal_before_, foveal_hypothesis_);
     return;
@@ -567,9 +586,75 @@ void LearningSession::StepMove(LearningSnapshot& s) {
   s.foveal = MakeView(foveal_same, {}, &tracking);
   if (peripheral_after_computed_) s.peripheral = MakeView(peripheral_after_, {}, &*peripheral_report_);
   char text[200];
-  std::snprintf(text, sizeof(text), "move %d: the object moved %.1f cm (found in the %s view); looking at it again",
-                moves_, 100 * (motion_ * target_ - target_).norm(), motion_source_.c_str());
+  if (motion_source_ == "change")
+    std::snprintf(text, sizeof(text),
+                  "move %d: the object was not tracked; the image changed %.1f cm from where it stood; looking there",
+                  moves_, 100 * (motion_ * target_ - target_).norm());
+  else
+    std::snprintf(text, sizeof(text), "move %d: the object moved %.1f cm (found in the %s view); looking at it again",
+                  moves_, 100 * (motion_ * target_ - target_).norm(), motion_source_.c_str());
   s.message = text;
+}
+
+std::optional<Eigen::Vector3d> LearningSession::WhereItWent(const cv::Mat& before_left, const JointState& before_joints,
+                                                            std::string* why) const {
+  const cv::Mat& after_left = frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))];
+  double posture_change = 0;
+  for (size_t j = 0; j < before_joints.size() && j < frames_.joints.size(); ++j)
+    posture_change = std::max(posture_change, std::abs(before_joints[j] - frames_.joints[j]));
+  if (before_left.empty() || before_left.size() != after_left.size() || before_left.type() != after_left.type() ||
+      posture_change > options_.max_posture_change) {
+    *why = "the views before and after the move cannot be compared";
+    return std::nullopt;
+  }
+  const std::vector<ChangedRegion> regions = ChangedRegions(before_left, after_left, options_.change);
+  if (!regions.front().found) {
+    *why = "nothing changed in the image (" + std::to_string(regions.front().changed_pixels) + " changed pixels)";
+    return std::nullopt;
+  }
+  const StereoGeometry peripheral = HeadStereo(head_, frames_.joints, false);
+  auto place = [&](const ChangedRegion& region) -> std::optional<Eigen::Vector3d> {
+    if (table_) return RegionOnTable(region, peripheral, *table_);
+    if (!peripheral_after_computed_) return std::nullopt;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < peripheral_after_.size(); ++i) {
+      const int u = static_cast<int>(std::lround(peripheral_after_.image[i].x)),
+                v = static_cast<int>(std::lround(peripheral_after_.image[i].y));
+      if (u < 0 || v < 0 || u >= region.mask.cols || v >= region.mask.rows || !region.mask.at<uchar>(v, u)) continue;
+      c += peripheral_after_.world[i];
+      ++n;
+    }
+    if (n < options_.min_moved_points) return std::nullopt;
+    return c / n;
+  };
+  // Where the object stood, in the image: a region that reaches it holds the place it left (and,
+  // after a short move, the place it went to as well); a region away from it, within the largest
+  // motion validation accepts, is where it went after a long one.
+  const auto stood = peripheral.left.Project(peripheral.world_from_left.inverse() * target_);
+  const double m = options_.lost_change_margin;
+  auto reaches = [&](const ChangedRegion& r) {
+    return stood && stood->x() >= r.box.x - m && stood->y() >= r.box.y - m && stood->x() <= r.box.x + r.box.width + m &&
+           stood->y() <= r.box.y + r.box.height + m;
+  };
+  std::optional<Eigen::Vector3d> left_from, went_to;
+  for (const ChangedRegion& r : regions) {  // largest first
+    const std::optional<Eigen::Vector3d> at = place(r);
+    if (!at || (*at - target_).norm() > options_.validation.max_motion) continue;
+    if (reaches(r)) {
+      if (!left_from) left_from = at;
+    } else if (!went_to) {
+      went_to = at;
+    }
+  }
+  if (!left_from && !went_to) {
+    *why = "no change in the image near where the object stood could be placed";
+    return std::nullopt;
+  }
+  // A change away from the object's place only counts when the object's place changed too.
+  std::optional<Eigen::Vector3d> where = left_from && went_to ? went_to : left_from;
+  if (!where) *why = "the image changed away from where the object stood, not where it stood";
+  return where;
 }
 
 void LearningSession::StepValidate(LearningSnapshot& s) {
@@ -587,6 +672,9 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   const Isometry3d after_from_before = world_from_fovea.inverse() * world_from_fovea_before_;
   const ValidationOptions& v = options_.validation;
   Isometry3d motion = motion_;
+  // After a move that was not tracked, motion_ only says where the object went (see StepMove):
+  // unless the foveal RBMF finds the motion, nothing is carried by it.
+  bool guessed = motion_source_ == "change";
   std::optional<ValidationReport> rbmf, sff;
   // Both filters match all the features before the move to those after it: once.
   auto t1 = Clock::now();
@@ -597,7 +685,10 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     const auto t0 = Clock::now();
     rbmf = ValidateHypothesis(foveal_before_, foveal_hypothesis_, foveal_after, ValidationFilter::kRigidBodyMotion,
                               after_from_before, v, &matches);
-    if (rbmf->validated) motion = rbmf->motion;
+    if (rbmf->validated) {
+      motion = rbmf->motion;
+      guessed = false;
+    }
     s.timings.push_back({"foveal RBMF", Ms(t0), false});
   }
   if (options_.foveal_sff) {
@@ -614,7 +705,8 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   // object's motion.
   std::optional<std::vector<FeatureMatch>> carried;
   auto Carried = [&]() -> const std::vector<FeatureMatch>& {
-    if (!carried) carried = MatchGuided(foveal_before_, {}, foveal_after, motion, v.guided);
+    if (!carried)
+      carried = guessed ? std::vector<FeatureMatch>{} : MatchGuided(foveal_before_, {}, foveal_after, motion, v.guided);
     return *carried;
   };
   const cv::Mat& foveal_image = frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
@@ -662,7 +754,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
         ValidateHypothesis(peripheral_before_, peripheral_hypothesis_, peripheral_after_,
                            ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), PeripheralValidation());
   }
-  if (!peripheral_report_->validated && options_.peripheral_under_foveal_motion) {
+  if (!peripheral_report_->validated && options_.peripheral_under_foveal_motion && !guessed) {
     peripheral_report_ = ValidateUnderMotion(peripheral_before_, peripheral_hypothesis_, peripheral_after_, motion, v);
   }
   const ValidationReport& peripheral = *peripheral_report_;
@@ -676,7 +768,9 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
              object_from_world_after, moves_);
     hypothesis = Union(hypothesis, Union(AfterPoints(peripheral.confirmed), AfterPoints(peripheral.candidates)));
   } else {
-    prep.Reindex(MatchGuided(peripheral_before_, prep.TrackedPoints(), peripheral_after_, motion, options_.transfer));
+    prep.Reindex(
+        guessed ? std::vector<FeatureMatch>{}
+                : MatchGuided(peripheral_before_, prep.TrackedPoints(), peripheral_after_, motion, options_.transfer));
   }
   peripheral_hypothesis_ = hypothesis;
   {

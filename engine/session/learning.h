@@ -14,8 +14,13 @@
 //   kReady --Step--> kTracked         the teacher moves it; in the same posture the peripheral
 //                                     RBMF validates the hypothesis and, while the object is
 //                                     still in the foveal view, the foveal RBMF finds its motion
-//                                     more precisely (the object's tracking); a move in which
-//                                     nothing moved returns to kReady, not validated
+//                                     more precisely (the object's tracking); when neither
+//                                     finds it (it left the foveal view, or has few features),
+//                                     the left peripheral image's change around where it stood
+//                                     (engine/hypotheses/change.h) says where it went, and the
+//                                     saccade goes there (the motion is then only a guess: the
+//                                     foveal validation must find it); a move in which nothing
+//                                     moved returns to kReady, not validated
 //   kTracked --Step--> kReady|kDone   saccade to where the object went; foveal validation (RBMF,
 //                                     SFF or both); the confirmed features are accumulated for
 //                                     each representation (peripheral, foveal RBMF, foveal SFF)
@@ -88,6 +93,11 @@ struct LearningOptions {
   /// Radians: FindByMotion compares the two views only when no joint moved more than this
   /// between them (a real head's encoders jitter a little).
   double max_posture_change = 1e-3;
+  /// A move whose motion neither the foveal nor the peripheral tracking found: the object is
+  /// looked for where the left peripheral image changed (a region that reaches within this many
+  /// pixels of where the object stood); false: the move is not validated and the head stays.
+  bool find_lost_by_change = true;
+  double lost_change_margin = 20;
   HueOptions hue;  ///< the learned views' hue histograms
   /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
   /// of the peripheral hypothesis's points (the whole foveal view, as validation uses, holds the
@@ -199,6 +209,8 @@ class LearningSession {
   void StepMove(LearningSnapshot& s);
   void StepValidate(LearningSnapshot& s);
   bool StepFindByMotion(LearningSnapshot& s);
+  std::optional<Eigen::Vector3d> WhereItWent(const cv::Mat& before_left, const JointState& before_joints,
+                                             std::string* why) const;
   void Publish(LearningSnapshot s);
   void Fail(LearningSnapshot& s, const std::string& error);
   FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;
@@ -230,6 +242,7 @@ class LearningSession {
   std::vector<int> foveal_candidates_;          // RBMF candidates, in the current foveal cloud
   std::optional<ValidationReport> peripheral_report_, tracking_report_;
   std::string motion_source_;
+  std::optional<PlaneModel> table_;  // the table seen in the last peripheral perception (world)
 
   mutable std::mutex mutex_;
   std::shared_ptr<const LearningSnapshot> snapshot_;

@@ -242,9 +242,13 @@ TEST(LearningOnSimulatedYcbScenes, AMoveInWhichNothingMovedIsNotValidated) {
   }
 }
 
-TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePeripheralView) {
+TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePeripheralViewOrByTheChange) {
   // Moves of 25-30 cm take the object out of the foveal images (about 40 cm wide at 1 m): its
-  // motion can only come from the peripheral view, and the head must find it there again.
+  // motion can only come from the peripheral view, and the head must find it there again. Where
+  // the peripheral view does not find it either, the object is looked for where the left
+  // peripheral image changed (away from where it stood), and the foveal validation after the
+  // saccade finds the motion. Each move is made again without that: then it is not tracked, and
+  // the head stays where the object was.
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
@@ -253,51 +257,75 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
   far.max_shift = 0.30;
   far.max_rotation = 0.1;
   int moves = 0, found_peripheral = 0, found_foveal = 0, refound = 0;
-  double worst_error = 0;
+  int by_change = 0, refound_by_change = 0, validated_by_change = 0;
+  double worst_error = 0, worst_change_error = 0;
   for (uint64_t seed = 410; seed < 418; ++seed) {
-    SceneSession sim(setup, seed);
-    SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", seed, far);
-    LearningOptions options;
-    options.pushes = 1;
-    options.validation.max_motion = 0.4;
-    LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
-    auto s = session.Step();
-    const auto [chosen, object] = sim.ObjectHypothesis(*s);
-    if (chosen < 0) continue;
-    teacher.SetObject(sim.scene.scene.objects[object - 2].name);
-    ASSERT_TRUE(session.Choose(chosen));
-    s = session.Step();
-    if (s->step != LearningStep::kReady) continue;  // not reachable
-    const Eigen::Vector3d target = s->target;
-    s = session.Step();                     // the move
-    if (teacher.Moves().empty()) continue;  // no room for such a move
-    ++moves;
-    if (s->step != LearningStep::kTracked) continue;
-    found_peripheral += s->motion_source == "peripheral";
-    found_foveal += s->motion_source == "foveal";
-    // Where the session thinks the object went, against where the teacher put it.
-    const TeacherMove& move = teacher.Moves().back();
-    const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
-    const std::string source = s->motion_source;
-    s = session.Step();  // the saccade to it
-    const Eigen::Vector2d found = (s->target - target).head<2>();
-    if (source == "peripheral") worst_error = std::max(worst_error, (found - truth).norm());
-    const cv::Mat& ids = sim.cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
-    refound += test::IdAt(ids, ids.cols / 2.0, ids.rows / 2.0) == object;
-    std::printf("[ far move ] scene %d: moved %.0f cm, found in the %s view, target off by %.1f cm\n",
-                static_cast<int>(seed), 100 * move.Shift(), source.c_str(), 100 * (found - truth).norm());
+    std::string source;  // with the change
+    for (const bool find_lost : {true, false}) {
+      SceneSession sim(setup, seed);
+      SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", seed, far);
+      LearningOptions options;
+      options.pushes = 1;
+      options.validation.max_motion = 0.4;
+      options.find_lost_by_change = find_lost;
+      LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
+      auto s = session.Step();
+      const auto [chosen, object] = sim.ObjectHypothesis(*s);
+      if (chosen < 0) break;
+      teacher.SetObject(sim.scene.scene.objects[object - 2].name);
+      ASSERT_TRUE(session.Choose(chosen));
+      s = session.Step();
+      if (s->step != LearningStep::kReady) break;  // not reachable
+      const Eigen::Vector3d target = s->target;
+      s = session.Step();                  // the move
+      if (teacher.Moves().empty()) break;  // no room for such a move
+      if (!find_lost) {
+        // The same move without the change: tracked exactly when a view tracked it before.
+        EXPECT_EQ(s->step == LearningStep::kTracked, source == "foveal" || source == "peripheral")
+            << "scene " << seed << ": " << s->message;
+        continue;
+      }
+      ++moves;
+      if (s->step != LearningStep::kTracked) continue;
+      source = s->motion_source;
+      found_peripheral += source == "peripheral";
+      found_foveal += source == "foveal";
+      by_change += source == "change";
+      // Where the session thinks the object went, against where the teacher put it.
+      const TeacherMove& move = teacher.Moves().back();
+      const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
+      s = session.Step();  // the saccade to it, and the foveal validation
+      const double error = ((s->target - target).head<2>() - truth).norm();
+      double& worst = source == "change" ? worst_change_error : worst_error;
+      worst = std::max(worst, error);
+      const cv::Mat& ids = sim.cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
+      const bool centred = test::IdAt(ids, ids.cols / 2.0, ids.rows / 2.0) == object;
+      refound += centred && source != "change";
+      refound_by_change += centred && source == "change";
+      validated_by_change += source == "change" && s->validated_moves == 1;
+      std::printf("[ far move ] scene %d: moved %.0f cm, found in the %s view, target off by %.1f cm; %s\n",
+                  static_cast<int>(seed), 100 * move.Shift(), source.c_str(), 100 * error, s->message.c_str());
+    }
   }
   std::printf(
-      "[ measured ] %d far moves: motion found in the peripheral view %d, foveal %d; object at the foveal "
-      "centre again %d\n",
-      moves, found_peripheral, found_foveal, refound);
-  // Reached: 3 of 8. The peripheral hypotheses have 6-30 features, and the descriptors of a
-  // 50-pixel object change with the background behind it when it moves this far, so that most of
-  // them match nothing after the move; this floor guards what is reached.
+      "[ measured ] %d far moves: motion found in the peripheral view %d, foveal %d, object at the foveal "
+      "centre again %d; not tracked but looked for where the image changed %d, object at the foveal centre %d, "
+      "validated %d\n",
+      moves, found_peripheral, found_foveal, refound, by_change, refound_by_change, validated_by_change);
+  // Reached: 3 of 8 tracked by the peripheral view. Its hypotheses have 6-30 features, and the
+  // descriptors of a 50-pixel object change with the background behind it when it moves this far,
+  // so that most of them match nothing after the move. The other 5 were looked for where the image
+  // changed: all 5 at the foveal centre, 4 validated; the displacement so guessed was 1-17 cm
+  // off (the region's centroid on the object's face, or on the place it left and went to when
+  // the two touch). These floors guard what is reached.
   EXPECT_GE(moves, 5);
   EXPECT_GE(found_peripheral, 3);
   EXPECT_GE(refound, found_peripheral);
   EXPECT_LT(worst_error, 0.03) << "metres: the object's displacement as the peripheral view estimated it";
+  EXPECT_GE(found_peripheral + found_foveal + by_change, moves - 1);
+  EXPECT_EQ(refound_by_change, by_change);
+  EXPECT_GE(validated_by_change, by_change - 1);
+  EXPECT_LT(worst_change_error, 0.2) << "metres: the displacement guessed from the change against the true one";
 }
 
 /// Cameras that disappear after a number of grabs.

@@ -59,6 +59,31 @@ TEST(Change, FindsTheRegionATexturedObjectLeftAndWentTo) {
   EXPECT_EQ(cv::countNonZero(r.mask), r.area);
 }
 
+TEST(Change, AnObjectMovedFurtherThanItsSizeLeavesTwoRegionsLargestFirst) {
+  const cv::Size size(640, 480);
+  const cv::Mat background = Noise(size, 1, 60, 200);
+  // Dark and bright objects: every pixel of theirs differs from the background's (60..200).
+  const cv::Mat small(50, 40, CV_8UC3, cv::Scalar(20, 20, 20)), large(90, 70, CV_8UC3, cv::Scalar(250, 250, 250));
+  // The small object left (100, 100); the large one, moved the other way, is not in the first view.
+  cv::Mat before = View(background, small, 100, 100, 3);
+  cv::Mat after = View(background, large, 400, 250, 4);
+  const std::vector<ChangedRegion> regions = ChangedRegions(before, after, {});
+  ASSERT_EQ(regions.size(), 2u);
+  EXPECT_TRUE(regions[0].found && regions[1].found);
+  EXPECT_GT(regions[0].area, regions[1].area);
+  EXPECT_NEAR(regions[0].box.x, 400, 2);
+  EXPECT_NEAR(regions[0].box.y, 250, 2);
+  EXPECT_NEAR(regions[1].box.x, 100, 2);
+  EXPECT_NEAR(regions[1].box.y, 100, 2);
+  EXPECT_EQ(regions[0].changed_pixels, regions[1].changed_pixels);
+  EXPECT_EQ(cv::countNonZero(regions[0].mask & regions[1].mask), 0);
+  EXPECT_EQ(LargestChange(before, after, {}).box, regions[0].box);
+  // Nothing changed: one region, not found.
+  const std::vector<ChangedRegion> none = ChangedRegions(before, View(background, small, 100, 100, 9), {});
+  ASSERT_EQ(none.size(), 1u);
+  EXPECT_FALSE(none[0].found);
+}
+
 TEST(Change, APlainObjectGivesTheCrescentsBesideIt) {
   // The part of a plain object that overlaps its old place looks the same before and after; what
   // changed is beside it, and the largest changed region is one of those parts.
