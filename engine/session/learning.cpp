@@ -178,6 +178,9 @@ void LearningOptions::Check() const {
   hue.Check();
   if (recogniser) recogniser->options.Check();
   if (!(recognition_radius > 0)) throw std::invalid_argument("learning: recognition_radius must be > 0");
+  if (recognition_min_points < 1) throw std::invalid_argument("learning: recognition_min_points must be >= 1");
+  if (!(recognition_fixation_radius > 0))
+    throw std::invalid_argument("learning: recognition_fixation_radius must be > 0");
   change.Check();
   if (min_moved_points < 1) throw std::invalid_argument("learning: min_moved_points must be >= 1");
   if (!(max_posture_change >= 0)) throw std::invalid_argument("learning: max_posture_change must be >= 0");
@@ -492,12 +495,31 @@ void LearningSession::StepLook(LearningSnapshot& s) {
                                       options_.transfer_radius);
   s.timings.push_back({"hypothesis transfer", Ms(t0), false});
   world_from_fovea_before_ = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  {
+    // The initial hypothesis in the foveal view, the one recognised.
+    std::vector<int> near = NearPoints(foveal_before_, peripheral_before_, peripheral_hypothesis_,
+                                       Isometry3d::Identity(), options_.recognition_radius);
+    if (static_cast<int>(near.size()) < options_.min_tracked_features) {
+      // Too few points near the peripheral hypothesis (a plain or small object, or one found by
+      // what changed): the points around where the head looks, where the object is; the whole
+      // view (other objects too) only when that is too few as well.
+      // Points of the table are not the object's.
+      near.clear();
+      const double floor = table_ ? table_->offset + options_.perception.hypotheses.table_threshold : 0;
+      for (size_t i = 0; i < foveal_before_.size(); ++i) {
+        const Eigen::Vector3d& x = foveal_before_.world[i];
+        if ((x - target_).norm() > options_.recognition_fixation_radius) continue;
+        if (table_ && table_->normal.dot(x) < floor) continue;
+        near.push_back(static_cast<int>(i));
+      }
+      if (static_cast<int>(near.size()) < options_.recognition_min_points) near = foveal_hypothesis_;
+    }
+    s.recognised = std::move(near);
+  }
   if (options_.recogniser) {
     const auto t1 = Clock::now();
     const Recogniser& rec = *options_.recogniser;
-    std::vector<int> near = NearPoints(foveal_before_, peripheral_before_, peripheral_hypothesis_,
-                                       Isometry3d::Identity(), options_.recognition_radius);
-    if (static_cast<int>(near.size()) < options_.min_tracked_features) near = foveal_hypothesis_;
+    const std::vector<int>& near = s.recognised;
     const Appearance foveal = DescribePoints(
         rec, foveal_before_, near, frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
     const Appearance peripheral =

@@ -101,8 +101,12 @@ struct LearningOptions {
   HueOptions hue;  ///< the learned views' hue histograms
   /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
   /// of the peripheral hypothesis's points (the whole foveal view, as validation uses, holds the
-  /// background too); the whole view when fewer than `min_tracked_features` are that near.
+  /// background too); when fewer than `min_tracked_features` are that near, those within
+  /// `recognition_fixation_radius` of where the head looks and not on the table (at least
+  /// `recognition_min_points` of them); else the whole view.
   double recognition_radius = 0.03;
+  double recognition_fixation_radius = 0.08;
+  int recognition_min_points = 3;
   /// Recognises the initial hypothesis and the object after every move (an answer per
   /// representation in the snapshot); none: no recognition.
   std::shared_ptr<const Recogniser> recogniser;
@@ -170,6 +174,9 @@ struct LearningSnapshot {
   /// With a recogniser: per representation, the answer for the step's view of the object (after
   /// the saccade: the initial hypotheses; after a move: the features tracked on the object).
   std::array<std::optional<RecognitionAnswer>, kNumRepresentations> recognition;
+  /// After the saccade (kReady, no move yet): the foveal points (indices into `foveal`) whose
+  /// appearance is the initial hypothesis that is recognised.
+  std::vector<int> recognised;
   std::vector<StageTime> timings;  ///< of the last step
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };

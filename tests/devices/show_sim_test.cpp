@@ -68,6 +68,7 @@ TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
   const test::YcbScenes setup(ycb);
   const MeshLibrary plain(kPlain);
   int without = 0, found = 0, in_fovea = 0;
+  int recognised_on = 0, recognised_n = 0, view_on = 0, view_n = 0, narrowed = 0;
   for (uint64_t seed = 620; seed < 626; ++seed) {
     LoadedScene scene = RandomScene(setup.base, plain, seed);
     SceneRenderer renderer(scene, setup.head);
@@ -104,15 +105,33 @@ TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
       const cv::Mat fovea = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
       const cv::Mat centre = fovea(cv::Rect(fovea.cols / 4, fovea.rows / 4, fovea.cols / 2, fovea.rows / 2));
       in_fovea += cv::countNonZero(centre == ObjectId(i)) >= 0.02 * centre.total();
+      // The initial hypothesis that is recognised, against the whole foveal view.
+      if (looked->recognised.size() >= looked->foveal.left_px.size()) continue;  // the whole view
+      ++narrowed;
+      const auto on = [&](size_t k) { return test::IdAt(fovea, looked->foveal.left_px[k]) == ObjectId(i); };
+      for (int k : looked->recognised) recognised_on += on(static_cast<size_t>(k));
+      recognised_n += static_cast<int>(looked->recognised.size());
+      for (size_t k = 0; k < looked->foveal.left_px.size(); ++k) view_on += on(k);
+      view_n += static_cast<int>(looked->foveal.left_px.size());
     }
   }
   std::printf(
       "[ measured ] objects without a hypothesis of their own: %d; found by their move: %d; in the foveal "
       "centre after the saccade: %d\n",
       without, found, in_fovea);
+  std::printf(
+      "[ measured ] initial foveal hypothesis narrower than the view for %d of %d: on the object %d of %d points "
+      "(their whole views: %d of %d)\n",
+      narrowed, found, recognised_on, recognised_n, view_on, view_n);
   EXPECT_GE(without, 8) << "the plain objects must lack hypotheses for this test to mean anything";
   EXPECT_GE(found, 0.9 * without);
   EXPECT_GE(in_fovea, 0.9 * found);
+  // Plain objects have few points near their (few) peripheral points. Where at least 3 points
+  // stand above the table around where the head looks (12 of 26), those are the hypothesis: most
+  // of them are the object's (measured 87 %, against 7.5 % of their whole views).
+  EXPECT_GE(narrowed, 10);
+  EXPECT_GT(static_cast<double>(recognised_on) / std::max(1, recognised_n), 0.6);
+  EXPECT_LT(static_cast<double>(view_on) / std::max(1, view_n), 0.3);
 }
 
 TEST(ShowingObjects, NothingMovedIsNothingFound) {
