@@ -96,7 +96,7 @@ json RecognitionJson(const LearningSnapshot& s, const LearningOptions& options) 
     for (const auto& m : answer->nearest)
       nearest.push_back({{"object", options.recogniser->Name(m.object)}, {"distance", m.distance}});
     out[RepresentationName(static_cast<Representation>(r))] = {
-        {"answer", options.recogniser->Name(answer->object)}, {"distance", answer->distance}, {"nearest", nearest}};
+        {"answer", options.recogniser->AnswerName(*answer)}, {"distance", answer->distance}, {"nearest", nearest}};
   }
   return out;
 }
@@ -109,7 +109,7 @@ void PrintRecognition(const LearningSnapshot& s, const LearningOptions& options)
     if (!answer) continue;
     char text[160];
     std::snprintf(text, sizeof text, "%s%s: %s (%.3f)", line.empty() ? "" : ", ",
-                  RepresentationName(static_cast<Representation>(r)), options.recogniser->Name(answer->object).c_str(),
+                  RepresentationName(static_cast<Representation>(r)), options.recogniser->AnswerName(*answer).c_str(),
                   answer->distance);
     line += text;
   }

@@ -284,7 +284,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
                 const auto& a = snap.recognition[static_cast<size_t>(r)];
                 if (!a) continue;
                 ExperimentTrial& t = steps[k][static_cast<size_t>(r)];
-                t.answer = a->unknown ? "unknown" : (a->object < 0 ? "none" : recogniser->Name(a->object));
+                t.answer = recogniser->AnswerName(*a);
                 t.distance = a->distance;
                 t.features = snap.accumulated[static_cast<size_t>(r)];
                 t.correct = t.answer == truth;

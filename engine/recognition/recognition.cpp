@@ -425,4 +425,9 @@ std::string Recogniser::Name(int64_t object) const {
   return it == names.end() ? "object " + std::to_string(object) : it->second;
 }
 
+std::string Recogniser::AnswerName(const RecognitionAnswer& answer) const {
+  if (answer.unknown) return "unknown";
+  return answer.object < 0 ? "none" : Name(answer.object);
+}
+
 }  // namespace saccade

@@ -165,6 +165,9 @@ struct Recogniser {
   /// The answer for `representation` (an empty answer when nothing of it is stored).
   RecognitionAnswer Recognise(const std::string& representation, const Appearance& query) const;
   std::string Name(int64_t object) const;  ///< "unknown" for -1
+  /// The answer's object name; "unknown" when it was rejected, "none" when there was nothing to
+  /// recognise (an empty database or a query without features).
+  std::string AnswerName(const RecognitionAnswer& answer) const;
 };
 
 }  // namespace saccade

@@ -157,6 +157,7 @@ TEST(RecognitionIndex, AQueryWithNothingInItHasNoAnswer) {
     EXPECT_EQ(a.object, -1);
     EXPECT_FALSE(a.unknown);
     EXPECT_TRUE(a.nearest.empty());
+    EXPECT_EQ(Recogniser{}.AnswerName(a), "none");
   }
   // Colour alone, or words alone, still answer.
   EXPECT_EQ(index.Recognise(Appearance{{0.f, 0.f}, {0.2f, 0.8f}, 0}, o).object, 8);
