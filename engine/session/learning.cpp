@@ -501,9 +501,8 @@ void LearningSession::StepLook(LearningSnapshot& s) {
                                        Isometry3d::Identity(), options_.recognition_radius);
     if (static_cast<int>(near.size()) < options_.min_tracked_features) {
       // Too few points near the peripheral hypothesis (a plain or small object, or one found by
-      // what changed): the points around where the head looks, where the object is; the whole
-      // view (other objects too) only when that is too few as well.
-      // Points of the table are not the object's.
+      // what changed): the points around where the head looks, where the object is, that are not
+      // on the table; the whole view (other objects too) only when that is too few as well.
       near.clear();
       const double floor = table_ ? table_->offset + options_.perception.hypotheses.table_threshold : 0;
       for (size_t i = 0; i < foveal_before_.size(); ++i) {
