@@ -64,6 +64,39 @@ Appearance DescribePoints(const Recogniser& recogniser, const FeatureCloud& clou
   return Describe(recogniser.vocabulary, descriptors, std::move(h));
 }
 
+/// The largest joint difference between two states (radians).
+double PostureChange(const JointState& a, const JointState& b) {
+  double change = 0;
+  for (size_t j = 0; j < a.size() && j < b.size(); ++j) change = std::max(change, std::abs(a[j] - b[j]));
+  return change;
+}
+
+bool SameShape(const cv::Mat& a, const cv::Mat& b) {
+  return !a.empty() && a.size() == b.size() && a.type() == b.type();
+}
+
+/// The points of `cloud` whose left image position lies in `mask` (CV_8U, non-zero inside).
+std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask) {
+  std::vector<int> out;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const int u = static_cast<int>(std::lround(cloud.image[i].x)), v = static_cast<int>(std::lround(cloud.image[i].y));
+    if (u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<uchar>(v, u)) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+/// Where a changed region stands: on the table when there is one (RegionOnTable), else the
+/// centroid of `points` of `cloud` when there are at least `min_points`.
+std::optional<Eigen::Vector3d> PlaceChange(const ChangedRegion& region, const StereoGeometry& geometry,
+                                           const std::optional<PlaneModel>& table, const FeatureCloud& cloud,
+                                           const std::vector<int>& points, int min_points) {
+  if (table) return RegionOnTable(region, geometry, *table);
+  if (static_cast<int>(points.size()) < min_points) return std::nullopt;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : points) c += cloud.world[static_cast<size_t>(i)];
+  return Eigen::Vector3d(c / static_cast<double>(points.size()));
+}
+
 std::vector<int> AllPoints(const FeatureCloud& cloud) {
   std::vector<int> out(cloud.size());
   std::iota(out.begin(), out.end(), 0);
@@ -304,11 +337,8 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   const JointState before_joints = frames_.joints;
   if (!GrabInto(&frames_, "grab", s)) return false;
   s.frames = frames_;
-  double posture_change = 0;
-  for (size_t j = 0; j < before_joints.size(); ++j)
-    posture_change = std::max(posture_change, std::abs(before_joints[j] - frames_.joints[j]));
-  if (before_left.empty() || before_left.size() != frames_.images[Index(CameraId::kPeripheralLeft)].size() ||
-      before_left.type() != frames_.images[Index(CameraId::kPeripheralLeft)].type() ||
+  const double posture_change = PostureChange(before_joints, frames_.joints);
+  if (!SameShape(before_left, frames_.images[Index(CameraId::kPeripheralLeft)]) ||
       posture_change > options_.max_posture_change) {
     Fail(s, "the view before the teacher's move cannot be compared with the view after it (the head moved by up to " +
                 std::to_string(posture_change) + " rad, or the images differ in size)");
@@ -330,28 +360,18 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   const Eigen::Vector3d up = options_.perception.hypotheses.up.normalized();
   const double floor = p.hypotheses.table.plane.offset + options_.perception.hypotheses.table_threshold;
   std::vector<int> best;
-  if (region.found) {
-    for (size_t i = 0; i < after.size(); ++i) {
-      if (table[i] || (p.hypotheses.table.found && up.dot(after.world[i]) < floor)) continue;
-      const int u = static_cast<int>(std::lround(after.image[i].x)),
-                v = static_cast<int>(std::lround(after.image[i].y));
-      if (u >= 0 && v >= 0 && u < region.mask.cols && v < region.mask.rows && region.mask.at<uchar>(v, u))
-        best.push_back(static_cast<int>(i));
-    }
+  for (int i : PointsInMask(after, region.mask)) {
+    if (!table[static_cast<size_t>(i)] &&
+        !(p.hypotheses.table.found && up.dot(after.world[static_cast<size_t>(i)]) < floor))
+      best.push_back(i);
   }
-  std::optional<Eigen::Vector3d> where;
-  if (p.hypotheses.table.found) {
-    where = RegionOnTable(region, peripheral, p.hypotheses.table.plane);
-  } else if (static_cast<int>(best.size()) >= options_.min_moved_points) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int i : best) c += after.world[static_cast<size_t>(i)];
-    where = c / static_cast<double>(best.size());
-  }
+  table_.reset();
+  if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
+  const std::optional<Eigen::Vector3d> where =
+      PlaceChange(region, peripheral, table_, after, best, options_.min_moved_points);
   s.timings.push_back({"peripheral hypotheses and changes", Ms(t0), false});
   start_peripheral_ = std::move(after);
   hypotheses_ = std::move(p.hypotheses.hypotheses);
-  table_.reset();
-  if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
   if (!where) {
     // The scene is the new one now; the hypotheses are those formed in it.
     if (hypotheses_.empty()) {
@@ -620,11 +640,8 @@ void LearningSession::StepMove(LearningSnapshot& s) {
 std::optional<Eigen::Vector3d> LearningSession::WhereItWent(const cv::Mat& before_left, const JointState& before_joints,
                                                             std::string* why) const {
   const cv::Mat& after_left = frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))];
-  double posture_change = 0;
-  for (size_t j = 0; j < before_joints.size() && j < frames_.joints.size(); ++j)
-    posture_change = std::max(posture_change, std::abs(before_joints[j] - frames_.joints[j]));
-  if (before_left.empty() || before_left.size() != after_left.size() || before_left.type() != after_left.type() ||
-      posture_change > options_.max_posture_change) {
+  if (!SameShape(before_left, after_left) ||
+      PostureChange(before_joints, frames_.joints) > options_.max_posture_change) {
     *why = "the views before and after the move cannot be compared";
     return std::nullopt;
   }
@@ -635,19 +652,10 @@ std::optional<Eigen::Vector3d> LearningSession::WhereItWent(const cv::Mat& befor
   }
   const StereoGeometry peripheral = HeadStereo(head_, frames_.joints, false);
   auto place = [&](const ChangedRegion& region) -> std::optional<Eigen::Vector3d> {
-    if (table_) return RegionOnTable(region, peripheral, *table_);
-    if (!peripheral_after_computed_) return std::nullopt;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (size_t i = 0; i < peripheral_after_.size(); ++i) {
-      const int u = static_cast<int>(std::lround(peripheral_after_.image[i].x)),
-                v = static_cast<int>(std::lround(peripheral_after_.image[i].y));
-      if (u < 0 || v < 0 || u >= region.mask.cols || v >= region.mask.rows || !region.mask.at<uchar>(v, u)) continue;
-      c += peripheral_after_.world[i];
-      ++n;
-    }
-    if (n < options_.min_moved_points) return std::nullopt;
-    return c / n;
+    if (!table_ && !peripheral_after_computed_) return std::nullopt;
+    return PlaceChange(region, peripheral, table_, peripheral_after_,
+                       table_ ? std::vector<int>{} : PointsInMask(peripheral_after_, region.mask),
+                       options_.min_moved_points);
   };
   // Where the object stood, in the image: a region that reaches it holds the place it left (and,
   // after a short move, the place it went to as well); a region away from it, within the largest
