@@ -5,6 +5,11 @@ if(SACCADE_BUILD_DEVICES)
   target_link_libraries(saccade PRIVATE saccade_sim)
   target_compile_definitions(saccade PRIVATE SACCADE_HAVE_SIM=1)
 endif()
+if(SACCADE_BUILD_UI)
+  target_sources(saccade PRIVATE gui_command.cpp)
+  target_link_libraries(saccade PRIVATE saccade_ui)
+  target_compile_definitions(saccade PRIVATE SACCADE_HAVE_UI=1)
+endif()
 saccade_warnings(saccade)
 # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex> when the sanitizers are on (a
 # false positive in std::function's move); db_commands.cpp uses std::regex for --pattern.

@@ -19,5 +19,8 @@ void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands);
 void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands);
+void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands);
+/// `saccade` with no command: the window with its defaults.
+void RunDefaultGui();
 
 }  // namespace saccade::app

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   saccade::app::RegisterSimCommands(app, commands);
   saccade::app::RegisterExperimentCommand(app, commands);
 #endif
+#ifdef SACCADE_HAVE_UI
+  saccade::app::RegisterGuiCommand(app, commands);
+#endif
   saccade::app::RegisterLearnCommand(app, commands);
   saccade::app::RegisterDbCommands(app, commands);
   try {
@@ -42,6 +45,17 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+#ifdef SACCADE_HAVE_UI
+  // No command: the teaching program's window.
+  try {
+    saccade::app::RunDefaultGui();
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saccade: error: %s\n(`saccade --help` lists the commands)\n", e.what());
+    return 1;
+  }
+#else
   std::fputs(app.help().c_str(), stdout);
   return 0;
+#endif
 }

@@ -1,0 +1,122 @@
+// `saccade gui` (and `saccade` alone): the teaching program's window on the simulated head. The
+// devices are made on the controller's worker thread, where the simulator's renderer keeps its own
+// offscreen GL context; the window's context stays on the UI thread.
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include "app/commands.h"
+#include "devices/sim/renderer.h"
+#include "devices/sim/scene.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
+#include "devices/sim/sim_teacher.h"
+#include "engine/session/controller.h"
+#include "engine/util/data_dir.h"
+#include "ui/gui.h"
+
+namespace saccade::app {
+namespace {
+namespace fs = std::filesystem;
+
+struct GuiArgs {
+  std::string scene, db, head, status;
+  uint64_t seed = 1;
+  int pushes = 3;
+  int width = 1280, height = 800;
+};
+
+/// The simulated head, its cameras and the simulated teacher (who moves the object the head looks
+/// at) over a scene file.
+class SimDevices : public DeviceSet {
+ public:
+  SimDevices(const std::string& scene_file, const std::string& head_dir, uint64_t seed)
+      : scene_file_(scene_file), head_(LoadHead(head_dir)) {
+    scene_ = std::make_unique<sim::LoadedScene>(sim::LoadSceneFile(scene_file, head_.model));
+    head_.world_from_base = scene_->scene.WorldFromHeadBase();
+    renderer_ = std::make_unique<sim::SceneRenderer>(*scene_, head_);
+    sim_head_ = std::make_unique<sim::SimHead>(head_.model, scene_->scene.joints);
+    cameras_ = std::make_unique<sim::SimCameras>(*renderer_, *sim_head_, false);
+    teacher_ = std::make_unique<sim::SimTeacher>(*scene_, *renderer_, head_, *sim_head_, "", seed);
+  }
+  const Head& head() const override { return head_; }
+  HeadActuator& actuator() override { return *sim_head_; }
+  FrameSource& cameras() override { return *cameras_; }
+  Teacher* automatic_teacher() override { return teacher_.get(); }
+  std::string Describe() const override {
+    return "simulated head, scene " + scene_file_ + " (" + std::to_string(scene_->scene.objects.size()) + " objects)";
+  }
+
+ private:
+  std::string scene_file_;
+  Head head_;
+  std::unique_ptr<sim::LoadedScene> scene_;
+  std::unique_ptr<sim::SceneRenderer> renderer_;
+  std::unique_ptr<sim::SimHead> sim_head_;
+  std::unique_ptr<sim::SimCameras> cameras_;
+  std::unique_ptr<sim::SimTeacher> teacher_;
+};
+
+/// The database a user's sessions go to when none is given: $XDG_DATA_HOME/saccade/objects.db
+/// (~/.local/share/saccade/objects.db).
+std::string DefaultDatabase() {
+  fs::path dir;
+  if (const char* xdg = std::getenv("XDG_DATA_HOME"); xdg && *xdg)
+    dir = xdg;
+  else if (const char* home = std::getenv("HOME"); home && *home)
+    dir = fs::path(home) / ".local" / "share";
+  else
+    dir = fs::current_path();
+  dir /= "saccade";
+  fs::create_directories(dir);
+  return (dir / "objects.db").string();
+}
+
+void RunGuiCommand(const GuiArgs& a) {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display)
+    throw std::runtime_error(
+        "no X display (DISPLAY is not set): the window and the simulator's renderer need one; run it on a desktop, "
+        "or under xvfb-run -a -s \"-screen 0 1280x800x24\"");
+  const std::string scene = a.scene.empty() ? (fs::path(AssetsDir()) / "scenes" / "default.json").string() : a.scene;
+  const std::string head_dir = a.head.empty() ? DefaultHeadDirectory() : a.head;
+  const uint64_t seed = a.seed;
+  ui::GuiOptions options;
+  options.width = a.width;
+  options.height = a.height;
+  options.session.pushes = a.pushes;
+  options.scene = scene;
+  options.status_file = a.status;
+  options.scene_devices = [head_dir, seed](const std::string& file) -> DeviceFactory {
+    return [file, head_dir, seed] { return std::make_unique<SimDevices>(file, head_dir, seed); };
+  };
+  SessionController controller;
+  controller.OpenDatabase(a.db.empty() ? DefaultDatabase() : a.db);
+  controller.OpenDevices(options.scene_devices(scene), options.session);
+  const int status = ui::RunGui(controller, options);
+  if (status != 0) throw std::runtime_error("the window could not be opened");
+}
+
+}  // namespace
+
+void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands) {
+  auto* sub = app.add_subcommand("gui", "The teaching program's window (the default when no command is given)");
+  auto a = std::make_shared<GuiArgs>();
+  sub->add_option("--scene", a->scene, "scene file of the simulated head (default: the shipped default scene)");
+  sub->add_option("--db", a->db, "object database (default: $XDG_DATA_HOME/saccade/objects.db; created when missing)");
+  sub->add_option("--head", a->head, "head description directory (default: the shipped one)");
+  sub->add_option("--seed", a->seed, "seed of the simulated teacher's moves")->capture_default_str();
+  sub->add_option("--pushes", a->pushes, "teacher moves per session (the parameters tab changes it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  sub->add_option("--width", a->width, "window width")->capture_default_str()->check(CLI::Range(640, 8192));
+  sub->add_option("--height", a->height, "window height")->capture_default_str()->check(CLI::Range(480, 8192));
+  sub->add_option("--status", a->status,
+                  "rewrite FILE with a JSON of what the window shows whenever it changes (for scripts and tests)");
+  commands.push_back({sub, [a] { RunGuiCommand(*a); }});
+}
+
+void RunDefaultGui() { RunGuiCommand(GuiArgs{}); }
+
+}  // namespace saccade::app

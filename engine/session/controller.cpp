@@ -1,0 +1,393 @@
+#include "engine/session/controller.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <stdexcept>
+
+#include "engine/session/learned_views.h"
+
+namespace saccade {
+
+// ---- InteractiveTeacher ----------------------------------------------------------------------
+
+void InteractiveTeacher::SetAutomatic(Teacher* automatic) {
+  std::lock_guard lock(mutex_);
+  automatic_ = automatic;
+}
+
+TeacherReply InteractiveTeacher::Move(const TeacherRequest& request) {
+  std::unique_lock lock(mutex_);
+  if (cancelled_) return {false, "the move was cancelled", ""};
+  waiting_ = true;
+  answer_ = Answer::kNone;
+  const auto notify = on_wait;
+  lock.unlock();
+  if (notify) notify(request);
+  lock.lock();
+  cv_.wait(lock, [&] { return answer_ != Answer::kNone || cancelled_; });
+  const Answer answer = cancelled_ ? Answer::kCancelled : answer_;
+  waiting_ = false;
+  answer_ = Answer::kNone;
+  Teacher* automatic = automatic_;
+  lock.unlock();
+  if (notify) notify(std::nullopt);
+  switch (answer) {
+    case Answer::kMoved:
+      return {true, "", "the teacher says the object was moved"};
+    case Answer::kForMe:
+      if (automatic) return automatic->Move(request);
+      return {false, "no teacher can move the object for you here", ""};
+    default:
+      return {false, "the move was cancelled", ""};
+  }
+}
+
+bool InteractiveTeacher::Moved() {
+  std::lock_guard lock(mutex_);
+  if (!waiting_ || answer_ != Answer::kNone) return false;
+  answer_ = Answer::kMoved;
+  cv_.notify_all();
+  return true;
+}
+
+bool InteractiveTeacher::MoveForMe() {
+  std::lock_guard lock(mutex_);
+  if (!waiting_ || !automatic_ || answer_ != Answer::kNone) return false;
+  answer_ = Answer::kForMe;
+  cv_.notify_all();
+  return true;
+}
+
+void InteractiveTeacher::Cancel() {
+  std::lock_guard lock(mutex_);
+  cancelled_ = true;
+  cv_.notify_all();
+}
+
+void InteractiveTeacher::Reset() {
+  std::lock_guard lock(mutex_);
+  cancelled_ = false;
+}
+
+bool InteractiveTeacher::Waiting() const {
+  std::lock_guard lock(mutex_);
+  return waiting_;
+}
+
+// ---- SessionController -----------------------------------------------------------------------
+
+SessionController::SessionController() : state_(std::make_shared<ControllerState>()) {
+  teacher_.on_wait = [this](const std::optional<TeacherRequest>& request) {
+    Update([&](ControllerState& s) {
+      s.waiting_for_teacher = request.has_value();
+      if (request) {
+        s.request = *request;
+        s.busy_with = "waiting for the teacher";
+      } else {
+        s.busy_with = "following the move";
+      }
+    });
+    if (request) Log("move " + std::to_string(request->push) + ": " + request->prompt);
+  };
+  worker_ = std::thread([this] { Run(); });
+}
+
+SessionController::~SessionController() {
+  {
+    std::lock_guard lock(queue_mutex_);
+    stop_ = true;
+    queue_.clear();
+  }
+  queue_cv_.notify_all();
+  teacher_.Cancel();
+  worker_.join();
+  // The session refers to the devices: it goes first.
+  session_.reset();
+  devices_.reset();
+}
+
+std::shared_ptr<const ControllerState> SessionController::State() const {
+  std::lock_guard lock(state_mutex_);
+  return state_;
+}
+
+void SessionController::Update(const std::function<void(ControllerState&)>& change) {
+  std::lock_guard lock(state_mutex_);
+  auto next = std::make_shared<ControllerState>(*state_);
+  change(*next);
+  ++next->generation;
+  state_ = std::move(next);
+}
+
+void SessionController::Log(const std::string& line) {
+  spdlog::info("{}", line);
+  Update([&](ControllerState& s) {
+    s.log.push_back(line);
+    if (s.log.size() > ControllerState::kMaxLog)
+      s.log.erase(s.log.begin(), s.log.begin() + static_cast<long>(s.log.size() - ControllerState::kMaxLog));
+  });
+}
+
+void SessionController::Post(std::string what, std::function<void()> job) {
+  {
+    std::lock_guard lock(queue_mutex_);
+    if (stop_) return;
+    queue_.emplace_back(std::move(what), std::move(job));
+  }
+  queue_cv_.notify_all();
+}
+
+void SessionController::Wait() const {
+  std::unique_lock lock(queue_mutex_);
+  idle_cv_.wait(lock, [&] { return queue_.empty() && !running_job_; });
+}
+
+void SessionController::Run() {
+  for (;;) {
+    std::pair<std::string, std::function<void()>> job;
+    {
+      std::unique_lock lock(queue_mutex_);
+      queue_cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (stop_) break;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+      running_job_ = true;
+    }
+    Update([&](ControllerState& s) {
+      s.busy = true;
+      s.busy_with = job.first;
+      s.error.clear();
+    });
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string error;
+    try {
+      job.second();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!error.empty()) Log("error: " + error);
+    Update([&](ControllerState& s) {
+      s.busy = false;
+      s.busy_with.clear();
+      s.busy_seconds = seconds;
+      s.waiting_for_teacher = false;
+      if (!error.empty()) s.error = job.first + ": " + error;
+    });
+    {
+      std::lock_guard lock(queue_mutex_);
+      running_job_ = false;
+    }
+    idle_cv_.notify_all();
+  }
+  std::lock_guard lock(queue_mutex_);
+  running_job_ = false;
+  idle_cv_.notify_all();
+}
+
+void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& snapshot) {
+  const JointState joints = devices_ ? devices_->actuator().State() : JointState{};
+  Update([&](ControllerState& s) {
+    s.snapshot = snapshot;
+    s.joints = joints;
+    s.unsaved = snapshot && snapshot->validated_moves > 0 && session_id_ < 0;
+  });
+  if (!snapshot) return;
+  std::string line = std::string("[") + StepName(snapshot->step) + "] " + snapshot->message;
+  if (snapshot->step == LearningStep::kFailed) line += ": " + snapshot->error;
+  Log(line);
+  if (recogniser_) {
+    for (int r = 0; r < kNumRepresentations; ++r) {
+      const auto& answer = snapshot->recognition[static_cast<size_t>(r)];
+      if (answer)
+        Log(std::string("  recognised (") + RepresentationName(static_cast<Representation>(r)) +
+            "): " + recogniser_->AnswerName(*answer));
+    }
+  }
+}
+
+void SessionController::RefreshDatabase(ControllerState& s) const {
+  s.database = store_ ? store_->path() : "";
+  s.objects = store_ ? store_->Objects() : std::vector<ObjectInfo>{};
+  const auto vocabulary = store_ ? store_->LoadVocabulary() : std::nullopt;
+  s.vocabulary_words = vocabulary ? vocabulary->size() : 0;
+}
+
+void SessionController::LoadRecogniser() {
+  recogniser_.reset();
+  if (store_ && !store_->Objects().empty()) recogniser_ = std::make_shared<const Recogniser>(store_->LoadRecogniser());
+  Update([&](ControllerState& s) { RefreshDatabase(s); });
+}
+
+void SessionController::OpenDevices(DeviceFactory factory, std::optional<LearningOptions> start) {
+  Post("opening the devices", [this, factory = std::move(factory), start = std::move(start)] {
+    // The new devices first: when they cannot be made, the old ones and their session stay.
+    auto fresh = factory();
+    if (!fresh) throw std::runtime_error("no devices were made");
+    session_.reset();
+    teacher_.SetAutomatic(nullptr);
+    devices_ = std::move(fresh);
+    Update([&](ControllerState& s) {
+      s.snapshot.reset();
+      s.unsaved = false;
+    });
+    teacher_.SetAutomatic(devices_->automatic_teacher());
+    const std::string description = devices_->Describe();
+    Update([&](ControllerState& s) {
+      s.devices_ready = true;
+      s.devices = description;
+      s.can_move_for_teacher = devices_->automatic_teacher() != nullptr;
+      s.joints = devices_->actuator().State();
+      s.limits = devices_->actuator().Limits();
+    });
+    Log("devices: " + description);
+    if (start) StartSession(*start);
+  });
+}
+
+void SessionController::OpenDatabase(std::string path) {
+  Post("opening the database", [this, path = std::move(path)] {
+    // A damaged or newer database throws here, before anything is replaced: the open one stays.
+    auto store = std::make_unique<ObjectStore>(path, ObjectStore::Mode::kCreate);
+    store_ = std::move(store);
+    Update([&](ControllerState& s) {
+      s.inspected = -1;
+      s.inspected_views.reset();
+    });
+    LoadRecogniser();
+    Log("database: " + path + " (" + std::to_string(store_->Objects().size()) + " objects)");
+  });
+}
+
+void SessionController::NewSession(LearningOptions options) {
+  Post("forming hypotheses", [this, options = std::move(options)] { StartSession(options); });
+}
+
+void SessionController::StartSession(LearningOptions options) {
+  if (!devices_) throw std::runtime_error("no devices are open");
+  options.Check();
+  session_.reset();
+  teacher_.Reset();
+  session_id_ = -1;
+  options.recogniser = recogniser_;
+  session_options_ = options;
+  Update([&](ControllerState& s) {
+    s.busy_with = "forming hypotheses";
+    s.last_saved.clear();
+  });
+  session_ =
+      std::make_unique<LearningSession>(devices_->head(), devices_->actuator(), devices_->cameras(), teacher_, options);
+  Publish(session_->Step());
+}
+
+void SessionController::Learn(int hypothesis) {
+  Post("looking at the object", [this, hypothesis] {
+    if (!session_) throw std::runtime_error("no session: start one first");
+    if (session_->Current() != LearningStep::kHypotheses)
+      throw std::runtime_error("the session is not choosing an object now (start a new session)");
+    if (hypothesis >= 0 && !session_->Choose(hypothesis))
+      throw std::runtime_error("there is no hypothesis " + std::to_string(hypothesis));
+    while (session_->Current() != LearningStep::kDone && session_->Current() != LearningStep::kFailed) {
+      const char* what =
+          session_->Current() == LearningStep::kTracked ? "validating the move" : "looking at the object";
+      Update([&](ControllerState& s) { s.busy_with = what; });
+      Publish(session_->Step());
+    }
+  });
+}
+
+void SessionController::FindByMotion() {
+  Post("finding the object by its move", [this] {
+    if (!session_) throw std::runtime_error("no session: start one first");
+    const bool found = session_->FindByMotion();
+    Publish(session_->Snapshot());
+    if (!found && session_->Current() != LearningStep::kFailed) throw std::runtime_error(session_->Snapshot()->message);
+  });
+}
+
+void SessionController::Cancel() { teacher_.Cancel(); }
+
+void SessionController::Save(std::string name) {
+  Post("saving the object", [this, name = std::move(name)] {
+    if (name.empty()) throw std::invalid_argument("give the object a name");
+    if (!store_) throw std::runtime_error("no database is open");
+    if (!session_ || session_->Snapshot()->validated_moves == 0)
+      throw std::runtime_error("nothing was learned yet: no move was validated");
+    if (session_id_ >= 0)
+      throw std::runtime_error("this session is saved already (as \"" + State()->last_saved + "\")");
+    SessionRecord record;
+    record.source = devices_ ? devices_->Describe() : "";
+    record.parameters = "{\"pushes\": " + std::to_string(session_options_.pushes) + "}";
+    record.kind = devices_ && devices_->automatic_teacher() ? "simulated" : "devices";
+    const int64_t session_id = store_->AddSession(record);
+    auto views = SessionViewRecords(session_->Object(), session_id);
+    const size_t n = views.size();
+    // One object per name: more views of it when it exists.
+    if (const auto existing = store_->ObjectNamed(name))
+      store_->AddViews(existing->id, std::move(views));
+    else
+      store_->AddObject(name, std::move(views));
+    store_->LearnUnknownThresholds();
+    session_id_ = session_id;
+    LoadRecogniser();
+    Update([&](ControllerState& s) {
+      s.unsaved = false;
+      s.last_saved = name;
+    });
+    Log("saved " + std::to_string(n) + " views of \"" + name + "\" in " + store_->path());
+  });
+}
+
+void SessionController::Rename(int64_t object, std::string name) {
+  Post("renaming", [this, object, name = std::move(name)] {
+    if (!store_) throw std::runtime_error("no database is open");
+    if (name.empty()) throw std::invalid_argument("give the object a name");
+    store_->Rename(object, name);
+    LoadRecogniser();
+    Log("renamed object " + std::to_string(object) + " to \"" + name + "\"");
+  });
+}
+
+void SessionController::Delete(int64_t object) {
+  Post("deleting", [this, object] {
+    if (!store_) throw std::runtime_error("no database is open");
+    store_->Delete(object);
+    Update([&](ControllerState& s) {
+      if (s.inspected == object) s.inspected = -1, s.inspected_views.reset();
+    });
+    store_->LearnUnknownThresholds();
+    LoadRecogniser();
+    Log("deleted object " + std::to_string(object));
+  });
+}
+
+void SessionController::Inspect(int64_t object) {
+  Post("loading the object's views", [this, object] {
+    if (!store_) throw std::runtime_error("no database is open");
+    auto views = std::make_shared<const std::vector<ViewRecord>>(store_->Views(object, true));
+    Update([&](ControllerState& s) {
+      s.inspected = object;
+      s.inspected_views = views;
+    });
+  });
+}
+
+void SessionController::BuildVocabulary(int words) {
+  Post("building the vocabulary", [this, words] {
+    if (!store_) throw std::runtime_error("no database is open");
+    VocabularyOptions options;
+    options.words = words;
+    options.Check();
+    const cv::Mat all = store_->AllDescriptors();
+    if (all.rows < words)
+      throw std::runtime_error("only " + std::to_string(all.rows) + " stored features for a vocabulary of " +
+                               std::to_string(words) + " words");
+    store_->SetVocabulary(Vocabulary::Build(all, options));
+    store_->LearnUnknownThresholds();
+    LoadRecogniser();
+    Log("vocabulary: " + std::to_string(words) + " words from " + std::to_string(all.rows) + " features");
+  });
+}
+
+}  // namespace saccade

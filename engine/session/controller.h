@@ -1,0 +1,180 @@
+#pragma once
+// The teaching procedure for an interactive front end (DESIGN.md rule 5): a worker thread owns the
+// devices, the learning session and the object database; the front end sends commands, which
+// return at once, and reads an immutable state that the worker publishes after every change (one
+// lock and a shared_ptr copy). The teacher is a person: the session's move request waits on the
+// worker until the front end says the move is done ("I moved it"), asks the devices' own teacher
+// to make it ("Move it for me", in simulation), or cancels.
+//
+// Nothing here knows of a window: the GUI (ui/) and the tests drive the same controller.
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/session/learning.h"
+#include "engine/store/store.h"
+
+namespace saccade {
+
+/// The devices a controller drives. Made by a factory on the controller's worker thread (a
+/// simulator's renderer owns a GL context there) and used only there.
+class DeviceSet {
+ public:
+  virtual ~DeviceSet() = default;
+  virtual const Head& head() const = 0;
+  virtual HeadActuator& actuator() = 0;
+  virtual FrameSource& cameras() = 0;
+  /// A teacher that moves objects by itself (the simulated one), or null: a person moves them.
+  virtual Teacher* automatic_teacher() { return nullptr; }
+  /// One line for the device status ("simulated head, scene assets/scenes/default.json").
+  virtual std::string Describe() const = 0;
+};
+using DeviceFactory = std::function<std::unique_ptr<DeviceSet>()>;
+
+/// The session's Teacher port for a person at the robot: Move() publishes the request and waits
+/// until Moved(), MoveForMe() (delegated to the automatic teacher, when there is one) or Cancel().
+class InteractiveTeacher : public Teacher {
+ public:
+  /// The teacher MoveForMe() delegates to (null: none); it must outlive its use.
+  void SetAutomatic(Teacher* automatic);
+  TeacherReply Move(const TeacherRequest& request) override;
+  /// Called when Move() starts waiting (with the request) and when it stops (with nullopt).
+  std::function<void(const std::optional<TeacherRequest>&)> on_wait;
+
+  /// The person moved the object. False when no move is awaited.
+  bool Moved();
+  /// The automatic teacher should move it. False when no move is awaited or there is none.
+  bool MoveForMe();
+  /// The awaited move (if any) is answered "cancelled", and so is every later one until Reset().
+  void Cancel();
+  void Reset();
+  bool Waiting() const;
+
+ private:
+  enum class Answer { kNone, kMoved, kForMe, kCancelled };
+  Teacher* automatic_ = nullptr;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool waiting_ = false, cancelled_ = false;
+  Answer answer_ = Answer::kNone;
+};
+
+/// What the front end shows; immutable once published.
+struct ControllerState {
+  uint64_t generation = 0;  ///< grows with every publication
+  // Devices.
+  bool devices_ready = false;
+  std::string devices;  ///< DeviceSet::Describe(), or what is being opened
+  bool can_move_for_teacher = false;
+  JointState joints{};  ///< the head's last known state
+  std::array<JointLimit, kNumJoints> limits{};
+  // Work.
+  bool busy = false;
+  std::string busy_with;    ///< what the worker is doing ("forming hypotheses", "following the move")
+  double busy_seconds = 0;  ///< how long the last finished command took
+  /// The last command that failed and why (cleared by the next command that starts).
+  std::string error;
+  // The session.
+  std::shared_ptr<const LearningSnapshot> snapshot;  ///< null before the first session
+  bool waiting_for_teacher = false;
+  TeacherRequest request;  ///< valid while waiting_for_teacher
+  bool unsaved = false;    ///< the session learned something that is not in the database yet
+  // The database.
+  std::string database;  ///< its path ("" when none is open)
+  std::vector<ObjectInfo> objects;
+  int vocabulary_words = 0;  ///< 0: none yet (recognition by the hue histograms alone)
+  std::string last_saved;    ///< the name the last session was saved under
+  /// The object the operator inspects and its views (features included), oldest first.
+  int64_t inspected = -1;
+  std::shared_ptr<const std::vector<ViewRecord>> inspected_views;
+  /// Log lines, oldest first (at most `kMaxLog`).
+  std::vector<std::string> log;
+  static constexpr size_t kMaxLog = 400;
+};
+
+class SessionController {
+ public:
+  SessionController();
+  ~SessionController();  ///< cancels what waits for the teacher and joins the worker
+  SessionController(const SessionController&) = delete;
+  SessionController& operator=(const SessionController&) = delete;
+
+  /// The published state (safe from any thread).
+  std::shared_ptr<const ControllerState> State() const;
+
+  // Commands: each is queued for the worker and returns at once; one that fails leaves its error
+  // in the state and the controller usable.
+  /// Makes the devices (closing the old ones and any session); with `start`, then a new session
+  /// with those options (as NewSession).
+  void OpenDevices(DeviceFactory factory, std::optional<LearningOptions> start = std::nullopt);
+  /// Opens (or creates) the object database; the session's recogniser is loaded from it. A
+  /// damaged database is refused and nothing is written to it.
+  void OpenDatabase(std::string path);
+  /// A new session with these options (the recogniser comes from the database): the first view's
+  /// peripheral hypotheses (kHypotheses).
+  void NewSession(LearningOptions options);
+  /// Looks at hypothesis `id` (-1: the one the session chose) and learns it: the saccade, then
+  /// the moves, each waiting for the teacher, until the session is done or fails.
+  void Learn(int hypothesis);
+  /// The object has no hypothesis of its own: the teacher moves it once and it is found by what
+  /// changed (LearningSession::FindByMotion).
+  void FindByMotion();
+  /// Stores what the session learned under `name` (a new object, or more views of one that has
+  /// that name) and reloads the recogniser.
+  void Save(std::string name);
+  void Rename(int64_t object, std::string name);
+  void Delete(int64_t object);
+  /// Loads an object's views into the state (`inspected_views`).
+  void Inspect(int64_t object);
+  /// Builds the vocabulary again from every stored feature (`words` at most).
+  void BuildVocabulary(int words);
+
+  // Answers to the teacher's request (not queued: the worker is waiting for them).
+  bool Moved() { return teacher_.Moved(); }
+  bool MoveForMe() { return teacher_.MoveForMe(); }
+  /// Stops the session after its current step (a move awaited is answered "cancelled").
+  void Cancel();
+
+  /// Blocks until every queued command has run (for tests and scripts; a front end never calls
+  /// it on its UI thread).
+  void Wait() const;
+
+ private:
+  void Post(std::string what, std::function<void()> job);
+  void Run();
+  void Update(const std::function<void(ControllerState&)>& change);
+  void Log(const std::string& line);
+  void Publish(const std::shared_ptr<const LearningSnapshot>& snapshot);
+  void RefreshDatabase(ControllerState& s) const;
+  void LoadRecogniser();
+  void StartSession(LearningOptions options);
+
+  // Worker-owned.
+  std::unique_ptr<DeviceSet> devices_;
+  std::unique_ptr<ObjectStore> store_;
+  std::shared_ptr<const Recogniser> recogniser_;
+  std::unique_ptr<LearningSession> session_;
+  LearningOptions session_options_;
+  int64_t session_id_ = -1;
+
+  InteractiveTeacher teacher_;
+
+  mutable std::mutex state_mutex_;
+  std::shared_ptr<const ControllerState> state_;
+
+  mutable std::mutex queue_mutex_;
+  mutable std::condition_variable queue_cv_, idle_cv_;
+  std::deque<std::pair<std::string, std::function<void()>>> queue_;
+  bool running_job_ = false, stop_ = false;
+  std::thread worker_;
+};
+
+}  // namespace saccade

@@ -1,0 +1,26 @@
+#pragma once
+// The object database for the operator: open a database; the objects with their views and
+// features; rename, delete; an object's views with thumbnails, feature counts and hue histograms
+// drawn as plots; the vocabulary.
+
+#include <memory>
+#include <vector>
+
+#include "ui/panel.h"
+
+namespace saccade::ui {
+
+class DatabasePanel {
+ public:
+  void Draw(PanelContext& c);
+
+ private:
+  std::string rename_;
+  int64_t rename_for_ = -1;
+  bool confirm_delete_ = false;
+  int words_ = 200;
+  const std::vector<ViewRecord>* thumbnails_for_ = nullptr;
+  std::vector<std::unique_ptr<Texture>> thumbnails_;
+};
+
+}  // namespace saccade::ui

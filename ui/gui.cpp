@@ -1,0 +1,195 @@
+#include "ui/gui.h"
+
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "ui/camera_views_panel.h"
+#include "ui/database_panel.h"
+#include "ui/head_panel.h"
+#include "ui/layout.h"
+#include "ui/log_panel.h"
+#include "ui/parameters_panel.h"
+#include "ui/procedure_panel.h"
+#include "ui/recognition_panel.h"
+#include "ui/status_file.h"
+
+namespace saccade::ui {
+
+bool KeyPressed(const PanelContext& c, int key) {
+  if (!c.shared.keys_enabled || key < 0) return false;
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.KeyCtrl || io.KeyAlt || io.KeySuper) return false;
+  return ImGui::IsKeyPressed(key, false);
+}
+
+bool CtrlKeyPressed(int key) { return ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(key, false); }
+
+void Mark(UiShared& shared, const char* name) {
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  shared.widgets[name] = {(a.x + b.x) / 2, (a.y + b.y) / 2};
+}
+
+namespace {
+
+std::string glfw_error;
+
+void OnGlfwError(int code, const char* description) {
+  glfw_error = "GLFW error " + std::to_string(code) + ": " + (description ? description : "");
+}
+
+/// The bottom tabs: log, database, head, parameters.
+class BottomTabs {
+ public:
+  void Draw(PanelContext& c) {
+    PlaceWindow(Region::kBottom);
+    ImGui::Begin("##bottom", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
+    if (ImGui::BeginTabBar("tabs")) {
+      Tab(c, "Log", "tab_log", [&] { log_.Draw(c); });
+      Tab(c, "Database", "tab_database", [&] { database_.Draw(c); });
+      Tab(c, "Head and devices", "tab_head", [&] { head_.Draw(c); });
+      Tab(c, "Parameters", "tab_parameters", [&] { parameters_.Draw(c); });
+      ImGui::EndTabBar();
+    }
+    ImGui::End();
+  }
+
+ private:
+  template <typename F>
+  void Tab(PanelContext& c, const char* label, const char* mark, F draw) {
+    const bool open = ImGui::BeginTabItem(label);
+    Mark(c.shared, mark);
+    if (open) {
+      draw();
+      ImGui::EndTabItem();
+    }
+  }
+  LogPanel log_;
+  DatabasePanel database_;
+  HeadPanel head_;
+  ParametersPanel parameters_;
+};
+
+}  // namespace
+
+int RunGui(SessionController& controller, GuiOptions options) {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) {
+    std::fprintf(stderr,
+                 "saccade gui: no X display (DISPLAY is not set): run it on a desktop, or under "
+                 "xvfb-run -a -s \"-screen 0 1280x800x24\"\n");
+    return 1;
+  }
+  glfwSetErrorCallback(OnGlfwError);
+  if (!glfwInit()) {
+    std::fprintf(stderr, "saccade gui: cannot start GLFW on display %s: %s\n", display, glfw_error.c_str());
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  GLFWwindow* window = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
+  if (!window) {
+    std::fprintf(stderr, "saccade gui: cannot open an OpenGL 3.3 window on display %s: %s\n", display,
+                 glfw_error.c_str());
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(1);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // the layout is fixed
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330");
+
+  {
+    UiShared shared;
+    shared.options = &options;
+    shared.parameters = options.session;
+    shared.scene = options.scene;
+    shared.database = controller.State()->database;
+    CameraViewsPanel cameras;
+    ProcedurePanel procedure;
+    RecognitionPanel recognition;
+    BottomTabs bottom;
+    FrameTimes frames;
+    uint64_t written_generation = ~0ull;
+    std::string written_extra;
+    auto last_write = std::chrono::steady_clock::now();
+    bool database_known = !shared.database.empty();
+
+    while (!glfwWindowShouldClose(window) && !shared.quit) {
+      glfwWaitEventsTimeout(1.0 / 60);
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::shared_ptr<const ControllerState> state = controller.State();
+      if (!database_known && !state->database.empty()) shared.database = state->database, database_known = true;
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      shared.keys_enabled = !io.WantTextInput;
+      shared.widgets.clear();
+      PanelContext c{*state, controller, shared};
+      if (CtrlKeyPressed('Q')) shared.quit = true;
+      cameras.Draw(c);
+      procedure.Draw(c);
+      recognition.Draw(c);
+      bottom.Draw(c);
+      ImGui::Render();
+      int w = 0, h = 0;
+      glfwGetFramebufferSize(window, &w, &h);
+      glViewport(0, 0, w, h);
+      glClearColor(0.1f, 0.1f, 0.12f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      glfwSwapBuffers(window);
+      const auto t1 = std::chrono::steady_clock::now();
+      (state->busy ? frames.busy_ms : frames.idle_ms)
+          .push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+
+      if (!options.status_file.empty()) {
+        // What the status shows beyond the controller's state: the selection, the placed
+        // hypotheses and controls, the parameters' error.
+        std::string extra = std::to_string(shared.selected_hypothesis) + "|" + shared.parameters_error + "|";
+        for (const auto& [name, at] : shared.widgets)
+          extra +=
+              name + ":" + std::to_string(static_cast<int>(at.x)) + "," + std::to_string(static_cast<int>(at.y)) + ";";
+        for (const PlacedHypothesis& p : shared.placed)
+          extra += std::to_string(p.id) + "@" + std::to_string(static_cast<int>(p.screen.x)) + "," +
+                   std::to_string(static_cast<int>(p.screen.y)) + ";";
+        if (state->generation != written_generation || extra != written_extra ||
+            t1 - last_write > std::chrono::seconds(1)) {
+          WriteStatusFile(options.status_file, *state, shared, frames);
+          written_generation = state->generation;
+          written_extra = extra;
+          last_write = t1;
+        }
+      }
+    }
+    if (!options.status_file.empty()) WriteStatusFile(options.status_file, *controller.State(), shared, frames);
+    std::printf(
+        "frame time while the engine worked: median %.1f ms, 95th percentile %.1f ms (%zu frames); idle: median "
+        "%.1f ms (%zu frames)\n",
+        FrameTimes::Quantile(frames.busy_ms, 0.5), FrameTimes::Quantile(frames.busy_ms, 0.95), frames.busy_ms.size(),
+        FrameTimes::Quantile(frames.idle_ms, 0.5), frames.idle_ms.size());
+  }  // the textures go while the context is current
+
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return 0;
+}
+
+}  // namespace saccade::ui

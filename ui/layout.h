@@ -1,0 +1,35 @@
+#pragma once
+// The window's fixed layout (ImGui 1.86 has no docking): regions as fractions of the display.
+
+#include <imgui.h>
+
+namespace saccade::ui {
+
+enum class Region { kCameras, kProcedure, kRecognition, kBottom };
+constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                          ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings;
+
+/// SetNextWindowPos/Size for the region (every frame: the layout follows the window's size).
+inline void PlaceWindow(Region region) {
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  const float left = 0.615f * d.x, top = 0.765f * d.y, procedure = 0.52f * d.y;
+  ImVec2 pos{0, 0}, size{0, 0};
+  switch (region) {
+    case Region::kCameras:
+      pos = {0, 0}, size = {left, top};
+      break;
+    case Region::kProcedure:
+      pos = {left, 0}, size = {d.x - left, procedure};
+      break;
+    case Region::kRecognition:
+      pos = {left, procedure}, size = {d.x - left, top - procedure};
+      break;
+    case Region::kBottom:
+      pos = {0, top}, size = {d.x, d.y - top};
+      break;
+  }
+  ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(size, ImGuiCond_Always);
+}
+
+}  // namespace saccade::ui

@@ -1,0 +1,61 @@
+#pragma once
+// What every panel gets each frame: the published state (read only), the controller (to send
+// commands), and what the panels share on the UI thread (textures, the selection, the parameters
+// being edited, where things are on the screen).
+
+#include <imgui.h>
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/session/controller.h"
+#include "ui/gui.h"
+#include "ui/texture.h"
+
+namespace saccade::ui {
+
+/// A hypothesis as the camera views panel placed it on the screen (for the status file).
+struct PlacedHypothesis {
+  int id = -1;
+  ImVec2 screen{0, 0};  ///< its points' image centroid, in window pixels
+  int points = 0;
+};
+
+struct UiShared {
+  const GuiOptions* options = nullptr;
+  std::array<Texture, kNumCameras> views;      ///< the four camera images
+  const LearningSnapshot* uploaded = nullptr;  ///< the snapshot whose images the textures hold
+  int selected_hypothesis = -1;                ///< clicked in a view or in the list
+  std::vector<PlacedHypothesis> placed;        ///< this frame's hypotheses on the screen
+  LearningOptions parameters;                  ///< for the next session (the parameters tab)
+  std::string parameters_error;                ///< why the edited parameters were not applied
+  std::string name;                            ///< the object's name being typed
+  std::string scene;                           ///< the scene path typed in the head tab
+  std::string database;                        ///< the database path typed in the database tab
+  bool keys_enabled = true;                    ///< false while a text field has the keyboard
+  /// Where this frame drew the controls that scripts click (their centres, window pixels).
+  std::map<std::string, ImVec2> widgets;
+  bool quit = false;
+};
+
+struct PanelContext {
+  const ControllerState& state;
+  SessionController& controller;
+  UiShared& shared;
+  /// A command may be sent now: the worker is idle.
+  bool Idle() const { return !state.busy; }
+};
+
+/// Records the last item's centre under `name` in UiShared::widgets (for the status file).
+void Mark(UiShared& shared, const char* name);
+
+/// A key pressed this frame while no text field has the keyboard: a letter ('N'), ' ', or one of
+/// ImGui's named keys through ImGui::GetKeyIndex (ImGui 1.86 indexes keys by the GLFW key code,
+/// which is the ASCII code for letters and the space).
+bool KeyPressed(const PanelContext& c, int key);
+bool CtrlKeyPressed(int key);  ///< with Ctrl held (whoever has the keyboard)
+
+}  // namespace saccade::ui

@@ -1,0 +1,76 @@
+#include "ui/status_file.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ui/recognition_panel.h"
+
+namespace saccade::ui {
+
+double FrameTimes::Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+void WriteStatusFile(const std::string& path, const ControllerState& state, const UiShared& shared,
+                     const FrameTimes& frames) {
+  using nlohmann::json;
+  const LearningSnapshot* snap = state.snapshot.get();
+  json hypotheses = json::array();
+  for (const PlacedHypothesis& h : shared.placed)
+    hypotheses.push_back({{"id", h.id}, {"x", h.screen.x}, {"y", h.screen.y}, {"points", h.points}});
+  json recognition = json::object();
+  if (snap) {
+    for (int r = 0; r < kNumRepresentations; ++r) {
+      const auto& a = snap->recognition[static_cast<size_t>(r)];
+      if (a)
+        recognition[RepresentationName(static_cast<Representation>(r))] = {{"answer", AnswerName(state, *a)},
+                                                                           {"distance", a->distance}};
+    }
+  }
+  json objects = json::array();
+  for (const ObjectInfo& o : state.objects)
+    objects.push_back({{"id", o.id}, {"name", o.name}, {"views", o.views}, {"features", o.features}});
+  const json doc = {{"generation", state.generation},
+                    {"devices", state.devices_ready ? state.devices : ""},
+                    {"step", snap ? StepName(snap->step) : "none"},
+                    {"message", snap ? snap->message : ""},
+                    {"session_error", snap ? snap->error : ""},
+                    {"moves", snap ? snap->moves : 0},
+                    {"validated_moves", snap ? snap->validated_moves : 0},
+                    {"pushes", snap ? snap->pushes : 0},
+                    {"accumulated", snap ? json(snap->accumulated) : json::array()},
+                    {"chosen", snap ? snap->chosen : -1},
+                    {"selected", shared.selected_hypothesis},
+                    {"busy", state.busy},
+                    {"busy_with", state.busy_with},
+                    {"waiting_for_teacher", state.waiting_for_teacher},
+                    {"prompt", state.waiting_for_teacher ? state.request.prompt : ""},
+                    {"error", state.error},
+                    {"parameters_error", shared.parameters_error},
+                    {"unsaved", state.unsaved},
+                    {"last_saved", state.last_saved},
+                    {"database", state.database},
+                    {"objects", objects},
+                    {"hypotheses", hypotheses},
+                    {"recognition", recognition},
+                    {"frames",
+                     {{"busy", frames.busy_ms.size()},
+                      {"busy_median_ms", FrameTimes::Quantile(frames.busy_ms, 0.5)},
+                      {"busy_p95_ms", FrameTimes::Quantile(frames.busy_ms, 0.95)},
+                      {"idle", frames.idle_ms.size()},
+                      {"idle_median_ms", FrameTimes::Quantile(frames.idle_ms, 0.5)}}}};
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << doc.dump(1) << "\n";
+    if (!out) return;
+  }
+  std::rename(tmp.c_str(), path.c_str());
+}
+
+}  // namespace saccade::ui
