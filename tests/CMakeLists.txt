@@ -15,7 +15,7 @@ saccade_test(saccade_engine_tests
           engine/look_test.cpp engine/validation_test.cpp engine/accumulation_test.cpp
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
-          engine/learned_views_test.cpp engine/change_test.cpp
+          engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
   LIBS saccade_engine saccade_camera LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
@@ -45,6 +45,17 @@ if(SACCADE_BUILD_DEVICES)
   add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_experiment_test.sh
                                        $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
   set_tests_properties(cli.experiment PROPERTIES LABELS display)
+endif()
+
+if(SACCADE_BUILD_UI)
+  # The window driven by real X input events (xdotool), each test on its own Xvfb.
+  add_test(NAME gui.learn_name_and_recognise
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_learn_test.sh $<TARGET_FILE:saccade>
+                   ${CMAKE_CURRENT_BINARY_DIR}/gui_learn)
+  add_test(NAME gui.malformed_input
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_faults_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/gui_faults)
+  set_tests_properties(gui.learn_name_and_recognise gui.malformed_input PROPERTIES LABELS display RUN_SERIAL TRUE)
 endif()
 
 find_program(CLANG_FORMAT clang-format)

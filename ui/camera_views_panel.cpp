@@ -44,6 +44,7 @@ void CameraViewsPanel::Draw(PanelContext& c) {
         continue;
       }
       ImGui::Image(tex.id(), {w, h});
+      Mark(c.shared, ("view_" + CameraName(cam)).c_str());
       const ViewPlacement at{ImGui::GetItemRectMin(), w / static_cast<float>(tex.width())};
       const bool clicked = ImGui::IsItemClicked(ImGuiMouseButton_Left);
       const bool double_clicked = ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left);

@@ -23,18 +23,49 @@
 
 namespace saccade::ui {
 
+namespace {
+// Keys pressed since the last frame, with their modifiers, from GLFW's key callback: ImGui 1.86
+// keeps only whether a key is down at the frame, and loses a press and release that both fall
+// between two frames (a quick tap, or xdotool's key).
+struct KeyPress {
+  int key, mods;
+};
+std::vector<KeyPress> pending_keys, frame_keys;
+
+void OnKey(GLFWwindow*, int key, int, int action, int mods) {
+  if (action == GLFW_PRESS) pending_keys.push_back({key, mods});
+}
+}  // namespace
+
 bool KeyPressed(const PanelContext& c, int key) {
   if (!c.shared.keys_enabled || key < 0) return false;
-  const ImGuiIO& io = ImGui::GetIO();
-  if (io.KeyCtrl || io.KeyAlt || io.KeySuper) return false;
-  return ImGui::IsKeyPressed(key, false);
+  for (const KeyPress& k : frame_keys)
+    if (k.key == key && (k.mods & (GLFW_MOD_CONTROL | GLFW_MOD_ALT | GLFW_MOD_SUPER)) == 0) return true;
+  return false;
 }
 
-bool CtrlKeyPressed(int key) { return ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(key, false); }
+bool TypedKey(int key) {
+  for (const KeyPress& k : frame_keys)
+    if (k.key == key) return true;
+  return false;
+}
+
+bool CtrlKeyPressed(int key) {
+  for (const KeyPress& k : frame_keys)
+    if (k.key == key && (k.mods & GLFW_MOD_CONTROL)) return true;
+  return false;
+}
 
 void Mark(UiShared& shared, const char* name) {
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
   shared.widgets[name] = {(a.x + b.x) / 2, (a.y + b.y) / 2};
+  shared.rects[name] = {a.x, a.y, b.x, b.y};
+}
+
+void MarkField(UiShared& shared, const char* name) {
+  Mark(shared, name);
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  shared.widgets[name] = {a.x + 12, (a.y + b.y) / 2};
 }
 
 namespace {
@@ -105,6 +136,8 @@ int RunGui(SessionController& controller, GuiOptions options) {
   glfwMakeContextCurrent(window);
   glfwSwapInterval(1);
 
+  // Before ImGui's backend installs its callbacks, which then call this one too.
+  glfwSetKeyCallback(window, OnKey);
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
@@ -132,6 +165,8 @@ int RunGui(SessionController& controller, GuiOptions options) {
     while (!glfwWindowShouldClose(window) && !shared.quit) {
       glfwWaitEventsTimeout(1.0 / 60);
       const auto t0 = std::chrono::steady_clock::now();
+      frame_keys.swap(pending_keys);
+      pending_keys.clear();
       const std::shared_ptr<const ControllerState> state = controller.State();
       if (!database_known && !state->database.empty()) shared.database = state->database, database_known = true;
       ImGui_ImplOpenGL3_NewFrame();
@@ -139,6 +174,7 @@ int RunGui(SessionController& controller, GuiOptions options) {
       ImGui::NewFrame();
       shared.keys_enabled = !io.WantTextInput;
       shared.widgets.clear();
+      shared.rects.clear();
       PanelContext c{*state, controller, shared};
       if (CtrlKeyPressed('Q')) shared.quit = true;
       cameras.Draw(c);
@@ -149,7 +185,10 @@ int RunGui(SessionController& controller, GuiOptions options) {
       int w = 0, h = 0;
       glfwGetFramebufferSize(window, &w, &h);
       glViewport(0, 0, w, h);
-      glClearColor(0.1f, 0.1f, 0.12f, 1);
+      // The windows draw no background of their own (ImGuiWindowFlags_NoBackground): the clear is
+      // theirs. Blending a full-screen background costs llvmpipe about 10 ms a frame.
+      const ImVec4 bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+      glClearColor(bg.x, bg.y, bg.z, 1);
       glClear(GL_COLOR_BUFFER_BIT);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       glfwSwapBuffers(window);

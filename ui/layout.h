@@ -7,7 +7,8 @@ namespace saccade::ui {
 
 enum class Region { kCameras, kProcedure, kRecognition, kBottom };
 constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                          ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings;
+                                          ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                                          ImGuiWindowFlags_NoBackground;
 
 /// SetNextWindowPos/Size for the region (every frame: the layout follows the window's size).
 inline void PlaceWindow(Region region) {

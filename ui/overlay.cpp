@@ -28,11 +28,11 @@ ImU32 HypothesisColour(int id) {
 void DrawFeatures(ImDrawList* draw, const ViewPlacement& at, const ViewState& view) {
   for (size_t i = 0; i < view.state.size() && i < view.left_px.size(); ++i) {
     const FeatureState s = view.state[i];
+    // Squares, not circles: a few thousand points a frame, and 4 vertices each keep the software
+    // renderer (llvmpipe) within the frame budget.
     const ImVec2 p = at.ToScreen(view.left_px[i]);
-    if (s == FeatureState::kOther)
-      draw->AddCircle(p, 1.5f, StateColour(s));
-    else
-      draw->AddCircleFilled(p, 2.5f, StateColour(s));
+    const float r = s == FeatureState::kOther ? 1.0f : 2.0f;
+    draw->AddRectFilled({p.x - r, p.y - r}, {p.x + r, p.y + r}, StateColour(s));
   }
 }
 
@@ -54,8 +54,10 @@ void DrawHypotheses(ImDrawList* draw, const ViewPlacement& at, const ViewState& 
   for (const Hypothesis& h : hypotheses) {
     const ImU32 colour = HypothesisColour(h.id);
     for (int i : h.points)
-      if (i >= 0 && static_cast<size_t>(i) < view.left_px.size())
-        draw->AddCircleFilled(at.ToScreen(view.left_px[static_cast<size_t>(i)]), 2.5f, colour);
+      if (i >= 0 && static_cast<size_t>(i) < view.left_px.size()) {
+        const ImVec2 p = at.ToScreen(view.left_px[static_cast<size_t>(i)]);
+        draw->AddRectFilled({p.x - 2, p.y - 2}, {p.x + 2, p.y + 2}, colour);
+      }
     cv::Point2f c;
     if (!HypothesisCentre(view, h, &c)) continue;
     const ImVec2 p = at.ToScreen(c);

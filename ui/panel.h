@@ -38,6 +38,7 @@ struct UiShared {
   bool keys_enabled = true;                    ///< false while a text field has the keyboard
   /// Where this frame drew the controls that scripts click (their centres, window pixels).
   std::map<std::string, ImVec2> widgets;
+  std::map<std::string, std::array<float, 4>> rects;  ///< the same controls' rectangles (x0, y0, x1, y1)
   bool quit = false;
 };
 
@@ -51,11 +52,15 @@ struct PanelContext {
 
 /// Records the last item's centre under `name` in UiShared::widgets (for the status file).
 void Mark(UiShared& shared, const char* name);
+/// The same for a labelled field: a point near its left end (the text, not the label or the -/+).
+void MarkField(UiShared& shared, const char* name);
 
-/// A key pressed this frame while no text field has the keyboard: a letter ('N'), ' ', or one of
-/// ImGui's named keys through ImGui::GetKeyIndex (ImGui 1.86 indexes keys by the GLFW key code,
-/// which is the ASCII code for letters and the space).
+/// A key pressed since the last frame, without Ctrl, Alt or Super, while no text field has the
+/// keyboard: a GLFW key code, which is the ASCII code for letters ('N') and the space, or one of
+/// ImGui's named keys through ImGui::GetKeyIndex (the GLFW backend maps them to GLFW codes).
 bool KeyPressed(const PanelContext& c, int key);
-bool CtrlKeyPressed(int key);  ///< with Ctrl held (whoever has the keyboard)
+bool CtrlKeyPressed(int key);
+/// A key pressed since the last frame, whoever has the keyboard (Enter in a text field).
+bool TypedKey(int key);  ///< with Ctrl held (whoever has the keyboard)
 
 }  // namespace saccade::ui

@@ -11,7 +11,7 @@ void ParametersPanel::Draw(PanelContext& c) {
   ImGui::PushItemWidth(140);
   ImGui::TextDisabled("session");
   ImGui::InputInt("teacher moves", &o.pushes);
-  Mark(c.shared, "pushes");
+  MarkField(c.shared, "pushes");
   ImGui::Checkbox("foveal RBMF", &o.foveal_rbmf);
   ImGui::SameLine();
   ImGui::Checkbox("foveal SFF", &o.foveal_sff);

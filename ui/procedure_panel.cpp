@@ -30,10 +30,11 @@ int StepIndex(const LearningSnapshot* s, bool waiting) {
   }
 }
 
-void ErrorBox(const std::string& text) {
+void ErrorBox(UiShared& shared, const std::string& text) {
   ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 110, 110, 255));
   ImGui::TextWrapped("%s", text.c_str());
   ImGui::PopStyleColor();
+  Mark(shared, "error");
 }
 
 }  // namespace
@@ -75,8 +76,8 @@ void ProcedurePanel::Draw(PanelContext& c) {
 
   // What happened, and the prompt.
   if (snap && !snap->message.empty() && !st.waiting_for_teacher) ImGui::TextWrapped("%s", snap->message.c_str());
-  if (snap && snap->step == LearningStep::kFailed) ErrorBox("The session stopped: " + snap->error);
-  if (!st.error.empty()) ErrorBox(st.error);
+  if (snap && snap->step == LearningStep::kFailed) ErrorBox(c.shared, "The session stopped: " + snap->error);
+  if (!st.error.empty()) ErrorBox(c.shared, st.error);
 
   if (st.waiting_for_teacher) {
     ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 230, 80, 255));
@@ -128,13 +129,16 @@ void ProcedurePanel::Draw(PanelContext& c) {
     if (st.unsaved) {
       ImGui::TextUnformatted("Name the object and save it:");
       ImGui::SetNextItemWidth(-90);
-      const bool enter = ImGui::InputText("##name", &c.shared.name, ImGuiInputTextFlags_EnterReturnsTrue);
+      bool enter = ImGui::InputText("##name", &c.shared.name, ImGuiInputTextFlags_EnterReturnsTrue);
+      // (ImGui 1.86 misses an Enter pressed and released between two frames.)
+      enter = enter || (ImGui::IsItemActive() && (TypedKey(ImGui::GetKeyIndex(ImGuiKey_Enter)) ||
+                                                  TypedKey(ImGui::GetKeyIndex(ImGuiKey_KeyPadEnter))));
       Mark(c.shared, "name");
       ImGui::SameLine();
       const bool save = ImGui::Button("Save");
       Mark(c.shared, "save");
       if ((save || enter) && !c.shared.name.empty()) c.controller.Save(c.shared.name);
-      if (st.database.empty()) ErrorBox("No database is open: open one in the Database tab.");
+      if (st.database.empty()) ErrorBox(c.shared, "No database is open: open one in the Database tab.");
     } else if (!st.last_saved.empty()) {
       ImGui::Text("Saved as \"%s\".", st.last_saved.c_str());
     }

@@ -32,6 +32,9 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                                                                            {"distance", a->distance}};
     }
   }
+  json widgets = json::object(), rects = json::object();
+  for (const auto& [name, at] : shared.widgets) widgets[name] = {at.x, at.y};
+  for (const auto& [name, r] : shared.rects) rects[name] = r;
   json objects = json::array();
   for (const ObjectInfo& o : state.objects)
     objects.push_back({{"id", o.id}, {"name", o.name}, {"views", o.views}, {"features", o.features}});
@@ -57,6 +60,8 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                     {"database", state.database},
                     {"objects", objects},
                     {"hypotheses", hypotheses},
+                    {"widgets", widgets},
+                    {"rects", rects},
                     {"recognition", recognition},
                     {"frames",
                      {{"busy", frames.busy_ms.size()},

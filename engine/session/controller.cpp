@@ -195,7 +195,8 @@ void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& s
   });
   if (!snapshot) return;
   std::string line = std::string("[") + StepName(snapshot->step) + "] " + snapshot->message;
-  if (snapshot->step == LearningStep::kFailed) line += ": " + snapshot->error;
+  if (snapshot->step == LearningStep::kFailed && snapshot->message.find(snapshot->error) == std::string::npos)
+    line += ": " + snapshot->error;
   Log(line);
   if (recogniser_) {
     for (int r = 0; r < kNumRepresentations; ++r) {

@@ -1,0 +1,226 @@
+// The controller that a front end drives (engine/session/controller.h), over stand-in devices and
+// without any window: the interactive teacher waits for the person's answer, commands return at
+// once and run in order on the worker, a command that fails leaves its error in the state and the
+// controller usable, devices that cannot be made leave the open ones, and a damaged database is
+// refused without being written. (The whole procedure through the window: tests/ui/.)
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <thread>
+
+#include "engine/session/controller.h"
+
+namespace saccade {
+namespace {
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+class StillHead : public HeadActuator {
+ public:
+  explicit StillHead(const HeadModel& model) : model_(model) {}
+  JointState State() const override { return q_; }
+  const std::array<JointLimit, kNumJoints>& Limits() const override { return model_.limits(); }
+  HeadMoveResult MoveTo(const JointState& target) override {
+    q_ = target;
+    return {true, "", q_, 0.1};
+  }
+
+ private:
+  const HeadModel& model_;
+  JointState q_ = {0.22, 0.0, 0.0, 0.16, 0.13, -0.048, 0.048};
+};
+
+/// Grey noise (no objects).
+class NoiseCameras : public FrameSource {
+ public:
+  explicit NoiseCameras(const HeadActuator& head) : head_(head) {}
+  FrameResult Grab() override {
+    FrameResult r;
+    for (auto& image : r.frames.images) {
+      image = cv::Mat(480, 640, CV_8UC3);
+      cv::randu(image, cv::Scalar::all(100), cv::Scalar::all(110));
+    }
+    r.frames.joints = head_.State();
+    r.ok = true;
+    return r;
+  }
+
+ private:
+  const HeadActuator& head_;
+};
+
+struct CountingTeacher : Teacher {
+  int moves = 0;
+  TeacherReply Move(const TeacherRequest&) override {
+    ++moves;
+    return {true, "", "moved by the stand-in"};
+  }
+};
+
+class NoiseDevices : public DeviceSet {
+ public:
+  explicit NoiseDevices(std::string name) : name_(std::move(name)), head_(LoadHead(DefaultHeadDirectory())) {
+    head_.world_from_base.translation() = Eigen::Vector3d(0, 0, 0.38);
+    actuator_ = std::make_unique<StillHead>(head_.model);
+    cameras_ = std::make_unique<NoiseCameras>(*actuator_);
+  }
+  const Head& head() const override { return head_; }
+  HeadActuator& actuator() override { return *actuator_; }
+  FrameSource& cameras() override { return *cameras_; }
+  std::string Describe() const override { return name_; }
+
+ private:
+  std::string name_;
+  Head head_;
+  std::unique_ptr<StillHead> actuator_;
+  std::unique_ptr<NoiseCameras> cameras_;
+};
+
+/// Waits (up to 5 s) until the teacher is waiting for an answer.
+bool WaitUntilWaiting(const InteractiveTeacher& teacher) {
+  for (int i = 0; i < 500 && !teacher.Waiting(); ++i) std::this_thread::sleep_for(10ms);
+  return teacher.Waiting();
+}
+
+TEST(InteractiveTeacher, WaitsForThePersonsAnswer) {
+  CountingTeacher automatic;
+  InteractiveTeacher teacher;
+  EXPECT_FALSE(teacher.Moved()) << "no move is awaited";
+  std::vector<bool> waits;
+  teacher.on_wait = [&](const std::optional<TeacherRequest>& r) { waits.push_back(r.has_value()); };
+
+  // "I moved it".
+  auto moved = std::async(std::launch::async, [&] { return teacher.Move({1, {}, "move it"}); });
+  ASSERT_TRUE(WaitUntilWaiting(teacher));
+  EXPECT_EQ(moved.wait_for(50ms), std::future_status::timeout) << "Move() returned before the answer";
+  EXPECT_FALSE(teacher.MoveForMe()) << "there is no automatic teacher yet";
+  EXPECT_TRUE(teacher.Moved());
+  EXPECT_TRUE(moved.get().ok);
+  EXPECT_EQ(automatic.moves, 0);
+  EXPECT_EQ(waits, (std::vector<bool>{true, false}));
+
+  // "Move it for me": the automatic teacher makes the move.
+  teacher.SetAutomatic(&automatic);
+  auto for_me = std::async(std::launch::async, [&] { return teacher.Move({2, {}, "move it"}); });
+  ASSERT_TRUE(WaitUntilWaiting(teacher));
+  EXPECT_TRUE(teacher.MoveForMe());
+  const TeacherReply reply = for_me.get();
+  EXPECT_TRUE(reply.ok);
+  EXPECT_EQ(reply.note, "moved by the stand-in");
+  EXPECT_EQ(automatic.moves, 1);
+
+  // Cancel: the awaited move and every later one, until Reset.
+  auto cancelled = std::async(std::launch::async, [&] { return teacher.Move({3, {}, "move it"}); });
+  ASSERT_TRUE(WaitUntilWaiting(teacher));
+  teacher.Cancel();
+  const TeacherReply no = cancelled.get();
+  EXPECT_FALSE(no.ok);
+  EXPECT_NE(no.error.find("cancelled"), std::string::npos);
+  EXPECT_FALSE(teacher.Move({4, {}, ""}).ok) << "a cancelled teacher must not wait again";
+  teacher.Reset();
+  auto again = std::async(std::launch::async, [&] { return teacher.Move({5, {}, ""}); });
+  ASSERT_TRUE(WaitUntilWaiting(teacher));
+  EXPECT_TRUE(teacher.Moved());
+  EXPECT_TRUE(again.get().ok);
+}
+
+TEST(SessionController, AFailedCommandLeavesItsErrorAndTheControllerUsable) {
+  SessionController controller;
+  controller.Learn(0);  // no session yet
+  controller.Wait();
+  EXPECT_NE(controller.State()->error.find("no session"), std::string::npos) << controller.State()->error;
+
+  // Devices that cannot be made: the error names the problem; nothing is open.
+  controller.OpenDevices(
+      []() -> std::unique_ptr<DeviceSet> { throw std::runtime_error("/dev/ttyACM0: no such device"); });
+  controller.Wait();
+  EXPECT_FALSE(controller.State()->devices_ready);
+  EXPECT_NE(controller.State()->error.find("/dev/ttyACM0"), std::string::npos) << controller.State()->error;
+
+  // Good devices, then bad ones: the good ones stay open.
+  controller.OpenDevices([] { return std::make_unique<NoiseDevices>("noise A"); });
+  controller.Wait();
+  EXPECT_TRUE(controller.State()->devices_ready);
+  EXPECT_TRUE(controller.State()->error.empty()) << controller.State()->error;
+  controller.OpenDevices([]() -> std::unique_ptr<DeviceSet> { throw std::runtime_error("scene.json: bad"); });
+  controller.Wait();
+  EXPECT_TRUE(controller.State()->devices_ready);
+  EXPECT_EQ(controller.State()->devices, "noise A");
+
+  // A session over a view without objects stops with the reason, published in the state.
+  LearningOptions bad;
+  bad.pushes = 0;
+  controller.NewSession(bad);
+  controller.Wait();
+  EXPECT_NE(controller.State()->error.find("pushes"), std::string::npos) << controller.State()->error;
+  EXPECT_EQ(controller.State()->snapshot, nullptr) << "refused options started a session";
+  controller.NewSession({});
+  controller.Wait();
+  const auto s = controller.State();
+  ASSERT_NE(s->snapshot, nullptr);
+  EXPECT_EQ(s->snapshot->step, LearningStep::kFailed);
+  EXPECT_NE(s->snapshot->error.find("no object hypotheses"), std::string::npos) << s->snapshot->error;
+  EXPECT_FALSE(s->busy);
+  EXPECT_GT(s->log.size(), 0u);
+
+  // Nothing learned and no database: saving says so.
+  controller.Save("box");
+  controller.Wait();
+  EXPECT_NE(controller.State()->error.find("no database is open"), std::string::npos) << controller.State()->error;
+}
+
+TEST(SessionController, CommandsReturnAtOnceAndTheStateGrows) {
+  SessionController controller;
+  const uint64_t g0 = controller.State()->generation;
+  // Devices that open only when the test lets them: the commands after it must return while the
+  // worker is held (if one waited for the worker, the test would never get to let it go).
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  controller.OpenDevices([gate] {
+    gate.wait();
+    return std::make_unique<NoiseDevices>("slow");
+  });
+  controller.NewSession({});
+  controller.Learn(0);
+  // The state is readable, and says the worker is busy, while it works.
+  bool saw_busy = false;
+  for (int i = 0; i < 500 && !saw_busy; ++i) {
+    saw_busy = controller.State()->busy && controller.State()->busy_with == "opening the devices";
+    std::this_thread::sleep_for(2ms);
+  }
+  EXPECT_TRUE(saw_busy);
+  release.set_value();
+  controller.Wait();
+  EXPECT_GT(controller.State()->generation, g0);
+  EXPECT_EQ(controller.State()->devices, "slow");
+  ASSERT_NE(controller.State()->snapshot, nullptr);
+  // The commands ran in order: the session existed (and had stopped) when Learn ran.
+  EXPECT_NE(controller.State()->error.find("not choosing an object"), std::string::npos) << controller.State()->error;
+}
+
+TEST(SessionController, ADamagedDatabaseIsRefusedAndNotWritten) {
+  const fs::path dir = fs::temp_directory_path() / ("saccade_controller_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path damaged = dir / "damaged.db";
+  const std::string junk = "this is no database, only some text that happens to be here";
+  std::ofstream(damaged) << junk;
+  SessionController controller;
+  controller.OpenDatabase((dir / "good.db").string());
+  controller.Wait();
+  EXPECT_TRUE(controller.State()->error.empty()) << controller.State()->error;
+  controller.OpenDatabase(damaged.string());
+  controller.Wait();
+  const auto s = controller.State();
+  EXPECT_NE(s->error.find("damaged.db"), std::string::npos) << s->error;
+  EXPECT_EQ(fs::path(s->database).filename(), "good.db") << "the open database was replaced";
+  std::ifstream in(damaged);
+  const std::string after((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, junk);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace saccade

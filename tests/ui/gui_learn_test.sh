@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# GUI test: starts the real program under its own Xvfb (1280x800) and drives it with real X input
+# events (xdotool): chooses an object by clicking its hypothesis in the peripheral view, learns it
+# through 3 moves ("Move it for me"), names and saves it by typing, then starts a new session and
+# recognises it after a move. Checks the program's status file, the screenshots (the selection
+# ring, the confirmed features drawn in the foveal view) and the saved database (saccade db list).
+#   gui_learn_test.sh SACCADE OUTDIR [SCREENSHOT_DIR]
+set -euo pipefail
+saccade="$1"
+out="$2"
+shots="${3:-}"
+if [[ -z "${SACCADE_GUI_XVFB:-}" ]]; then
+  export SACCADE_GUI_XVFB=1
+  exec xvfb-run -a -s "-screen 0 1280x800x24" bash "$0" "$@"
+fi
+source "$(dirname "$0")/gui_lib.sh"
+rm -rf "$out"
+mkdir -p "$out"
+db="$out/objects.db"
+trap 'kill $gui_pid 2>/dev/null || true' EXIT
+
+gui_start "$out" --db "$db" --pushes 3 --seed 1
+wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
+screenshot "$out/1_hypotheses.png"
+
+# Choose hypothesis 0 with a click on it in peripheral_left.
+x=$(q 's["hypotheses"][0]["x"]')
+y=$(q 's["hypotheses"][0]["y"]')
+id=$(q 's["hypotheses"][0]["id"]')
+click_at "$x" "$y"
+wait_for "s['selected'] == $id" 10
+screenshot "$out/2_selected.png"
+# The white selection ring around it (radius 16 px).
+ring=$(count_colour "$out/2_selected.png" $((${x%.*} - 20)) $((${y%.*} - 20)) $((${x%.*} + 20)) $((${y%.*} + 20)) 255 255 255)
+(( ring >= 30 )) || fail "no selection ring around hypothesis $id in the screenshot ($ring white pixels)"
+
+# Look at it, then three moves made by the simulated teacher.
+key l
+for move in 1 2 3; do
+  wait_for "s['waiting_for_teacher'] and s['moves'] == $((move - 1))" 60
+  [[ $move == 1 ]] && screenshot "$out/3_prompt.png"
+  [[ "$(q 's["prompt"]')" == *"move the object"* ]] || fail "the prompt does not ask for a move: $(q 's["prompt"]')"
+  key m
+  wait_for "s['moves'] >= $move" 60
+done
+wait_for 's["step"] == "done" and not s["busy"]' 60
+validated=$(q 's["validated_moves"]')
+(( validated >= 2 )) || fail "only $validated of 3 moves were validated"
+screenshot "$out/4_learned.png"
+# The confirmed features drawn in green on foveal_left.
+read -r x0 y0 x1 y1 < <(q 's["rects"]["view_foveal_left"]' | tr -d '[],' )
+green=$(count_colour "$out/4_learned.png" "${x0%.*}" "${y0%.*}" "${x1%.*}" "${y1%.*}" 0 220 0)
+(( green >= 100 )) || fail "the confirmed features are not drawn in foveal_left ($green green pixels)"
+
+# Name it and save it.
+click_widget name
+type_text "green tea box"
+key Return
+wait_for 's["last_saved"] == "green tea box" and not s["busy"]' 30
+screenshot "$out/5_saved.png"
+python3 - "$saccade" "$db" <<'PY' || fail "the database does not hold the object"
+import json, subprocess, sys
+listing = json.loads(subprocess.run([sys.argv[1], "db", "list", "--db", sys.argv[2], "--json"], check=True,
+                                    capture_output=True, text=True).stdout)
+objects = {o["name"]: o for o in listing["objects"]}
+assert "green tea box" in objects, objects
+assert objects["green tea box"]["views"] > 0 and objects["green tea box"]["features"] > 0, objects
+PY
+
+# A new session: the head still looks at the object, whose hypothesis is the one nearest the
+# middle of peripheral_left's lower half; look at it and recognise it after a move.
+key n
+wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
+key l
+wait_for "s['waiting_for_teacher']" 60
+key m
+wait_for 's["moves"] == 1 and s["step"] in ("ready", "done") and "foveal_rbmf" in s["recognition"]' 60
+screenshot "$out/6_recognised.png"
+answer=$(q 's["recognition"]["foveal_rbmf"]["answer"]')
+[[ "$answer" == "green tea box" ]] || fail "after the move the object was recognised as '$answer'"
+key Escape
+wait_for 'not s["busy"]' 30
+
+frames=$(q 's["frames"]')
+gui_quit
+grep -q "frame time while the engine worked" "$gui_log" || fail "no frame times printed"
+echo "frame times: $frames"
+grep "frame time" "$gui_log"
+if [[ -n "$shots" ]]; then
+  mkdir -p "$shots"
+  cp "$out"/[1-6]_*.png "$shots"/
+fi
+echo "PASS: learned, named, saved and recognised through the window"
