@@ -55,7 +55,8 @@ void CameraViewsPanel::Draw(PanelContext& c) {
           for (const Hypothesis& hyp : snap->hypotheses) {
             cv::Point2f centre;
             if (HypothesisCentre(snap->peripheral, hyp, &centre))
-              c.shared.placed.push_back({hyp.id, at.ToScreen(centre), static_cast<int>(hyp.points.size())});
+              c.shared.placed.push_back(
+                  {hyp.id, at.ToScreen(centre), static_cast<int>(hyp.points.size()), hyp.centroid});
           }
           if (clicked || double_clicked) {
             const int id =

@@ -22,6 +22,7 @@ struct PlacedHypothesis {
   int id = -1;
   ImVec2 screen{0, 0};  ///< its points' image centroid, in window pixels
   int points = 0;
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();  ///< its centroid
 };
 
 struct UiShared {

@@ -41,6 +41,7 @@ void ErrorBox(UiShared& shared, const std::string& text) {
 
 void StartSession(PanelContext& c) {
   c.shared.selected_hypothesis = -1;
+  c.shared.name.clear();
   c.controller.NewSession(c.shared.parameters);
 }
 

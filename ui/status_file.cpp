@@ -22,7 +22,11 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
   const LearningSnapshot* snap = state.snapshot.get();
   json hypotheses = json::array();
   for (const PlacedHypothesis& h : shared.placed)
-    hypotheses.push_back({{"id", h.id}, {"x", h.screen.x}, {"y", h.screen.y}, {"points", h.points}});
+    hypotheses.push_back({{"id", h.id},
+                          {"x", h.screen.x},
+                          {"y", h.screen.y},
+                          {"points", h.points},
+                          {"world", {h.world.x(), h.world.y(), h.world.z()}}});
   json recognition = json::object();
   if (snap) {
     for (int r = 0; r < kNumRepresentations; ++r) {
@@ -48,6 +52,7 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                     {"pushes", snap ? snap->pushes : 0},
                     {"accumulated", snap ? json(snap->accumulated) : json::array()},
                     {"chosen", snap ? snap->chosen : -1},
+                    {"target", snap ? json{snap->target.x(), snap->target.y(), snap->target.z()} : json::array()},
                     {"selected", shared.selected_hypothesis},
                     {"busy", state.busy},
                     {"busy_with", state.busy_with},

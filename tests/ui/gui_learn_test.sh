@@ -4,6 +4,7 @@
 # through 3 moves ("Move it for me"), names and saves it by typing, then starts a new session and
 # recognises it after a move. Checks the program's status file, the screenshots (the selection
 # ring, the confirmed features drawn in the foveal view) and the saved database (saccade db list).
+# A second object is learned the same way, so that the recognition must tell the two apart.
 #   gui_learn_test.sh SACCADE OUTDIR [SCREENSHOT_DIR]
 set -euo pipefail
 saccade="$1"
@@ -67,19 +68,60 @@ assert "green tea box" in objects, objects
 assert objects["green tea box"]["views"] > 0 and objects["green tea box"]["features"] > 0, objects
 PY
 
-# A new session: the head still looks at the object, whose hypothesis is the one nearest the
-# middle of peripheral_left's lower half; look at it and recognise it after a move.
+# Pick the hypothesis whose centroid is nearest the world point ($1, $2) on the table, click it
+# and look at it (L).
+look_near() {
+  local pick
+  pick=$(q "min(s['hypotheses'], key=lambda h: (h['world'][0] - $1) ** 2 + (h['world'][1] - $2) ** 2)")
+  local px py pid
+  px=$(python3 -c "import json,sys; print(json.loads(sys.argv[1])['x'])" "$pick")
+  py=$(python3 -c "import json,sys; print(json.loads(sys.argv[1])['y'])" "$pick")
+  pid=$(python3 -c "import json,sys; print(json.loads(sys.argv[1])['id'])" "$pick")
+  click_at "$px" "$py"
+  wait_for "s['selected'] == $pid" 10
+  key l
+}
+
+# A second object, the soup can (at 0.80, 0.06 in the scene file), learned the same way.
 key n
 wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
-key l
+look_near 0.80 0.06
+for move in 1 2 3; do
+  wait_for "s['waiting_for_teacher'] and s['moves'] == $((move - 1))" 60
+  key m
+  wait_for "s['moves'] >= $move" 60
+done
+wait_for 's["step"] == "done" and not s["busy"]' 60
+(( $(q 's["validated_moves"]') >= 2 )) || fail "only $(q 's["validated_moves"]') of 3 moves of the soup can were validated"
+# While learning it, the session recognised it as the tea box or as unknown: it was not known yet.
+click_widget name
+type_text "soup can"
+click_widget save
+wait_for 's["last_saved"] == "soup can" and not s["busy"]' 30
+read -r tx ty < <(q 's["target"]' | tr -d '[],' | awk '{print $1, $2}')
+
+# A new session: the object the head looks at (the soup can, where the teacher left it) is
+# recognised after a move, among the two.
+key n
+wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
+look_near "$tx" "$ty"
 wait_for "s['waiting_for_teacher']" 60
 key m
 wait_for 's["moves"] == 1 and s["step"] in ("ready", "done") and "foveal_rbmf" in s["recognition"]' 60
 screenshot "$out/6_recognised.png"
-answer=$(q 's["recognition"]["foveal_rbmf"]["answer"]')
-[[ "$answer" == "green tea box" ]] || fail "after the move the object was recognised as '$answer'"
+for r in foveal_rbmf foveal_sff; do
+  answer=$(q "s['recognition']['$r']['answer']")
+  [[ "$answer" == "soup can" ]] || fail "after the move the object was recognised ($r) as '$answer', not the soup can"
+done
 key Escape
 wait_for 'not s["busy"]' 30
+python3 - "$saccade" "$db" <<'PY' || fail "the database does not hold both objects"
+import json, subprocess, sys
+listing = json.loads(subprocess.run([sys.argv[1], "db", "list", "--db", sys.argv[2], "--json"], check=True,
+                                    capture_output=True, text=True).stdout)
+names = sorted(o["name"] for o in listing["objects"])
+assert names == ["green tea box", "soup can"], names
+PY
 
 frames=$(q 's["frames"]')
 gui_quit
