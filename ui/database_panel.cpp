@@ -2,7 +2,28 @@
 
 #include <imgui_stdlib.h>
 
+#include <algorithm>
+
 namespace saccade::ui {
+
+void HueHistogram(const std::vector<float>& hue, ImVec2 size) {
+  ImGui::Dummy(size);
+  if (hue.empty()) return;
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  draw->AddRectFilled(a, b, IM_COL32(30, 30, 36, 255));
+  float top = 0;
+  for (float h : hue) top = std::max(top, h);
+  if (top <= 0) return;
+  const float w = (b.x - a.x) / static_cast<float>(hue.size());
+  for (size_t i = 0; i < hue.size(); ++i) {
+    // Bin i covers hues [i, i + 1) / n of the circle: drawn in its own hue.
+    const ImU32 colour = ImColor::HSV((static_cast<float>(i) + 0.5f) / static_cast<float>(hue.size()), 0.85f, 0.95f);
+    const float x = a.x + w * static_cast<float>(i);
+    draw->AddRectFilled({x + 0.5f, b.y - (b.y - a.y) * hue[i] / top}, {x + w - 0.5f, b.y}, colour);
+  }
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("saturation-weighted hue histogram, %zu bins", hue.size());
+}
 
 void DatabasePanel::Draw(PanelContext& c) {
   const ControllerState& st = c.state;
@@ -42,7 +63,9 @@ void DatabasePanel::Draw(PanelContext& c) {
     for (const ObjectInfo& o : st.objects) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
-      if (ImGui::Selectable(o.name.c_str(), st.inspected == o.id, ImGuiSelectableFlags_SpanAllColumns) && c.Idle()) {
+      const bool clicked = ImGui::Selectable(o.name.c_str(), st.inspected == o.id, ImGuiSelectableFlags_SpanAllColumns);
+      MarkField(c.shared, ("object " + o.name).c_str());
+      if (clicked && c.Idle()) {
         c.controller.Inspect(o.id);
         confirm_delete_ = false;
       }
@@ -114,10 +137,8 @@ void DatabasePanel::Draw(PanelContext& c) {
                 std::to_string(v.step).c_str());
     ImGui::TextDisabled("%d features", v.features());
     ImGui::EndGroup();
-    ImGui::SameLine(300);
-    const auto& hue = v.appearance.hue;
-    if (!hue.empty())
-      ImGui::PlotHistogram("##hue", hue.data(), static_cast<int>(hue.size()), 0, "hue", 0.0f, FLT_MAX, {-1, th});
+    ImGui::SameLine(330);
+    HueHistogram(v.appearance.hue, {ImGui::GetContentRegionAvail().x, th});
     ImGui::PopID();
   }
   ImGui::EndChild();

@@ -10,6 +10,9 @@
 
 namespace saccade::ui {
 
+/// A hue histogram as bars, each bin in its own hue (scaled to the highest bin).
+void HueHistogram(const std::vector<float>& hue, ImVec2 size);
+
 class DatabasePanel {
  public:
   void Draw(PanelContext& c);

@@ -80,16 +80,25 @@ void OnGlfwError(int code, const char* description) {
 class BottomTabs {
  public:
   void Draw(PanelContext& c) {
-    PlaceWindow(Region::kBottom);
-    ImGui::Begin("##bottom", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
+    // The database browser needs room: with its tab open the region covers the lower half of the
+    // window (drawn last, over the foveal views, with a background of its own).
+    PlaceWindow(Region::kBottom, database_open_);
+    if (database_open_) ImGui::SetNextWindowBgAlpha(1.0f);
+    ImGui::Begin("##bottom", nullptr,
+                 (kFixedWindow & ~(database_open_ ? ImGuiWindowFlags_NoBackground : 0)) | ImGuiWindowFlags_NoTitleBar);
+    bool database_open = false;
     if (ImGui::BeginTabBar("tabs")) {
       Tab(c, "Log", "tab_log", [&] { log_.Draw(c); });
-      Tab(c, "Database", "tab_database", [&] { database_.Draw(c); });
+      Tab(c, "Database", "tab_database", [&] {
+        database_.Draw(c);
+        database_open = true;
+      });
       Tab(c, "Head and devices", "tab_head", [&] { head_.Draw(c); });
       Tab(c, "Parameters", "tab_parameters", [&] { parameters_.Draw(c); });
       ImGui::EndTabBar();
     }
     ImGui::End();
+    database_open_ = database_open;
   }
 
  private:
@@ -102,6 +111,7 @@ class BottomTabs {
       ImGui::EndTabItem();
     }
   }
+  bool database_open_ = false;
   LogPanel log_;
   DatabasePanel database_;
   HeadPanel head_;

@@ -11,9 +11,11 @@ constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoMove | ImGuiWindowF
                                           ImGuiWindowFlags_NoBackground;
 
 /// SetNextWindowPos/Size for the region (every frame: the layout follows the window's size).
-inline void PlaceWindow(Region region) {
+/// `tall`: the bottom region reaches up to the middle of the camera views (the database browser).
+inline void PlaceWindow(Region region, bool tall = false) {
   const ImVec2 d = ImGui::GetIO().DisplaySize;
-  const float left = 0.615f * d.x, top = 0.765f * d.y, procedure = 0.52f * d.y;
+  const float left = 0.615f * d.x, procedure = 0.52f * d.y;
+  const float top = region == Region::kBottom && tall ? 0.42f * d.y : 0.765f * d.y;
   ImVec2 pos{0, 0}, size{0, 0};
   switch (region) {
     case Region::kCameras:

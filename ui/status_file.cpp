@@ -64,6 +64,8 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                     {"last_saved", state.last_saved},
                     {"database", state.database},
                     {"objects", objects},
+                    {"inspected", state.inspected},
+                    {"inspected_views", state.inspected_views ? state.inspected_views->size() : 0},
                     {"hypotheses", hypotheses},
                     {"widgets", widgets},
                     {"rects", rects},

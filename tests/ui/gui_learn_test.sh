@@ -115,6 +115,13 @@ for r in foveal_rbmf foveal_sff; do
 done
 key Escape
 wait_for 'not s["busy"]' 30
+# The operator's view of the database: the soup can's views with their thumbnails and hue
+# histograms.
+click_widget tab_database
+click_widget "object soup can"
+wait_for 's["inspected_views"] > 0 and not s["busy"]' 20
+sleep 0.3
+screenshot "$out/7_database.png"
 python3 - "$saccade" "$db" <<'PY' || fail "the database does not hold both objects"
 import json, subprocess, sys
 listing = json.loads(subprocess.run([sys.argv[1], "db", "list", "--db", sys.argv[2], "--json"], check=True,
@@ -130,6 +137,6 @@ echo "frame times: $frames"
 grep "frame time" "$gui_log"
 if [[ -n "$shots" ]]; then
   mkdir -p "$shots"
-  cp "$out"/[1-6]_*.png "$shots"/
+  cp "$out"/[1-7]_*.png "$shots"/
 fi
 echo "PASS: learned, named, saved and recognised through the window"

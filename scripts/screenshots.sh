@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# The README's screenshots of the teaching program: builds, then drives the real window under Xvfb
+# (tests/ui/gui_learn_test.sh: choose an object, learn it through 3 moves, name it, learn a second,
+# recognise it after a move, browse the database) and writes the main views to docs/screenshots/.
+#   scripts/screenshots.sh [OUTPUT_DIR]      (default: docs/screenshots)
+set -euo pipefail
+SACCADE_ROOT=$(cd "$(dirname "$0")/.." && pwd)
+source "$SACCADE_ROOT/scripts/common.sh"
+out="${1:-$SACCADE_ROOT/docs/screenshots}"
+"$SACCADE_ROOT/packaging/install-deps.sh"
+mkdir -p "$SACCADE_ROOT/build"
+saccade_build "$SACCADE_ROOT/build/release"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+bash "$SACCADE_ROOT/tests/ui/gui_learn_test.sh" "$SACCADE_ROOT/build/release/app/saccade" "$work/run" "$work/shots"
+mkdir -p "$out"
+for pair in 2_selected:hypotheses 4_learned:learned 6_recognised:recognised 7_database:database; do
+  convert "$work/shots/${pair%%:*}.png" -resize 1024x -quality 88 "$out/${pair##*:}.jpg"
+done
+echo "screenshots written to $out"
+ls -l "$out"
