@@ -14,6 +14,7 @@
 
 #include "app/commands.h"
 #include "engine/recognition/image_views.h"
+#include "engine/store/recheck.h"
 #include "engine/store/store.h"
 
 namespace saccade::app {
@@ -452,6 +453,34 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
                         const auto ids = store.Import(*file);
                         store.LearnUnknownThresholds();
                         std::printf("imported %zu objects from %s\n", ids.size(), file->c_str());
+                      }});
+
+  auto recheck_json = std::make_shared<bool>(false);
+  auto* recheck = db->add_subcommand(
+      "recheck", "recognise every stored view of one move against the other sessions' views: confusion matrices");
+  recheck->add_option("--db", *path, "database file")->required();
+  recheck->add_flag("--json", *recheck_json, "print JSON");
+  commands.push_back({recheck, [=] {
+                        const ObjectStore store(*path, ObjectStore::Mode::kReadOnly);
+                        json out = json::array();
+                        for (const ConfusionMatrix& m : RecheckRecognition(store)) {
+                          out.push_back({{"representation", m.representation},
+                                         {"labels", m.labels},
+                                         {"counts", m.counts},
+                                         {"queries", m.queries},
+                                         {"correct", m.correct},
+                                         {"skipped", m.skipped},
+                                         {"accuracy", m.Accuracy()}});
+                          if (*recheck_json) continue;
+                          std::printf("%s: %d of %d views recognised (%.1f %%), %d without another session\n",
+                                      m.representation.c_str(), m.correct, m.queries, 100 * m.Accuracy(), m.skipped);
+                          for (size_t t = 0; t < m.counts.size(); ++t) {
+                            std::printf("  %-24s", m.labels[t].c_str());
+                            for (int n : m.counts[t]) std::printf(" %4d", n);
+                            std::printf("\n");
+                          }
+                        }
+                        if (*recheck_json) std::printf("%s\n", out.dump(2).c_str());
                       }});
 
   auto words = std::make_shared<int>(500);

@@ -18,6 +18,7 @@ add_library(saccade_engine STATIC
   recognition/recognition.cpp
   recognition/image_views.cpp
   store/store.cpp
+  store/recheck.cpp
   session/controller.cpp
   session/learning.cpp
   session/learned_views.cpp

@@ -4,6 +4,7 @@
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_package(glfw3 3.3 REQUIRED)
 find_package(OpenGL REQUIRED)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2)
 
 add_library(saccade_ui STATIC
   gui.cpp
@@ -17,6 +18,9 @@ add_library(saccade_ui STATIC
   parameters_panel.cpp
   log_panel.cpp
   status_file.cpp
+  scene_view_panel.cpp
 )
-target_link_libraries(saccade_ui PUBLIC saccade_engine PRIVATE PkgConfig::IMGUI glfw OpenGL::GL ${CMAKE_DL_LIBS})
+target_link_libraries(saccade_ui PUBLIC saccade_engine PRIVATE PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES}
+                      ${CMAKE_DL_LIBS})
+vtk_module_autoinit(TARGETS saccade_ui MODULES ${VTK_LIBRARIES})
 saccade_warnings(saccade_ui)

@@ -18,7 +18,7 @@ void CameraViewsPanel::Draw(PanelContext& c) {
     c.shared.uploaded = snap;
   }
   c.shared.placed.clear();
-  PlaceWindow(Region::kCameras);
+  PlaceWindow(Region::kCameras, c.shared.tall_bottom);
   ImGui::Begin("Cameras", nullptr, kFixedWindow);
   // Two rows of two 4:3 views, each under its name, with the legend below: as large as fits.
   const ImVec2 avail = ImGui::GetContentRegionAvail();

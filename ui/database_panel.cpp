@@ -82,15 +82,62 @@ void DatabasePanel::Draw(PanelContext& c) {
   ImGui::EndChild();
   ImGui::SameLine();
 
-  ImGui::BeginChild("##inspected", {0, 0}, true);
+  ImGui::BeginChild("##right", {0, 0}, true);
+  if (ImGui::BeginTabBar("database_tabs")) {
+    if (ImGui::BeginTabItem("Object")) {
+      DrawObject(c);
+      ImGui::EndTabItem();
+    }
+    const bool recheck_open = ImGui::BeginTabItem("Re-check recognition");
+    Mark(c.shared, "tab_recheck");
+    if (recheck_open) {
+      DrawRecheck(c);
+      ImGui::EndTabItem();
+    }
+    ImGui::EndTabBar();
+  }
+  ImGui::EndChild();
+}
+
+void DatabasePanel::DrawRecheck(PanelContext& c) {
+  const ControllerState& st = c.state;
+  ImGui::BeginDisabled(!c.Idle() || st.database.empty());
+  const bool run = ImGui::Button("Re-check now");
+  Mark(c.shared, "recheck");
+  if (run) c.controller.Recheck();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::TextDisabled("each view of one move against the other sessions' views (leave one session out)");
+  if (!st.recheck) return;
+  if (st.recheck->empty()) ImGui::TextDisabled("the database holds no views");
+  for (const ConfusionMatrix& m : *st.recheck) {
+    ImGui::Text("%s: %.0f %% (%d of %d)%s", m.representation.c_str(), 100 * m.Accuracy(), m.correct, m.queries,
+                m.skipped > 0 ? (", " + std::to_string(m.skipped) + " views without another session").c_str() : "");
+    ConfusionGrid(m, 22);
+  }
+}
+
+void DatabasePanel::DrawObject(PanelContext& c) {
+  const ControllerState& st = c.state;
+  if (export_path_.empty() && !st.database.empty())
+    export_path_ = st.database.substr(0, st.database.find_last_of('.')) + "-export.json";
+  ImGui::SetNextItemWidth(300);
+  ImGui::InputText("##export", &export_path_);
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!c.Idle() || st.database.empty() || export_path_.empty());
+  if (ImGui::Button("Export all")) c.controller.Export({}, export_path_);
+  ImGui::EndDisabled();
   const ObjectInfo* object = nullptr;
   for (const ObjectInfo& o : st.objects)
     if (o.id == st.inspected) object = &o;
   if (!object || !st.inspected_views) {
     ImGui::TextDisabled("select an object to see its views");
-    ImGui::EndChild();
     return;
   }
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!c.Idle());
+  if (ImGui::Button("Export this one")) c.controller.Export({object->id}, export_path_);
+  ImGui::EndDisabled();
   if (rename_for_ != object->id) rename_ = object->name, rename_for_ = object->id;
   ImGui::SetNextItemWidth(200);
   ImGui::InputText("##rename", &rename_);
@@ -111,6 +158,25 @@ void DatabasePanel::Draw(PanelContext& c) {
     ImGui::SameLine();
     if (ImGui::Button("Keep it")) confirm_delete_ = false;
   }
+  // Merge into another object.
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(160);
+  const char* into_name = "merge into...";
+  for (const ObjectInfo& o : st.objects)
+    if (o.id == merge_into_) into_name = o.name.c_str();
+  if (ImGui::BeginCombo("##merge", into_name)) {
+    for (const ObjectInfo& o : st.objects)
+      if (o.id != object->id && ImGui::Selectable(o.name.c_str(), o.id == merge_into_))
+        merge_into_ = static_cast<int>(o.id);
+    ImGui::EndCombo();
+  }
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!c.Idle() || merge_into_ < 0 || merge_into_ == object->id);
+  if (ImGui::Button("Merge")) {
+    c.controller.Merge(object->id, merge_into_);
+    merge_into_ = -1;
+  }
+  ImGui::EndDisabled();
 
   const std::vector<ViewRecord>& views = *st.inspected_views;
   if (thumbnails_for_ != &views) {
@@ -141,7 +207,32 @@ void DatabasePanel::Draw(PanelContext& c) {
     HueHistogram(v.appearance.hue, {ImGui::GetContentRegionAvail().x, th});
     ImGui::PopID();
   }
-  ImGui::EndChild();
+}
+
+void ConfusionGrid(const ConfusionMatrix& m, float cell) {
+  const size_t rows = m.counts.size(), cols = m.labels.size();
+  if (rows == 0) return;
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGui::Dummy({cell * static_cast<float>(cols) + 4, cell * static_cast<float>(rows) + 4});
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImVec2 mouse = ImGui::GetMousePos();
+  for (size_t t = 0; t < rows; ++t) {
+    int total = 0;
+    for (int n : m.counts[t]) total += n;
+    for (size_t a = 0; a < cols; ++a) {
+      const int n = m.counts[t][a];
+      const float share = total > 0 ? static_cast<float>(n) / static_cast<float>(total) : 0;
+      const ImVec2 p0{origin.x + cell * static_cast<float>(a), origin.y + cell * static_cast<float>(t)};
+      const ImVec2 p1{p0.x + cell - 1, p0.y + cell - 1};
+      const ImU32 colour = n == 0   ? IM_COL32(40, 40, 48, 255)
+                           : t == a ? IM_COL32(30, static_cast<int>(80 + 170 * share), 30, 255)
+                                    : IM_COL32(static_cast<int>(80 + 170 * share), 30, 30, 255);
+      draw->AddRectFilled(p0, p1, colour);
+      if (n > 0) draw->AddText({p0.x + 3, p0.y + 3}, IM_COL32(255, 255, 255, 255), std::to_string(n).c_str());
+      if (mouse.x >= p0.x && mouse.x < p1.x && mouse.y >= p0.y && mouse.y < p1.y && ImGui::IsWindowHovered())
+        ImGui::SetTooltip("%s recognised as %s: %d of %d", m.labels[t].c_str(), m.labels[a].c_str(), n, total);
+    }
+  }
 }
 
 }  // namespace saccade::ui

@@ -10,6 +10,10 @@
 
 namespace saccade::ui {
 
+/// A confusion matrix as a grid of cells shaded by the row's share (correct on the diagonal in
+/// green, confusions in red), the count in each cell, the labels on hover.
+void ConfusionGrid(const ConfusionMatrix& m, float cell);
+
 /// A hue histogram as bars, each bin in its own hue (scaled to the highest bin).
 void HueHistogram(const std::vector<float>& hue, ImVec2 size);
 
@@ -22,6 +26,10 @@ class DatabasePanel {
   int64_t rename_for_ = -1;
   bool confirm_delete_ = false;
   int words_ = 200;
+  std::string export_path_;
+  int merge_into_ = -1;
+  void DrawObject(PanelContext& c);
+  void DrawRecheck(PanelContext& c);
   const std::vector<ViewRecord>* thumbnails_for_ = nullptr;
   std::vector<std::unique_ptr<Texture>> thumbnails_;
 };

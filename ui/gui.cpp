@@ -19,6 +19,7 @@
 #include "ui/parameters_panel.h"
 #include "ui/procedure_panel.h"
 #include "ui/recognition_panel.h"
+#include "ui/scene_view_panel.h"
 #include "ui/status_file.h"
 
 namespace saccade::ui {
@@ -80,25 +81,27 @@ void OnGlfwError(int code, const char* description) {
 class BottomTabs {
  public:
   void Draw(PanelContext& c) {
-    // The database browser needs room: with its tab open the region covers the lower half of the
-    // window (drawn last, over the foveal views, with a background of its own).
-    PlaceWindow(Region::kBottom, database_open_);
-    if (database_open_) ImGui::SetNextWindowBgAlpha(1.0f);
-    ImGui::Begin("##bottom", nullptr,
-                 (kFixedWindow & ~(database_open_ ? ImGuiWindowFlags_NoBackground : 0)) | ImGuiWindowFlags_NoTitleBar);
-    bool database_open = false;
+    // The database browser and the 3-D view need room: with their tab open the bottom region takes
+    // the lower half of the window and the others shrink (layout.h).
+    PlaceWindow(Region::kBottom, c.shared.tall_bottom);
+    ImGui::Begin("##bottom", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
+    bool tall = false;
     if (ImGui::BeginTabBar("tabs")) {
       Tab(c, "Log", "tab_log", [&] { log_.Draw(c); });
       Tab(c, "Database", "tab_database", [&] {
         database_.Draw(c);
-        database_open = true;
+        tall = true;
+      });
+      Tab(c, "3-D view", "tab_3d", [&] {
+        scene_.Draw(c);
+        tall = true;
       });
       Tab(c, "Head and devices", "tab_head", [&] { head_.Draw(c); });
       Tab(c, "Parameters", "tab_parameters", [&] { parameters_.Draw(c); });
       ImGui::EndTabBar();
     }
     ImGui::End();
-    database_open_ = database_open;
+    c.shared.tall_bottom = tall;  // (the layout of the next frame)
   }
 
  private:
@@ -111,11 +114,11 @@ class BottomTabs {
       ImGui::EndTabItem();
     }
   }
-  bool database_open_ = false;
   LogPanel log_;
   DatabasePanel database_;
   HeadPanel head_;
   ParametersPanel parameters_;
+  SceneViewPanel scene_;
 };
 
 }  // namespace
@@ -189,7 +192,7 @@ int RunGui(SessionController& controller, GuiOptions options) {
       if (CtrlKeyPressed('Q')) shared.quit = true;
       cameras.Draw(c);
       procedure.Draw(c);
-      recognition.Draw(c);
+      if (!shared.tall_bottom) recognition.Draw(c);
       bottom.Draw(c);
       ImGui::Render();
       int w = 0, h = 0;

@@ -37,6 +37,7 @@ struct UiShared {
   std::string scene;                           ///< the scene path typed in the head tab
   std::string database;                        ///< the database path typed in the database tab
   bool keys_enabled = true;                    ///< false while a text field has the keyboard
+  bool tall_bottom = false;                    ///< the bottom tabs take the lower half of the window (layout.h)
   /// Where this frame drew the controls that scripts click (their centres, window pixels).
   std::map<std::string, ImVec2> widgets;
   std::map<std::string, std::array<float, 4>> rects;  ///< the same controls' rectangles (x0, y0, x1, y1)

@@ -48,7 +48,7 @@ void StartSession(PanelContext& c) {
 void ProcedurePanel::Draw(PanelContext& c) {
   const ControllerState& st = c.state;
   const LearningSnapshot* snap = st.snapshot.get();
-  PlaceWindow(Region::kProcedure);
+  PlaceWindow(Region::kProcedure, c.shared.tall_bottom);
   ImGui::Begin("Procedure", nullptr, kFixedWindow);
 
   // Where the session is.

@@ -39,6 +39,9 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
   json widgets = json::object(), rects = json::object();
   for (const auto& [name, at] : shared.widgets) widgets[name] = {at.x, at.y};
   for (const auto& [name, r] : shared.rects) rects[name] = r;
+  json recheck = json::object();
+  if (state.recheck)
+    for (const ConfusionMatrix& m : *state.recheck) recheck[m.representation] = {m.correct, m.queries};
   json objects = json::array();
   for (const ObjectInfo& o : state.objects)
     objects.push_back({{"id", o.id}, {"name", o.name}, {"views", o.views}, {"features", o.features}});
@@ -65,6 +68,7 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                     {"database", state.database},
                     {"objects", objects},
                     {"inspected", state.inspected},
+                    {"recheck", recheck},
                     {"inspected_views", state.inspected_views ? state.inspected_views->size() : 0},
                     {"hypotheses", hypotheses},
                     {"widgets", widgets},

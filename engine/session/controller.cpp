@@ -191,6 +191,10 @@ void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& s
   Update([&](ControllerState& s) {
     s.snapshot = snapshot;
     s.joints = joints;
+    if (devices_) {
+      s.world_from_cameras = devices_->head().WorldFromCameras(joints);
+      s.intrinsics = devices_->head().intrinsics;
+    }
     s.unsaved = snapshot && snapshot->validated_moves > 0 && session_id_ < 0;
   });
   if (!snapshot) return;
@@ -216,6 +220,8 @@ void SessionController::RefreshDatabase(ControllerState& s) const {
 }
 
 void SessionController::LoadRecogniser() {
+  // Called after every change of the database: the last re-check no longer holds.
+  Update([&](ControllerState& s) { s.recheck.reset(); });
   recogniser_.reset();
   if (store_ && !store_->Objects().empty()) recogniser_ = std::make_shared<const Recogniser>(store_->LoadRecogniser());
   Update([&](ControllerState& s) { RefreshDatabase(s); });
@@ -241,6 +247,8 @@ void SessionController::OpenDevices(DeviceFactory factory, std::optional<Learnin
       s.can_move_for_teacher = devices_->automatic_teacher() != nullptr;
       s.joints = devices_->actuator().State();
       s.limits = devices_->actuator().Limits();
+      s.world_from_cameras = devices_->head().WorldFromCameras(s.joints);
+      s.intrinsics = devices_->head().intrinsics;
     });
     Log("devices: " + description);
     if (start) StartSession(*start);
@@ -371,6 +379,42 @@ void SessionController::Inspect(int64_t object) {
       s.inspected = object;
       s.inspected_views = views;
     });
+  });
+}
+
+void SessionController::Merge(int64_t from, int64_t into) {
+  Post("merging", [this, from, into] {
+    if (!store_) throw std::runtime_error("no database is open");
+    if (from == into) throw std::invalid_argument("an object cannot be merged into itself");
+    store_->Merge(from, into);
+    store_->LearnUnknownThresholds();
+    Update([&](ControllerState& s) {
+      if (s.inspected == from) s.inspected = -1, s.inspected_views.reset();
+    });
+    LoadRecogniser();
+    Log("merged object " + std::to_string(from) + " into " + std::to_string(into));
+  });
+}
+
+void SessionController::Export(std::vector<int64_t> objects, std::string file) {
+  Post("exporting", [this, objects = std::move(objects), file = std::move(file)] {
+    if (!store_) throw std::runtime_error("no database is open");
+    if (file.empty()) throw std::invalid_argument("give the file to export to");
+    store_->Export(objects, file);
+    Log("exported " + (objects.empty() ? std::string("every object") : std::to_string(objects.size()) + " object(s)") +
+        " to " + file);
+  });
+}
+
+void SessionController::Recheck() {
+  Post("re-checking recognition", [this] {
+    if (!store_) throw std::runtime_error("no database is open");
+    auto matrices = std::make_shared<const std::vector<ConfusionMatrix>>(RecheckRecognition(*store_));
+    std::string line = "re-check:";
+    for (const ConfusionMatrix& m : *matrices)
+      line += " " + m.representation + " " + std::to_string(m.correct) + "/" + std::to_string(m.queries);
+    Update([&](ControllerState& s) { s.recheck = matrices; });
+    Log(line);
   });
 }
 

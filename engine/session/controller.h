@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "engine/session/learning.h"
+#include "engine/store/recheck.h"
 #include "engine/store/store.h"
 
 namespace saccade {
@@ -76,6 +77,9 @@ struct ControllerState {
   bool can_move_for_teacher = false;
   JointState joints{};  ///< the head's last known state
   std::array<JointLimit, kNumJoints> limits{};
+  /// The cameras there (forward kinematics of `joints`) and their intrinsics, for a 3-D view.
+  std::array<Isometry3d, kNumCameras> world_from_cameras{};
+  std::array<CameraIntrinsics, kNumCameras> intrinsics{};
   // Work.
   bool busy = false;
   std::string busy_with;    ///< what the worker is doing ("forming hypotheses", "following the move")
@@ -95,6 +99,8 @@ struct ControllerState {
   /// The object the operator inspects and its views (features included), oldest first.
   int64_t inspected = -1;
   std::shared_ptr<const std::vector<ViewRecord>> inspected_views;
+  /// The last re-check of the database's recognition (null: none since it was opened or changed).
+  std::shared_ptr<const std::vector<ConfusionMatrix>> recheck;
   /// Log lines, oldest first (at most `kMaxLog`).
   std::vector<std::string> log;
   static constexpr size_t kMaxLog = 400;
@@ -134,6 +140,12 @@ class SessionController {
   void Delete(int64_t object);
   /// Loads an object's views into the state (`inspected_views`).
   void Inspect(int64_t object);
+  /// `from`'s views move to `into`, and `from` goes.
+  void Merge(int64_t from, int64_t into);
+  /// Writes objects (all when empty) to a portable JSON file (ObjectStore::Export).
+  void Export(std::vector<int64_t> objects, std::string file);
+  /// Re-checks the database's recognition (RecheckRecognition) into the state (`recheck`).
+  void Recheck();
   /// Builds the vocabulary again from every stored feature (`words` at most).
   void BuildVocabulary(int words);
 

@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "engine/store/recheck.h"
 #include "engine/store/store.h"
 
 namespace saccade {
@@ -318,6 +319,74 @@ TEST(ObjectStore, SigkillWhileWritingLosesNothingCommitted) {
   }
   for (const auto& o : objects) EXPECT_EQ(o.features, 300) << o.name << " is incomplete";
   store.AddObject("after the crash", {});
+}
+
+}  // namespace
+}  // namespace saccade
+
+namespace saccade {
+namespace {
+
+/// A view whose hue histogram is concentrated in bin `bin` (with a little of every other bin).
+ViewRecord HueView(std::mt19937& rng, int bin, bool accumulated) {
+  ViewRecord v = RandomView(rng, 5);
+  v.accumulated = accumulated;
+  std::uniform_real_distribution<float> u(0, 0.02f);
+  float sum = 0;
+  for (size_t i = 0; i < v.appearance.hue.size(); ++i) sum += v.appearance.hue[i] = u(rng) + (i == size_t(bin));
+  for (float& h : v.appearance.hue) h /= sum;
+  return v;
+}
+
+TEST(RecheckRecognition, LeavesEachSessionOutAndCountsTheAnswers) {
+  const std::string path = Scratch("recheck.db");
+  std::mt19937 rng(3);
+  ObjectStore store(path, ObjectStore::Mode::kCreate);
+  // Three objects of distinct colours, each from two sessions of two moves (and the accumulation).
+  const char* names[] = {"red", "green", "blue"};
+  for (int o = 0; o < 3; ++o) {
+    int64_t id = -1;
+    for (int session = 0; session < 2; ++session) {
+      const int64_t sid = store.AddSession({-1, "simulated", names[o], "{}", ""});
+      std::vector<ViewRecord> views;
+      for (int move = 0; move < 3; ++move) {
+        views.push_back(HueView(rng, 8 * o, move == 2));
+        views.back().session = sid;
+      }
+      if (id < 0)
+        id = store.AddObject(names[o], std::move(views));
+      else
+        store.AddViews(id, std::move(views));
+    }
+  }
+  // One more of the red's colour from one session only: it cannot be checked, and it is what the
+  // red's views may be taken for.
+  const int64_t sid = store.AddSession({-1, "simulated", "lookalike", "{}", ""});
+  std::vector<ViewRecord> views{HueView(rng, 0, false), HueView(rng, 0, false)};
+  for (auto& v : views) v.session = sid;
+  store.AddObject("lookalike", std::move(views));
+
+  const auto matrices = RecheckRecognition(store);
+  ASSERT_EQ(matrices.size(), 1u);
+  const ConfusionMatrix& m = matrices[0];
+  EXPECT_EQ(m.representation, "foveal_rbmf");
+  // The objects as the store lists them (by name), then "unknown".
+  ASSERT_EQ(m.labels, (std::vector<std::string>{"blue", "green", "lookalike", "red", "unknown"}));
+  const size_t blue = 0, green = 1, lookalike = 2, red = 3;
+  // Per object 2 sessions x 2 moves; the accumulated views are not queried; the lookalike's two
+  // views have no other recording.
+  EXPECT_EQ(m.queries, 12);
+  EXPECT_EQ(m.skipped, 2);
+  // Green and blue are told apart from everything; red is red or the lookalike (same colour).
+  EXPECT_EQ(m.counts[green][green], 4);
+  EXPECT_EQ(m.counts[blue][blue], 4);
+  EXPECT_EQ(m.counts[red][red] + m.counts[red][lookalike], 4);
+  EXPECT_EQ(m.correct, 8 + m.counts[red][red]);
+  EXPECT_NEAR(m.Accuracy(), m.correct / 12.0, 1e-12);
+  int total = 0;
+  for (const auto& r : m.counts)
+    for (int n : r) total += n;
+  EXPECT_EQ(total, m.queries);
 }
 
 }  // namespace

@@ -86,13 +86,23 @@ look_near() {
 key n
 wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
 look_near 0.80 0.06
+# The 3-D view open while the soup can is learned: VTK renders it on the UI thread while the
+# simulator renders on the worker.
+click_widget tab_3d
+wait_for "'scene_view' in s['widgets']" 20
 for move in 1 2 3; do
   wait_for "s['waiting_for_teacher'] and s['moves'] == $((move - 1))" 60
   key m
   wait_for "s['moves'] >= $move" 60
 done
 wait_for 's["step"] == "done" and not s["busy"]' 60
+sleep 0.3
+screenshot "$out/8_3d_view.png"
 (( $(q 's["validated_moves"]') >= 2 )) || fail "only $(q 's["validated_moves"]') of 3 moves of the soup can were validated"
+# The confirmed features (green) in the 3-D view.
+read -r x0 y0 x1 y1 < <(q 's["rects"]["scene_view"]' | tr -d '[],')
+green=$(count_colour "$out/8_3d_view.png" "${x0%.*}" "${y0%.*}" "${x1%.*}" "${y1%.*}" 0 220 0)
+(( green >= 20 )) || fail "no confirmed features in the 3-D view ($green green pixels)"
 # While learning it, the session recognised it as the tea box or as unknown: it was not known yet.
 click_widget name
 type_text "soup can"
@@ -114,7 +124,13 @@ for r in foveal_rbmf foveal_sff; do
   [[ "$answer" == "soup can" ]] || fail "after the move the object was recognised ($r) as '$answer', not the soup can"
 done
 key Escape
-wait_for 'not s["busy"]' 30
+wait_for 'not s["busy"] and s["step"] == "failed"' 30
+# The stopped session keeps its validated move: stored as more views of the soup can, a second
+# session of it (which the re-check below needs).
+click_widget name
+type_text "soup can"
+click_widget save
+wait_for 's["last_saved"] == "soup can" and not s["busy"] and not s["unsaved"]' 30
 # The operator's view of the database: the soup can's views with their thumbnails and hue
 # histograms.
 click_widget tab_database
@@ -122,6 +138,22 @@ click_widget "object soup can"
 wait_for 's["inspected_views"] > 0 and not s["busy"]' 20
 sleep 0.3
 screenshot "$out/7_database.png"
+# Re-check the database's recognition: every view of one move against the other sessions'.
+click_widget tab_recheck
+click_widget recheck
+wait_for '"foveal_rbmf" in s["recheck"] and not s["busy"]' 30
+sleep 0.3
+screenshot "$out/9_recheck.png"
+# The soup can's 4 foveal views of one move (3 + 1, two sessions) are checked; the tea box has one
+# session and cannot be. The window shows what `saccade db recheck` computes.
+(( $(q 's["recheck"]["foveal_rbmf"][1]') == 4 )) || fail "re-check: $(q 's["recheck"]["foveal_rbmf"][1]') foveal RBMF views checked, not 4"
+python3 - "$saccade" "$db" "$(q 's["recheck"]')" <<'PY' || fail "the window's re-check differs from saccade db recheck"
+import json, subprocess, sys
+cli = json.loads(subprocess.run([sys.argv[1], "db", "recheck", "--db", sys.argv[2], "--json"], check=True,
+                                capture_output=True, text=True).stdout)
+gui = json.loads(sys.argv[3])
+assert {m["representation"]: [m["correct"], m["queries"]] for m in cli} == gui, (cli, gui)
+PY
 python3 - "$saccade" "$db" <<'PY' || fail "the database does not hold both objects"
 import json, subprocess, sys
 listing = json.loads(subprocess.run([sys.argv[1], "db", "list", "--db", sys.argv[2], "--json"], check=True,
@@ -137,6 +169,6 @@ echo "frame times: $frames"
 grep "frame time" "$gui_log"
 if [[ -n "$shots" ]]; then
   mkdir -p "$shots"
-  cp "$out"/[1-7]_*.png "$shots"/
+  cp "$out"/[1-9]_*.png "$shots"/
 fi
 echo "PASS: learned, named, saved and recognised through the window"
