@@ -14,7 +14,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 bash "$SACCADE_ROOT/tests/ui/gui_learn_test.sh" "$SACCADE_ROOT/build/release/app/saccade" "$work/run" "$work/shots"
 mkdir -p "$out"
-for pair in 2_selected:hypotheses 4_learned:learned 6_recognised:recognised 7_database:database; do
+for pair in 2_selected:hypotheses 4_learned:learned 6_recognised:recognised 7_database:database 8_3d_view:3d_view \
+  9_recheck:recheck; do
   convert "$work/shots/${pair%%:*}.png" -resize 1024x -quality 88 "$out/${pair##*:}.jpg"
 done
 echo "screenshots written to $out"

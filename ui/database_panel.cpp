@@ -212,9 +212,18 @@ void DatabasePanel::DrawObject(PanelContext& c) {
 void ConfusionGrid(const ConfusionMatrix& m, float cell) {
   const size_t rows = m.counts.size(), cols = m.labels.size();
   if (rows == 0) return;
-  const ImVec2 origin = ImGui::GetCursorScreenPos();
-  ImGui::Dummy({cell * static_cast<float>(cols) + 4, cell * static_cast<float>(rows) + 4});
+  // Row names on the left (the truth), the answers' initials above the columns.
+  const float names = 140, header = ImGui::GetTextLineHeight() + 2;
+  const ImVec2 at = ImGui::GetCursorScreenPos();
+  const ImVec2 origin{at.x + names, at.y + header};
+  ImGui::Dummy({names + cell * static_cast<float>(cols) + 4, header + cell * static_cast<float>(rows) + 4});
   ImDrawList* draw = ImGui::GetWindowDrawList();
+  for (size_t a = 0; a < cols; ++a)
+    draw->AddText({origin.x + cell * static_cast<float>(a) + 3, at.y}, IM_COL32(170, 170, 170, 255),
+                  m.labels[a].substr(0, 2).c_str());
+  for (size_t t = 0; t < rows; ++t)
+    draw->AddText({at.x, origin.y + cell * static_cast<float>(t) + 3}, IM_COL32(200, 200, 200, 255),
+                  m.labels[t].substr(0, 18).c_str());
   const ImVec2 mouse = ImGui::GetMousePos();
   for (size_t t = 0; t < rows; ++t) {
     int total = 0;

@@ -6,6 +6,7 @@
 
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -174,9 +175,11 @@ int RunGui(SessionController& controller, GuiOptions options) {
     std::string written_extra;
     auto last_write = std::chrono::steady_clock::now();
     bool database_known = !shared.database.empty();
+    double last_frame_s = 0;
 
     while (!glfwWindowShouldClose(window) && !shared.quit) {
-      glfwWaitEventsTimeout(1.0 / 60);
+      // About 60 frames a second: wait for events for what is left of the frame's 1/60 s.
+      glfwWaitEventsTimeout(std::max(0.001, 1.0 / 60 - last_frame_s));
       const auto t0 = std::chrono::steady_clock::now();
       frame_keys.swap(pending_keys);
       pending_keys.clear();
@@ -206,8 +209,8 @@ int RunGui(SessionController& controller, GuiOptions options) {
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       glfwSwapBuffers(window);
       const auto t1 = std::chrono::steady_clock::now();
-      (state->busy ? frames.busy_ms : frames.idle_ms)
-          .push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      last_frame_s = std::chrono::duration<double>(t1 - t0).count();
+      (state->busy ? frames.busy_ms : frames.idle_ms).push_back(1000 * last_frame_s);
 
       if (!options.status_file.empty()) {
         // What the status shows beyond the controller's state: the selection, the placed
