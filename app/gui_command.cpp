@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "app/commands.h"
+#include "devices/camera/replay.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
 #include "devices/sim/sim_cameras.h"
@@ -21,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct GuiArgs {
-  std::string scene, db, head, status;
+  std::string scene, db, head, status, replay;
   uint64_t seed = 1;
   int pushes = 3;
   int width = 1280, height = 800;
@@ -58,6 +59,43 @@ class SimDevices : public DeviceSet {
   std::unique_ptr<sim::SimTeacher> teacher_;
 };
 
+/// A recorded session replayed (devices/camera/replay.h): the recorded frames, head and teacher
+/// ("Replay the move"); every new session starts the recording again with its recorded inputs.
+class ReplayDeviceSet : public DeviceSet {
+ public:
+  ReplayDeviceSet(const std::string& directory, const std::string& head_dir)
+      : directory_(directory), replay_(directory) {
+    const RecordingHeader& header = replay_.recording().header;
+    const std::string dir = !head_dir.empty()                ? head_dir
+                            : !header.head_directory.empty() ? header.head_directory
+                                                             : DefaultHeadDirectory();
+    head_ = LoadHead(dir);
+    head_.world_from_base = header.world_from_base;
+  }
+  const Head& head() const override { return head_; }
+  HeadActuator& actuator() override { return replay_.head(); }
+  FrameSource& cameras() override { return replay_.cameras(); }
+  Teacher* automatic_teacher() override { return &replay_.teacher(); }
+  bool PersonCanMove() const override { return false; }
+  void PrepareSession(LearningOptions* options) override {
+    replay_.Rewind();
+    if (const RecordedEvent* inputs = replay_.Inputs()) {
+      options->chosen_hypothesis = inputs->hypothesis;
+      options->pushes = inputs->pushes;
+      options->foveal_rbmf = inputs->rbmf;
+      options->foveal_sff = inputs->sff;
+    }
+  }
+  std::string Describe() const override {
+    return "recording " + directory_ + " (" + std::to_string(replay_.recording().events.size()) + " events)";
+  }
+
+ private:
+  std::string directory_;
+  ReplayDevices replay_;
+  Head head_;
+};
+
 /// The database a user's sessions go to when none is given: $XDG_DATA_HOME/saccade/objects.db
 /// (~/.local/share/saccade/objects.db).
 std::string DefaultDatabase() {
@@ -91,9 +129,16 @@ void RunGuiCommand(const GuiArgs& a) {
   options.scene_devices = [head_dir, seed](const std::string& file) -> DeviceFactory {
     return [file, head_dir, seed] { return std::make_unique<SimDevices>(file, head_dir, seed); };
   };
+  if (!a.replay.empty() && !a.scene.empty()) throw std::invalid_argument("give --scene or --replay, not both");
   SessionController controller;
   controller.OpenDatabase(a.db.empty() ? DefaultDatabase() : a.db);
-  controller.OpenDevices(options.scene_devices(scene), options.session);
+  if (!a.replay.empty()) {
+    const std::string replay = a.replay, head = a.head;
+    options.scene.clear();
+    controller.OpenDevices([replay, head] { return std::make_unique<ReplayDeviceSet>(replay, head); }, options.session);
+  } else {
+    controller.OpenDevices(options.scene_devices(scene), options.session);
+  }
   const int status = ui::RunGui(controller, options);
   if (status != 0) throw std::runtime_error("the window could not be opened");
 }
@@ -104,6 +149,9 @@ void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* sub = app.add_subcommand("gui", "The teaching program's window (the default when no command is given)");
   auto a = std::make_shared<GuiArgs>();
   sub->add_option("--scene", a->scene, "scene file of the simulated head (default: the shipped default scene)");
+  sub->add_option("--replay", a->replay,
+                  "a recorded session (saccade learn --record DIR) instead of the simulator: its frames, head and "
+                  "teacher; each new session replays it from the start");
   sub->add_option("--db", a->db, "object database (default: $XDG_DATA_HOME/saccade/objects.db; created when missing)");
   sub->add_option("--head", a->head, "head description directory (default: the shipped one)");
   sub->add_option("--seed", a->seed, "seed of the simulated teacher's moves")->capture_default_str();

@@ -55,7 +55,11 @@ if(SACCADE_BUILD_UI)
   add_test(NAME gui.malformed_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_faults_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/gui_faults)
-  set_tests_properties(gui.learn_name_and_recognise gui.malformed_input PROPERTIES LABELS display RUN_SERIAL TRUE)
+  add_test(NAME gui.replay_a_recording
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_replay_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/gui_replay)
+  set_tests_properties(gui.learn_name_and_recognise gui.malformed_input gui.replay_a_recording
+                       PROPERTIES LABELS display RUN_SERIAL TRUE)
 endif()
 
 find_program(CLANG_FORMAT clang-format)

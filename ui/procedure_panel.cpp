@@ -86,12 +86,14 @@ void ProcedurePanel::Draw(PanelContext& c) {
     ImGui::TextWrapped("%s", st.request.prompt.c_str());
     ImGui::SetWindowFontScale(1.0f);
     ImGui::PopStyleColor();
-    const bool moved = ImGui::Button("I moved it (Space)");
-    Mark(c.shared, "moved");
-    if (moved || KeyPressed(c, ' ')) c.controller.Moved();
-    if (st.can_move_for_teacher) {
+    if (st.person_can_move) {
+      const bool moved = ImGui::Button("I moved it (Space)");
+      Mark(c.shared, "moved");
+      if (moved || KeyPressed(c, ' ')) c.controller.Moved();
       ImGui::SameLine();
-      const bool for_me = ImGui::Button("Move it for me (M)");
+    }
+    if (st.can_move_for_teacher) {
+      const bool for_me = ImGui::Button(st.person_can_move ? "Move it for me (M)" : "Replay the move (M)");
       Mark(c.shared, "move_for_me");
       if (for_me || KeyPressed(c, 'M')) c.controller.MoveForMe();
     }

@@ -245,6 +245,7 @@ void SessionController::OpenDevices(DeviceFactory factory, std::optional<Learnin
       s.devices_ready = true;
       s.devices = description;
       s.can_move_for_teacher = devices_->automatic_teacher() != nullptr;
+      s.person_can_move = devices_->PersonCanMove();
       s.joints = devices_->actuator().State();
       s.limits = devices_->actuator().Limits();
       s.world_from_cameras = devices_->head().WorldFromCameras(s.joints);
@@ -275,8 +276,9 @@ void SessionController::NewSession(LearningOptions options) {
 
 void SessionController::StartSession(LearningOptions options) {
   if (!devices_) throw std::runtime_error("no devices are open");
-  options.Check();
   session_.reset();
+  devices_->PrepareSession(&options);
+  options.Check();
   teacher_.Reset();
   session_id_ = -1;
   options.recogniser = recogniser_;

@@ -37,6 +37,12 @@ class DeviceSet {
   virtual Teacher* automatic_teacher() { return nullptr; }
   /// One line for the device status ("simulated head, scene assets/scenes/default.json").
   virtual std::string Describe() const = 0;
+  /// False when no person can move the objects the cameras see (a replayed recording): the front
+  /// end then offers only the automatic teacher.
+  virtual bool PersonCanMove() const { return true; }
+  /// Called before every new session: devices that replay a recording start it again and set the
+  /// session's recorded inputs (which hypothesis, how many moves, which filters).
+  virtual void PrepareSession(LearningOptions* /*options*/) {}
 };
 using DeviceFactory = std::function<std::unique_ptr<DeviceSet>()>;
 
@@ -75,7 +81,8 @@ struct ControllerState {
   bool devices_ready = false;
   std::string devices;  ///< DeviceSet::Describe(), or what is being opened
   bool can_move_for_teacher = false;
-  JointState joints{};  ///< the head's last known state
+  bool person_can_move = true;  ///< DeviceSet::PersonCanMove
+  JointState joints{};          ///< the head's last known state
   std::array<JointLimit, kNumJoints> limits{};
   /// The cameras there (forward kinematics of `joints`) and their intrinsics, for a 3-D view.
   std::array<Isometry3d, kNumCameras> world_from_cameras{};
