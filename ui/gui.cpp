@@ -98,7 +98,10 @@ class BottomTabs {
         tall = true;
       });
       Tab(c, "Head and devices", "tab_head", [&] { head_.Draw(c); });
-      Tab(c, "Parameters", "tab_parameters", [&] { parameters_.Draw(c); });
+      Tab(c, "Parameters", "tab_parameters", [&] {
+        parameters_.Draw(c);
+        tall = true;
+      });
       ImGui::EndTabBar();
     }
     ImGui::End();
