@@ -76,7 +76,9 @@ void ProcedurePanel::Draw(PanelContext& c) {
   ImGui::Separator();
 
   // What happened, and the prompt.
-  if (snap && !snap->message.empty() && !st.waiting_for_teacher) ImGui::TextWrapped("%s", snap->message.c_str());
+  // (A failed step shows its error alone: its message says the same.)
+  if (snap && !snap->message.empty() && !st.waiting_for_teacher && snap->step != LearningStep::kFailed)
+    ImGui::TextWrapped("%s", snap->message.c_str());
   if (snap && snap->step == LearningStep::kFailed) ErrorBox(c.shared, "The session stopped: " + snap->error);
   if (!st.error.empty()) ErrorBox(c.shared, st.error);
 
