@@ -195,6 +195,17 @@ if "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --fil
 fi
 
 "$saccade" --version | grep -q "saccade" || fail "--version"
+
+# The window without an X display: a message and status 1, for `saccade` alone and `saccade gui`.
+if "$saccade" --help | grep -q "^  gui "; then
+  for args in "" "gui"; do
+    # shellcheck disable=SC2086
+    if env -u DISPLAY "$saccade" $args >"$work/err.txt" 2>&1; then
+      fail "'saccade $args' without a display exited 0"
+    fi
+    grep -q "no X display" "$work/err.txt" || fail "'saccade $args' without a display: $(cat "$work/err.txt")"
+  done
+fi
 if [ "$failures" -eq 0 ]; then echo "cli tests: all passed"; exit 0; fi
 echo "cli tests: $failures failed"
 exit 1
