@@ -67,7 +67,9 @@ void ProcedurePanel::Draw(PanelContext& c) {
     ImGui::Text("features: peripheral %d, foveal RBMF %d, foveal SFF %d", snap->accumulated[0], snap->accumulated[1],
                 snap->accumulated[2]);
   }
-  if (st.busy && !st.waiting_for_teacher) {
+  if (st.busy && !st.waiting_for_teacher && st.progress >= 0) {
+    ImGui::ProgressBar(static_cast<float>(st.progress), {-1, 0}, (st.busy_with + "...").c_str());
+  } else if (st.busy && !st.waiting_for_teacher) {
     static const char* spin = "|/-\\";
     ImGui::Text("%c %s...", spin[static_cast<int>(ImGui::GetTime() * 8) % 4], st.busy_with.c_str());
   } else if (!st.busy && st.busy_seconds > 0) {

@@ -157,6 +157,7 @@ void SessionController::Run() {
     Update([&](ControllerState& s) {
       s.busy = true;
       s.busy_with = job.first;
+      s.progress = -1;
       s.error.clear();
     });
     const auto t0 = std::chrono::steady_clock::now();
@@ -171,6 +172,7 @@ void SessionController::Run() {
     Update([&](ControllerState& s) {
       s.busy = false;
       s.busy_with.clear();
+      s.progress = -1;
       s.busy_seconds = seconds;
       s.waiting_for_teacher = false;
       if (!error.empty()) s.error = job.first + ": " + error;
@@ -411,7 +413,8 @@ void SessionController::Export(std::vector<int64_t> objects, std::string file) {
 void SessionController::Recheck() {
   Post("re-checking recognition", [this] {
     if (!store_) throw std::runtime_error("no database is open");
-    auto matrices = std::make_shared<const std::vector<ConfusionMatrix>>(RecheckRecognition(*store_));
+    auto matrices = std::make_shared<const std::vector<ConfusionMatrix>>(RecheckRecognition(
+        *store_, {}, [this](double done) { Update([&](ControllerState& s) { s.progress = done; }); }));
     std::string line = "re-check:";
     for (const ConfusionMatrix& m : *matrices)
       line += " " + m.representation + " " + std::to_string(m.correct) + "/" + std::to_string(m.queries);

@@ -91,6 +91,7 @@ struct ControllerState {
   bool busy = false;
   std::string busy_with;    ///< what the worker is doing ("forming hypotheses", "following the move")
   double busy_seconds = 0;  ///< how long the last finished command took
+  double progress = -1;     ///< of the running command, 0..1, when it knows (-1: it does not)
   /// The last command that failed and why (cleared by the next command that starts).
   std::string error;
   // The session.

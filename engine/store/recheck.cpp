@@ -5,7 +5,8 @@
 
 namespace saccade {
 
-std::vector<ConfusionMatrix> RecheckRecognition(const ObjectStore& store, const RecognitionOptions& options) {
+std::vector<ConfusionMatrix> RecheckRecognition(const ObjectStore& store, const RecognitionOptions& options,
+                                                const std::function<void(double)>& progress) {
   const std::vector<ObjectInfo> objects = store.Objects();
   std::map<int64_t, size_t> row;
   for (size_t i = 0; i < objects.size(); ++i) row[objects[i].id] = i;
@@ -21,6 +22,13 @@ std::vector<ConfusionMatrix> RecheckRecognition(const ObjectStore& store, const 
       const int64_t group = v.representation == "image" || v.session < 0 ? -v.id - 1 : v.session;
       by_representation[v.representation].push_back({o.id, v.id, group, v.accumulated, std::move(v.appearance)});
     }
+  }
+  // The work: one index per recording and representation.
+  size_t total = 0, done = 0;
+  for (const auto& [name, views] : by_representation) {
+    std::set<int64_t> g;
+    for (const Stored& v : views) g.insert(v.group);
+    total += g.size();
   }
   std::vector<ConfusionMatrix> out;
   for (const char* representation : kRepresentationNames) {
@@ -56,6 +64,7 @@ std::vector<ConfusionMatrix> RecheckRecognition(const ObjectStore& store, const 
         ++m.queries;
         m.correct += answer == row[v.object];
       }
+      if (progress) progress(static_cast<double>(++done) / static_cast<double>(total));
     }
     out.push_back(std::move(m));
   }

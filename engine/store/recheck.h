@@ -5,6 +5,7 @@
 // the answers form a confusion matrix. A view's own session is left out because its other views
 // share its features: recognising a view among them says nothing.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ struct ConfusionMatrix {
 
 /// One matrix per representation that holds views ("image", "peripheral", "foveal_rbmf",
 /// "foveal_sff", in that order).
-std::vector<ConfusionMatrix> RecheckRecognition(const ObjectStore& store, const RecognitionOptions& options = {});
+/// `progress`, when set, is called with the fraction done (0..1) after each recording checked.
+std::vector<ConfusionMatrix> RecheckRecognition(const ObjectStore& store, const RecognitionOptions& options = {},
+                                                const std::function<void(double)>& progress = {});
 
 }  // namespace saccade

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -366,7 +367,12 @@ TEST(RecheckRecognition, LeavesEachSessionOutAndCountsTheAnswers) {
   for (auto& v : views) v.session = sid;
   store.AddObject("lookalike", std::move(views));
 
-  const auto matrices = RecheckRecognition(store);
+  std::vector<double> progress;
+  const auto matrices = RecheckRecognition(store, {}, [&](double done) { progress.push_back(done); });
+  // One step per recording (7 sessions), rising to 1.
+  ASSERT_EQ(progress.size(), 7u);
+  EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+  EXPECT_DOUBLE_EQ(progress.back(), 1.0);
   ASSERT_EQ(matrices.size(), 1u);
   const ConfusionMatrix& m = matrices[0];
   EXPECT_EQ(m.representation, "foveal_rbmf");
