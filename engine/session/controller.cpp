@@ -214,19 +214,27 @@ void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& s
   }
 }
 
-void SessionController::RefreshDatabase(ControllerState& s) const {
-  s.database = store_ ? store_->path() : "";
-  s.objects = store_ ? store_->Objects() : std::vector<ObjectInfo>{};
-  const auto vocabulary = store_ ? store_->LoadVocabulary() : std::nullopt;
-  s.vocabulary_words = vocabulary ? vocabulary->size() : 0;
-}
-
 void SessionController::LoadRecogniser() {
-  // Called after every change of the database: the last re-check no longer holds.
-  Update([&](ControllerState& s) { s.recheck.reset(); });
+  // Called after every change of the database (the last re-check no longer holds). The database is
+  // read here, outside the state's lock, which the UI thread takes every frame; the vocabulary is
+  // read once, with the recogniser when there is one.
+  std::vector<ObjectInfo> objects = store_ ? store_->Objects() : std::vector<ObjectInfo>{};
   recogniser_.reset();
-  if (store_ && !store_->Objects().empty()) recogniser_ = std::make_shared<const Recogniser>(store_->LoadRecogniser());
-  Update([&](ControllerState& s) { RefreshDatabase(s); });
+  int words = 0;
+  if (store_ && !objects.empty()) {
+    recogniser_ = std::make_shared<const Recogniser>(store_->LoadRecogniser());
+    words = recogniser_->vocabulary.size();
+  } else if (store_) {
+    const auto vocabulary = store_->LoadVocabulary();
+    words = vocabulary ? vocabulary->size() : 0;
+  }
+  const std::string path = store_ ? store_->path() : "";
+  Update([&](ControllerState& s) {
+    s.recheck.reset();
+    s.database = path;
+    s.objects = std::move(objects);
+    s.vocabulary_words = words;
+  });
 }
 
 void SessionController::OpenDevices(DeviceFactory factory, std::optional<LearningOptions> start) {

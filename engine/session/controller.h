@@ -173,8 +173,7 @@ class SessionController {
   void Update(const std::function<void(ControllerState&)>& change);
   void Log(const std::string& line);
   void Publish(const std::shared_ptr<const LearningSnapshot>& snapshot);
-  void RefreshDatabase(ControllerState& s) const;
-  void LoadRecogniser();
+  void LoadRecogniser();  ///< and the database's objects and vocabulary size into the state
   void StartSession(LearningOptions options);
 
   // Worker-owned.

@@ -12,45 +12,15 @@
 #include <thread>
 
 #include "engine/session/controller.h"
+#include "tests/engine/stand_in_devices.h"
 
 namespace saccade {
 namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-class StillHead : public HeadActuator {
- public:
-  explicit StillHead(const HeadModel& model) : model_(model) {}
-  JointState State() const override { return q_; }
-  const std::array<JointLimit, kNumJoints>& Limits() const override { return model_.limits(); }
-  HeadMoveResult MoveTo(const JointState& target) override {
-    q_ = target;
-    return {true, "", q_, 0.1};
-  }
-
- private:
-  const HeadModel& model_;
-  JointState q_ = {0.22, 0.0, 0.0, 0.16, 0.13, -0.048, 0.048};
-};
-
-/// Grey noise (no objects).
-class NoiseCameras : public FrameSource {
- public:
-  explicit NoiseCameras(const HeadActuator& head) : head_(head) {}
-  FrameResult Grab() override {
-    FrameResult r;
-    for (auto& image : r.frames.images) {
-      image = cv::Mat(480, 640, CV_8UC3);
-      cv::randu(image, cv::Scalar::all(100), cv::Scalar::all(110));
-    }
-    r.frames.joints = head_.State();
-    r.ok = true;
-    return r;
-  }
-
- private:
-  const HeadActuator& head_;
-};
+using stand_in::NoiseCameras;
+using stand_in::StillHead;
 
 struct CountingTeacher : Teacher {
   int moves = 0;

@@ -12,21 +12,14 @@ set -euo pipefail
 saccade="$1"
 src="$2"
 out="$3"
-if [[ -z "${SACCADE_GUI_XVFB:-}" ]]; then
-  export SACCADE_GUI_XVFB=1
-  exec xvfb-run -a -s "-screen 0 1280x800x24" bash "$0" "$@"
-fi
 source "$(dirname "$0")/gui_lib.sh"
-rm -rf "$out"
-mkdir -p "$out"
-trap 'kill $gui_pid 2>/dev/null || true' EXIT
+gui_own_display "$0" "$@"
+gui_fresh_dir "$out"
 scene="$src/assets/scenes/default.json"
 
 red_error_shown() {  # $1: screenshot
-  wait_for "'error' in s['rects']" 10
-  read -r x0 y0 x1 y1 < <(q 's["rects"]["error"]' | tr -d '[],')
   local n
-  n=$(count_colour "$1" "${x0%.*}" "${y0%.*}" "${x1%.*}" "${y1%.*}" 255 110 110)
+  n=$(colour_in_widget "$1" error 255 110 110)
   (( n >= 20 )) || fail "no red error text in $1 ($n red pixels)"
 }
 

@@ -10,15 +10,10 @@ set -euo pipefail
 saccade="$1"
 out="$2"
 shots="${3:-}"
-if [[ -z "${SACCADE_GUI_XVFB:-}" ]]; then
-  export SACCADE_GUI_XVFB=1
-  exec xvfb-run -a -s "-screen 0 1280x800x24" bash "$0" "$@"
-fi
 source "$(dirname "$0")/gui_lib.sh"
-rm -rf "$out"
-mkdir -p "$out"
+gui_own_display "$0" "$@"
+gui_fresh_dir "$out"
 db="$out/objects.db"
-trap 'kill $gui_pid 2>/dev/null || true' EXIT
 
 gui_start "$out" --db "$db" --pushes 3 --seed 1
 wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
@@ -49,15 +44,11 @@ validated=$(q 's["validated_moves"]')
 (( validated >= 2 )) || fail "only $validated of 3 moves were validated"
 screenshot "$out/4_learned.png"
 # The confirmed features drawn in green on foveal_left.
-read -r x0 y0 x1 y1 < <(q 's["rects"]["view_foveal_left"]' | tr -d '[],' )
-green=$(count_colour "$out/4_learned.png" "${x0%.*}" "${y0%.*}" "${x1%.*}" "${y1%.*}" 0 220 0)
+green=$(colour_in_widget "$out/4_learned.png" view_foveal_left 0 220 0)
 (( green >= 100 )) || fail "the confirmed features are not drawn in foveal_left ($green green pixels)"
 
 # Name it and save it.
-click_widget name
-type_text "green tea box"
-key Return
-wait_for 's["last_saved"] == "green tea box" and not s["busy"]' 30
+save_as "green tea box" enter
 screenshot "$out/5_saved.png"
 python3 - "$saccade" "$db" <<'PY' || fail "the database does not hold the object"
 import json, subprocess, sys
@@ -100,14 +91,10 @@ sleep 0.3
 screenshot "$out/8_3d_view.png"
 (( $(q 's["validated_moves"]') >= 2 )) || fail "only $(q 's["validated_moves"]') of 3 moves of the soup can were validated"
 # The confirmed features (green) in the 3-D view.
-read -r x0 y0 x1 y1 < <(q 's["rects"]["scene_view"]' | tr -d '[],')
-green=$(count_colour "$out/8_3d_view.png" "${x0%.*}" "${y0%.*}" "${x1%.*}" "${y1%.*}" 0 220 0)
+green=$(colour_in_widget "$out/8_3d_view.png" scene_view 0 220 0)
 (( green >= 20 )) || fail "no confirmed features in the 3-D view ($green green pixels)"
 # While learning it, the session recognised it as the tea box or as unknown: it was not known yet.
-click_widget name
-type_text "soup can"
-click_widget save
-wait_for 's["last_saved"] == "soup can" and not s["busy"]' 30
+save_as "soup can"
 read -r tx ty < <(q 's["target"]' | tr -d '[],' | awk '{print $1, $2}')
 
 # A new session: the object the head looks at (the soup can, where the teacher left it) is
@@ -127,10 +114,7 @@ key Escape
 wait_for 'not s["busy"] and s["step"] == "failed"' 30
 # The stopped session keeps its validated move: stored as more views of the soup can, a second
 # session of it (which the re-check below needs).
-click_widget name
-type_text "soup can"
-click_widget save
-wait_for 's["last_saved"] == "soup can" and not s["busy"] and not s["unsaved"]' 30
+save_as "soup can"
 # The operator's view of the database: the soup can's views with their thumbnails and hue
 # histograms.
 click_widget tab_database

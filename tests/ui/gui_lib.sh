@@ -2,6 +2,22 @@
 # writes with --status. Sourced by the GUI tests and scripts/screenshots.sh; expects $status (the
 # status file) and $wid (the window) to be set by gui_start.
 
+# Re-runs the calling test under an Xvfb of its own (1280x800), unless it runs under one already:
+# gui_own_display "$0" "$@" (a screenshot of the root window then shows only this program).
+gui_own_display() {
+  if [[ -z "${SACCADE_GUI_XVFB:-}" ]]; then
+    export SACCADE_GUI_XVFB=1
+    exec xvfb-run -a -s "-screen 0 1280x800x24" bash "$@"
+  fi
+}
+
+# An empty output folder $1; the program is stopped whenever the test exits.
+gui_fresh_dir() {
+  rm -rf "$1"
+  mkdir -p "$1"
+  trap 'kill ${gui_pid:-} 2>/dev/null || true' EXIT
+}
+
 fail() {
   echo "FAIL: $*" >&2
   [[ -n "${status:-}" && -f "$status" ]] && { echo "--- last status:" >&2; head -c 3000 "$status" >&2; echo >&2; }
@@ -115,6 +131,24 @@ for i in range(0, len(raw) - 2, 3):
         n += 1
 print(n)
 PY
+}
+
+# Pixels of colour (r, g, b) in a screenshot inside the control the status file names:
+# colour_in_widget SHOT WIDGET R G B.
+colour_in_widget() {
+  wait_for "'$2' in s['rects']" 10
+  local x0 y0 x1 y1
+  read -r x0 y0 x1 y1 < <(q "s['rects']['$2']" | tr -d '[],')
+  count_colour "$1" "${x0%.*}" "${y0%.*}" "${x1%.*}" "${y1%.*}" "$3" "$4" "$5"
+}
+
+# Types NAME into the name field and saves (with Enter when $2 is "enter", else the Save button),
+# then waits until the window says it was saved under that name.
+save_as() {
+  click_widget name
+  type_text "$1"
+  if [[ "${2:-}" == enter ]]; then key Return; else click_widget save; fi
+  wait_for "s['last_saved'] == '$1' and not s['busy'] and not s['unsaved']" 30
 }
 
 gui_quit() {

@@ -9,14 +9,9 @@ set -euo pipefail
 saccade="$1"
 src="$2"
 out="$3"
-if [[ -z "${SACCADE_GUI_XVFB:-}" ]]; then
-  export SACCADE_GUI_XVFB=1
-  exec xvfb-run -a -s "-screen 0 1280x800x24" bash "$0" "$@"
-fi
 source "$(dirname "$0")/gui_lib.sh"
-rm -rf "$out"
-mkdir -p "$out"
-trap 'kill $gui_pid 2>/dev/null || true' EXIT
+gui_own_display "$0" "$@"
+gui_fresh_dir "$out"
 
 "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --pushes 2 --seed 4 \
   --record "$out/recording" --out "$out/cli" >"$out/cli.log"
