@@ -148,7 +148,13 @@ void SessionController::Run() {
     std::pair<std::string, std::function<void()>> job;
     {
       std::unique_lock lock(queue_mutex_);
-      queue_cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (session_ && session_->Current() == LearningStep::kPaused) {
+        // A paused session is tried again when nothing else is asked for a while.
+        if (!queue_cv_.wait_for(lock, resume_interval_, [&] { return stop_ || !queue_.empty(); }))
+          queue_.emplace_back("resuming the session", [this] { ResumeNow(); });
+      } else {
+        queue_cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      }
       if (stop_) break;
       job = std::move(queue_.front());
       queue_.pop_front();
@@ -200,6 +206,12 @@ void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& s
     s.unsaved = snapshot && snapshot->validated_moves > 0 && session_id_ < 0;
   });
   if (!snapshot) return;
+  if (snapshot->step == LearningStep::kPaused) {
+    if (snapshot->error == logged_pause_) return;  // tried again, still gone: said already
+    logged_pause_ = snapshot->error;
+  } else {
+    logged_pause_.clear();
+  }
   std::string line = std::string("[") + StepName(snapshot->step) + "] " + snapshot->message;
   if (snapshot->step == LearningStep::kFailed && snapshot->message.find(snapshot->error) == std::string::npos)
     line += ": " + snapshot->error;
@@ -309,13 +321,39 @@ void SessionController::Learn(int hypothesis) {
       throw std::runtime_error("the session is not choosing an object now (start a new session)");
     if (hypothesis >= 0 && !session_->Choose(hypothesis))
       throw std::runtime_error("there is no hypothesis " + std::to_string(hypothesis));
-    while (session_->Current() != LearningStep::kDone && session_->Current() != LearningStep::kFailed) {
-      const char* what =
-          session_->Current() == LearningStep::kTracked ? "validating the move" : "looking at the object";
-      Update([&](ControllerState& s) { s.busy_with = what; });
-      Publish(session_->Step());
-    }
+    ContinueLearning();
   });
+}
+
+void SessionController::ContinueLearning() {
+  for (;;) {
+    const LearningStep now = session_->Current();
+    if (now != LearningStep::kHypotheses && now != LearningStep::kReady && now != LearningStep::kTracked) return;
+    const char* what = now == LearningStep::kTracked ? "validating the move" : "looking at the object";
+    Update([&](ControllerState& s) { s.busy_with = what; });
+    Publish(session_->Step());
+  }
+}
+
+void SessionController::SetResumeInterval(std::chrono::milliseconds interval) {
+  {
+    std::lock_guard lock(queue_mutex_);
+    resume_interval_ = interval;
+  }
+  queue_cv_.notify_all();
+}
+
+void SessionController::Resume() {
+  Post("resuming the session", [this] { ResumeNow(); });
+}
+
+void SessionController::ResumeNow() {
+  if (!session_ || session_->Current() != LearningStep::kPaused) return;
+  const LearningStep in = session_->Snapshot()->paused_in;
+  Publish(session_->Step());
+  // Back in the procedure: a session interrupted while it learned goes on learning; one
+  // interrupted before the object was chosen waits for the choice again.
+  if (in != LearningStep::kStart && session_->Current() != LearningStep::kHypotheses) ContinueLearning();
 }
 
 void SessionController::FindByMotion() {

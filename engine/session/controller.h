@@ -8,6 +8,7 @@
 //
 // Nothing here knows of a window: the GUI (ui/) and the tests drive the same controller.
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -156,6 +157,11 @@ class SessionController {
   void Recheck();
   /// Builds the vocabulary again from every stored feature (`words` at most).
   void BuildVocabulary(int words);
+  /// A session paused by a device fault (LearningStep::kPaused) is tried again by the worker
+  /// whenever it has had nothing to do for this long (so it goes on once the device is back);
+  /// Resume() tries at once. While the device is still gone it stays paused.
+  void SetResumeInterval(std::chrono::milliseconds interval);
+  void Resume();
 
   // Answers to the teacher's request (not queued: the worker is waiting for them).
   bool Moved() { return teacher_.Moved(); }
@@ -175,6 +181,9 @@ class SessionController {
   void Publish(const std::shared_ptr<const LearningSnapshot>& snapshot);
   void LoadRecogniser();  ///< and the database's objects and vocabulary size into the state
   void StartSession(LearningOptions options);
+  /// Steps the session until it is done, failed, paused, or waits for the teacher's choice.
+  void ContinueLearning();
+  void ResumeNow();  ///< one try of a paused session (worker)
 
   // Worker-owned.
   std::unique_ptr<DeviceSet> devices_;
@@ -193,6 +202,8 @@ class SessionController {
   mutable std::condition_variable queue_cv_, idle_cv_;
   std::deque<std::pair<std::string, std::function<void()>>> queue_;
   bool running_job_ = false, stop_ = false;
+  std::chrono::milliseconds resume_interval_{1000};
+  std::string logged_pause_;  // worker: the pause already in the log (a retry that fails again is not logged)
   std::thread worker_;
 };
 

@@ -182,6 +182,8 @@ const char* StepName(LearningStep step) {
       return "done";
     case LearningStep::kFailed:
       return "failed";
+    case LearningStep::kPaused:
+      return "paused";
   }
   return "?";
 }
@@ -265,12 +267,22 @@ void LearningSession::Fail(LearningSnapshot& s, const std::string& error) {
   s.message = "stopped: " + error;
 }
 
+void LearningSession::Pause(LearningSnapshot& s, LearningStep in, const std::string& error) {
+  step_ = LearningStep::kPaused;
+  paused_in_ = in;
+  s.error = error;
+  s.paused_in = in;
+  s.message =
+      "paused: " + error + "; everything learned so far is kept, and the session goes on when the device is back";
+}
+
 bool LearningSession::GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s) {
   const auto t0 = Clock::now();
+  const LearningStep in = step_;
   FrameResult r = cameras_.Grab();
   s.timings.push_back({stage, Ms(t0), true});
   if (!r.ok) {
-    Fail(s, std::string("the cameras gave no frames (") + stage + "): " + r.error);
+    Pause(s, in, std::string("the cameras gave no frames (") + stage + "): " + r.error);
     return false;
   }
   *frames = std::move(r.frames);
@@ -335,7 +347,10 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   }
   const cv::Mat before_left = frames_.images[Index(CameraId::kPeripheralLeft)].clone();
   const JointState before_joints = frames_.joints;
-  if (!GrabInto(&frames_, "grab", s)) return false;
+  if (!GrabInto(&frames_, "grab", s)) {
+    paused_in_find_ = true;
+    return false;
+  }
   s.frames = frames_;
   const double posture_change = PostureChange(before_joints, frames_.joints);
   if (!SameShape(before_left, frames_.images[Index(CameraId::kPeripheralLeft)]) ||
@@ -409,6 +424,19 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
 std::shared_ptr<const LearningSnapshot> LearningSession::Step() {
   if (step_ == LearningStep::kDone || step_ == LearningStep::kFailed) return Snapshot();
   LearningSnapshot s;
+  if (step_ == LearningStep::kPaused && paused_in_find_) {
+    // FindByMotion was interrupted: once the cameras give frames again, back to the hypotheses
+    // (the teacher shows the object again with another FindByMotion).
+    step_ = LearningStep::kHypotheses;
+    if (GrabInto(&frames_, "grab", s)) {
+      paused_in_find_ = false;
+      s.message = "the cameras are back: move the object again to show it";
+    }
+    if (s.frames.images[0].empty()) s.frames = frames_;
+    Publish(std::move(s));
+    return Snapshot();
+  }
+  if (step_ == LearningStep::kPaused) step_ = paused_in_;  // try the interrupted step again
   try {
     switch (step_) {
       case LearningStep::kStart:
@@ -435,7 +463,8 @@ std::shared_ptr<const LearningSnapshot> LearningSession::Step() {
 }
 
 std::shared_ptr<const LearningSnapshot> LearningSession::Run() {
-  while (step_ != LearningStep::kDone && step_ != LearningStep::kFailed) Step();
+  if (step_ == LearningStep::kPaused) Step();  // try the interrupted step again
+  while (step_ != LearningStep::kDone && step_ != LearningStep::kFailed && step_ != LearningStep::kPaused) Step();
   return Snapshot();
 }
 
@@ -503,7 +532,11 @@ void LearningSession::StepLook(LearningSnapshot& s) {
   s.timings.push_back({"gaze", look.gaze.ms, false});
   s.timings.push_back({"saccade and grab", 1000 * look.move.duration_s, true});
   if (!look.ok) {
-    Fail(s, "could not look at hypothesis " + std::to_string(chosen_) + ": " + look.error);
+    const std::string why = "could not look at hypothesis " + std::to_string(chosen_) + ": " + look.error;
+    if (look.device_fault)
+      Pause(s, LearningStep::kHypotheses, why);
+    else
+      Fail(s, why);
     return;
   }
   frames_ = look.frames.frames;
@@ -557,19 +590,23 @@ void LearningSession::StepLook(LearningSnapshot& s) {
 }
 
 void LearningSession::StepMove(LearningSnapshot& s) {
-  ++moves_;
   auto t0 = Clock::now();
-  const TeacherReply reply = teacher_.Move({moves_, target_, kPrompt});
-  s.timings.push_back({"teacher", Ms(t0), true});
-  if (!reply.ok) {
-    --moves_;
-    Fail(s, "the teacher could not move the object: " + reply.error);
-    return;
+  if (!teacher_moved_) {  // (made already when the grab after it failed and the session resumes)
+    ++moves_;
+    const TeacherReply reply = teacher_.Move({moves_, target_, kPrompt});
+    s.timings.push_back({"teacher", Ms(t0), true});
+    if (!reply.ok) {
+      --moves_;
+      Fail(s, "the teacher could not move the object: " + reply.error);
+      return;
+    }
+    teacher_moved_ = true;
   }
   // The view before the move (same posture), to see where the object went if it is not tracked.
   const cv::Mat before_left = frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))];
   const JointState before_joints = frames_.joints;
   if (!GrabInto(&frames_, "grab", s)) return;
+  teacher_moved_ = false;
   moved_frames_ = frames_;
   peripheral_after_computed_ = false;
   const ValidationOptions& v = options_.validation;
@@ -692,7 +729,11 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   s.timings.push_back({"gaze", look.gaze.ms, false});
   s.timings.push_back({"saccade and grab", 1000 * look.move.duration_s, true});
   if (!look.ok) {
-    Fail(s, "could not look at the moved object: " + look.error);
+    const std::string why = "could not look at the moved object: " + look.error;
+    if (look.device_fault)
+      Pause(s, LearningStep::kTracked, why);
+    else
+      Fail(s, why);
     return;
   }
   frames_ = look.frames.frames;

@@ -25,8 +25,12 @@
 //                                     SFF or both); the confirmed features are accumulated for
 //                                     each representation (peripheral, foveal RBMF, foveal SFF)
 //
-// A step that fails (a device error, an unreachable object) leaves the session in kFailed with
-// the error; everything accumulated so far stays. Every step publishes an immutable snapshot
+// A device fault (the cameras give no frames, the head fails or is unplugged: FrameResult not ok,
+// HeadMoveResult::fault) pauses the session in kPaused with the error; the next Step() tries the
+// interrupted step again from where it stopped (a teacher's move already made is not asked for
+// again), so the session resumes when the device is back. Any other failure (an unreachable
+// object, a teacher who could not move it, no hypothesis) leaves it in kFailed with the error.
+// Either way everything accumulated so far stays. Every step publishes an immutable snapshot
 // that any thread may read while the next step runs.
 
 #include <array>
@@ -46,7 +50,7 @@
 
 namespace saccade {
 
-enum class LearningStep { kStart, kHypotheses, kReady, kTracked, kDone, kFailed };
+enum class LearningStep { kStart, kHypotheses, kReady, kTracked, kDone, kFailed, kPaused };
 const char* StepName(LearningStep step);
 
 /// The three representations of an object (the paper's Table I).
@@ -160,8 +164,9 @@ struct LearningSnapshot {
   int validated_moves = 0;  ///< of them, validated (the object's motion found and the foveal validation passed)
   int pushes = 0;           ///< moves the session will ask for
   std::string message;      ///< the prompt or what happened
-  std::string error;        ///< kFailed: why
-  CameraFrames frames;      ///< the images of the step
+  std::string error;        ///< kFailed or kPaused: why
+  LearningStep paused_in = LearningStep::kStart;  ///< kPaused: the step that a Step() tries again
+  CameraFrames frames;                            ///< the images of the step
   ViewState peripheral, foveal;
   std::vector<Hypothesis> hypotheses;  ///< peripheral hypotheses of the first view
   int chosen = -1;
@@ -188,9 +193,10 @@ class LearningSession {
                   LearningOptions options = {});
 
   /// Runs one step (see the table at the top) and returns its snapshot. In kDone or kFailed it
-  /// does nothing.
+  /// does nothing; in kPaused it tries the interrupted step again (and pauses again while the
+  /// device is still gone).
   std::shared_ptr<const LearningSnapshot> Step();
-  /// Runs steps until kDone or kFailed.
+  /// Runs steps until kDone, kFailed or kPaused (from kPaused: tries the interrupted step first).
   std::shared_ptr<const LearningSnapshot> Run();
   /// In kHypotheses: learn this hypothesis instead (false when there is no such id).
   bool Choose(int hypothesis_id);
@@ -220,6 +226,8 @@ class LearningSession {
                                              std::string* why) const;
   void Publish(LearningSnapshot s);
   void Fail(LearningSnapshot& s, const std::string& error);
+  /// A device fault in the step `in`: kPaused, to try `in` again.
+  void Pause(LearningSnapshot& s, LearningStep in, const std::string& error);
   FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;
   bool GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s);
   ValidationOptions PeripheralValidation() const;
@@ -230,6 +238,9 @@ class LearningSession {
   Teacher& teacher_;
   LearningOptions options_;
   LearningStep step_ = LearningStep::kStart;
+  LearningStep paused_in_ = LearningStep::kStart;  // kPaused: the step to try again
+  bool teacher_moved_ = false;                     // kReady: the move was made, the grab after it failed
+  bool paused_in_find_ = false;                    // kPaused by FindByMotion: a grab, then kHypotheses
   LearnedObject object_;
   int moves_ = 0, validated_moves_ = 0;
 

@@ -16,12 +16,15 @@ LookReport LookAt(const Head& head, HeadActuator& actuator, FrameSource& cameras
   if (!usable) return report;
   report.move = actuator.MoveTo(report.gaze.joints);
   if (!report.move.ok) {
-    report.error = "the head refused the saccade: " + report.move.error;
+    report.device_fault = report.move.fault;
+    report.error = (report.move.fault ? "the head failed during the saccade: " : "the head refused the saccade: ") +
+                   report.move.error;
     return report;
   }
   report.moved = true;
   report.frames = cameras.Grab();
   if (!report.frames.ok) {
+    report.device_fault = true;
     report.error = "no frames after the saccade: " + report.frames.error;
     return report;
   }

@@ -23,6 +23,7 @@ struct LookOptions {
 struct LookReport {
   bool ok = false;                                   ///< the target was centred and the new frames were grabbed
   std::string error;                                 ///< why not (unreachable target, refused move, lost camera)
+  bool device_fault = false;                         ///< the head failed (HeadMoveResult::fault) or the cameras did
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< world frame
   JointState before{};                               ///< posture before the saccade
   GazeSolution gaze;                                 ///< the solved posture and its residual

@@ -16,6 +16,9 @@ struct HeadMoveResult {
   std::string error;        ///< why the move was refused or failed (empty when ok)
   JointState reached{};     ///< joint state at the end of the move
   double duration_s = 0.0;  ///< how long the motion took (or will take, for a simulated head)
+  /// The device failed or is gone (unplugged, no permission, no answer), as opposed to a command
+  /// it refused (a target outside the limits): the session pauses and resumes when it is back.
+  bool fault = false;
 };
 
 /// A head that can be driven to a joint state.
@@ -37,7 +40,7 @@ struct CameraFrames {
   double timestamp_s = 0.0;                 ///< capture time (device clock)
 };
 
-/// Outcome of a frame request.
+/// Outcome of a frame request. A failed grab is always a device fault (the session pauses).
 struct FrameResult {
   bool ok = false;
   std::string error;

@@ -328,7 +328,7 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
   EXPECT_LT(worst_change_error, 0.2) << "metres: the displacement guessed from the change against the true one";
 }
 
-/// Cameras that disappear after a number of grabs.
+/// Cameras that disappear after a number of grabs (until `left` is set again).
 struct FlakyCameras : FrameSource {
   FrameSource& inner;
   int left;
@@ -339,26 +339,86 @@ struct FlakyCameras : FrameSource {
   }
 };
 
-TEST(LearningOnSimulatedYcbScenes, CamerasThatDisappearStopTheSessionAndKeepWhatWasLearned) {
+/// A head controller that is unplugged while `unplugged` is set: its moves fail as a fault.
+struct FlakyHead : HeadActuator {
+  HeadActuator& inner;
+  bool unplugged = false;
+  explicit FlakyHead(HeadActuator& head) : inner(head) {}
+  JointState State() const override { return inner.State(); }
+  const std::array<JointLimit, kNumJoints>& Limits() const override { return inner.Limits(); }
+  HeadMoveResult MoveTo(const JointState& target) override {
+    if (!unplugged) return inner.MoveTo(target);
+    HeadMoveResult r;
+    r.error = "Pololu Maestro 00012345: the device is gone (unplugged?)";
+    r.fault = true;
+    r.reached = inner.State();
+    return r;
+  }
+};
+
+/// Counts the moves it makes.
+struct CountingTeacher : Teacher {
+  Teacher& inner;
+  int moves = 0;
+  explicit CountingTeacher(Teacher& t) : inner(t) {}
+  TeacherReply Move(const TeacherRequest& request) override {
+    ++moves;
+    return inner.Move(request);
+  }
+};
+
+TEST(LearningOnSimulatedYcbScenes, DeviceFaultsPauseTheSessionWhichKeepsItsDataAndResumes) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
   SceneSession sim(setup, 402);
-  SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", 7);
-  FlakyCameras cameras(sim.cameras, 5);  // start, saccade, move 1 (2 grabs), and the grab after move 2
+  SimTeacher sim_teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", 7);
+  CountingTeacher teacher(sim_teacher);
+  FlakyCameras cameras(sim.cameras, 4);  // start, saccade, move 1 (2 grabs); not the grab after move 2
+  FlakyHead head(sim.actuator);
   LearningOptions options;
   options.pushes = 3;
-  LearningSession session(setup.head, sim.actuator, cameras, teacher, options);
+  LearningSession session(setup.head, head, cameras, teacher, options);
+  const auto rbmf = static_cast<size_t>(Representation::kFovealRbmf);
+
+  // The cameras go right after the teacher's second move: paused, with move 1's features.
   const auto s = session.Run();
-  EXPECT_EQ(s->step, LearningStep::kFailed);
+  ASSERT_EQ(s->step, LearningStep::kPaused) << s->message;
+  EXPECT_EQ(s->paused_in, LearningStep::kReady);
   EXPECT_NE(s->error.find("device disappeared"), std::string::npos) << s->error;
+  EXPECT_EQ(s->moves, 2);
+  EXPECT_EQ(teacher.moves, 2);
   EXPECT_EQ(s->validated_moves, 1);
-  EXPECT_GT(s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)], 0) << "what move 1 confirmed is kept";
-  EXPECT_EQ(session.Object().Get(Representation::kFovealRbmf).size(),
-            static_cast<size_t>(s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)]));
+  const int kept = s->accumulated[rbmf];
+  EXPECT_GT(kept, 0) << "what move 1 confirmed is kept";
   ASSERT_NE(s->object, nullptr);
   EXPECT_EQ(s->object->Get(Representation::kFovealRbmf).size(),
             session.Object().Get(Representation::kFovealRbmf).size());
+
+  // Still gone: trying again pauses again, and the teacher is not asked to move it again.
+  const auto again = session.Run();
+  EXPECT_EQ(again->step, LearningStep::kPaused);
+  EXPECT_EQ(teacher.moves, 2);
+  EXPECT_EQ(again->accumulated[rbmf], kept);
+
+  // The cameras are back, and the head controller goes during the saccade to the moved object.
+  cameras.left = 1000;
+  head.unplugged = true;
+  const auto t = session.Run();
+  ASSERT_EQ(t->step, LearningStep::kPaused) << t->message;
+  EXPECT_EQ(t->paused_in, LearningStep::kTracked);
+  EXPECT_NE(t->error.find("the device is gone"), std::string::npos) << t->error;
+  EXPECT_EQ(teacher.moves, 2);
+  EXPECT_EQ(t->accumulated[rbmf], kept);
+
+  // Both back: the session goes on from the interrupted saccade and finishes its three moves.
+  head.unplugged = false;
+  const auto done = session.Run();
+  ASSERT_EQ(done->step, LearningStep::kDone) << done->error;
+  EXPECT_EQ(done->moves, 3);
+  EXPECT_EQ(teacher.moves, 3);
+  EXPECT_GE(done->validated_moves, 2) << "the move made before the cameras went is validated after they came back";
+  EXPECT_GE(done->accumulated[rbmf], kept);
 }
 
 TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {

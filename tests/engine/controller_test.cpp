@@ -41,6 +41,7 @@ class NoiseDevices : public DeviceSet {
   HeadActuator& actuator() override { return *actuator_; }
   FrameSource& cameras() override { return *cameras_; }
   std::string Describe() const override { return name_; }
+  NoiseCameras& noise() { return *cameras_; }
 
  private:
   std::string name_;
@@ -190,6 +191,40 @@ TEST(SessionController, ADamagedDatabaseIsRefusedAndNotWritten) {
   const std::string after((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(after, junk);
   fs::remove_all(dir);
+}
+
+TEST(SessionController, ASessionPausedByADeviceFaultGoesOnWhenTheDeviceIsBack) {
+  SessionController controller;
+  controller.SetResumeInterval(20ms);
+  NoiseCameras* cameras = nullptr;
+  controller.OpenDevices([&cameras] {
+    auto d = std::make_unique<NoiseDevices>("noise");
+    cameras = &d->noise();
+    cameras->unplugged = true;
+    return d;
+  });
+  controller.NewSession({});
+  controller.Wait();
+  auto s = controller.State();
+  ASSERT_NE(s->snapshot, nullptr);
+  EXPECT_EQ(s->snapshot->step, LearningStep::kPaused);
+  EXPECT_NE(s->snapshot->error.find("/dev/video2 disappeared"), std::string::npos) << s->snapshot->error;
+  // The worker tries again on its own; while the camera is gone the session stays paused, and the
+  // pause is logged once, not at every try.
+  std::this_thread::sleep_for(200ms);
+  s = controller.State();
+  EXPECT_EQ(s->snapshot->step, LearningStep::kPaused);
+  int logged = 0;
+  for (const auto& line : s->log) logged += line.find("[paused]") != std::string::npos;
+  EXPECT_EQ(logged, 1);
+  // Back: the interrupted grab runs without any command, and the session goes on (to the noise
+  // view's "no object hypotheses").
+  cameras->unplugged = false;
+  for (int i = 0; i < 250 && controller.State()->snapshot->step == LearningStep::kPaused; ++i)
+    std::this_thread::sleep_for(20ms);
+  s = controller.State();
+  EXPECT_EQ(s->snapshot->step, LearningStep::kFailed) << s->snapshot->message;
+  EXPECT_NE(s->snapshot->error.find("no object hypotheses"), std::string::npos) << s->snapshot->error;
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ TEST(LearningSession, OptionsAreChecked) {
   EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, bad_validation), std::invalid_argument);
 }
 
-TEST(LearningSession, ACameraThatFailsStopsTheSessionWithTheDevicesMessage) {
+TEST(LearningSession, ACameraThatFailsPausesTheSessionUntilItIsBack) {
   Rig rig;
   StillHead head(rig.head.model);
   NoiseCameras cameras(head);
@@ -50,11 +50,22 @@ TEST(LearningSession, ACameraThatFailsStopsTheSessionWithTheDevicesMessage) {
   LearningSession session(rig.head, head, cameras, teacher);
   EXPECT_EQ(session.Snapshot()->step, LearningStep::kStart);
   const auto s = session.Step();
-  EXPECT_EQ(s->step, LearningStep::kFailed);
+  EXPECT_EQ(s->step, LearningStep::kPaused);
+  EXPECT_EQ(s->paused_in, LearningStep::kStart);
   EXPECT_NE(s->error.find("/dev/video2 disappeared"), std::string::npos) << s->error;
-  // A failed session stays failed and keeps its last snapshot.
-  EXPECT_EQ(session.Step(), s);
+  EXPECT_NE(s->message.find("paused"), std::string::npos) << s->message;
   EXPECT_FALSE(session.Choose(0));
+  // Run() stops at a pause instead of trying for ever; trying again while the camera is gone
+  // pauses again.
+  EXPECT_EQ(session.Run()->step, LearningStep::kPaused);
+  // Back: the interrupted step (the first grab) runs, and the session goes on (to what the noise
+  // images give: no hypothesis, which is not a device fault and stops it).
+  cameras.unplugged = false;
+  const auto t = session.Step();
+  EXPECT_EQ(t->step, LearningStep::kFailed);
+  EXPECT_NE(t->error.find("no object hypotheses"), std::string::npos) << t->error;
+  // A failed session stays failed and keeps its last snapshot.
+  EXPECT_EQ(session.Step(), t);
 }
 
 TEST(LearningSession, AViewWithoutObjectsHasNoHypothesisToLearn) {

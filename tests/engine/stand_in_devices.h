@@ -2,6 +2,7 @@
 // Stand-in devices for the engine's session tests (no simulator): a head that goes where it is
 // told at once, and cameras that see grey noise (no objects) or fail once unplugged.
 
+#include <atomic>
 #include <opencv2/core.hpp>
 
 #include "engine/session/ports.h"
@@ -41,7 +42,7 @@ class NoiseCameras : public FrameSource {
     r.ok = true;
     return r;
   }
-  bool unplugged = false;
+  std::atomic<bool> unplugged{false};  ///< (set from another thread in the controller's tests)
 
  private:
   const HeadActuator& head_;
