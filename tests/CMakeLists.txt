@@ -34,6 +34,9 @@ if(SACCADE_BUILD_DEVICES)
   saccade_test(saccade_sim_tests
     SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/sim_head_test.cpp
     LIBS saccade_sim_core LABELS devices)
+  saccade_test(saccade_real_device_tests
+    SOURCES devices/maestro_test.cpp devices/capture_test.cpp devices/device_file_test.cpp
+    LIBS saccade_real LABELS devices)
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp

@@ -1,0 +1,178 @@
+// The device file: a good one is read with its paths relative to it; each malformed one is
+// refused with the file's name and what is wrong.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "devices/real/device_file.h"
+#include "devices/real/real_devices.h"
+#include "tests/devices/fake_maestro.h"
+
+namespace saccade {
+namespace {
+
+nlohmann::json GoodFile() {
+  nlohmann::json cameras;
+  int i = 0;
+  for (CameraId c : kAllCameras) cameras[CameraName(c)] = {{"device", "/dev/video" + std::to_string(2 * i++)}};
+  cameras["foveal_left"]["calibration"] = "calib/foveal_left.yml";
+  cameras["peripheral_right"]["width"] = 640;
+  cameras["peripheral_right"]["height"] = 480;
+  return {{"format", "saccade-devices"},
+          {"version", 1},
+          {"base_pose", {{"position", {0, 0, 0.4}}, {"yaw", 0.1}}},
+          {"cameras", cameras},
+          {"sync", {{"tolerance_ms", 15}, {"timeout_ms", 500}}},
+          {"head",
+           {{"controller", "pololu-maestro"},
+            {"serial", "00012345"},
+            {"joints",
+             {{"neck_pitch", {{"channel", 0}}},
+              {"neck_yaw", {{"channel", 2}, {"us_per_radian", -600}}},
+              {"left_eye_pan", {{"channel", 5}, {"neutral_us", 1450}}},
+              {"right_eye_pan", {{"channel", 6}}}}}}}};
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string dir = ::testing::TempDir() + "/saccade_device_file_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(DeviceFile, AGoodFileIsReadWithItsPathsRelativeToIt) {
+  const std::string path = Write("good.json", GoodFile().dump(1));
+  const DeviceFile f = ReadDeviceFile(path);
+  EXPECT_EQ(f.cameras[static_cast<size_t>(Index(CameraId::kFovealRight))].device, "/dev/video6");
+  EXPECT_EQ(f.calibration[static_cast<size_t>(Index(CameraId::kFovealLeft))],
+            (std::filesystem::path(path).parent_path() / "calib/foveal_left.yml").lexically_normal().string());
+  EXPECT_EQ(f.cameras[static_cast<size_t>(Index(CameraId::kPeripheralRight))].width, 640);
+  EXPECT_DOUBLE_EQ(f.capture.sync_tolerance_s, 0.015);
+  EXPECT_EQ(f.maestro.serial, "00012345");
+  EXPECT_EQ(f.maestro.joints[0].channel, 0);
+  EXPECT_EQ(f.maestro.joints[1].channel, -1) << "neck_roll is not listed: no servo";
+  EXPECT_DOUBLE_EQ(f.maestro.joints[2].us_per_radian, -600);
+  EXPECT_DOUBLE_EQ(f.maestro.joints[5].neutral_us, 1450);
+  EXPECT_NEAR(f.world_from_base.translation().z(), 0.4, 1e-12);
+}
+
+TEST(DeviceFile, AMalformedFileIsRefusedWithTheFileAndTheProblem) {
+  struct Case {
+    const char* what;
+    std::function<void(nlohmann::json&)> spoil;
+    const char* message;
+  };
+  const std::vector<Case> cases = {
+      {"not a device file", [](nlohmann::json& j) { j["format"] = "saccade-scene"; }, "\"format\""},
+      {"a camera missing", [](nlohmann::json& j) { j["cameras"].erase("foveal_right"); },
+       "\"foveal_right\" is missing"},
+      {"an unknown camera",
+       [](nlohmann::json& j) {
+         j["cameras"]["thermal"] = {{"device", 4}};
+       },
+       "unknown camera"},
+      {"a camera without device", [](nlohmann::json& j) { j["cameras"]["foveal_left"].erase("device"); },
+       "\"device\" is missing"},
+      {"two cameras on one device", [](nlohmann::json& j) { j["cameras"]["foveal_left"]["device"] = "/dev/video0"; },
+       "same device"},
+      {"an unknown joint",
+       [](nlohmann::json& j) {
+         j["head"]["joints"]["jaw"] = {{"channel", 9}};
+       },
+       "unknown joint"},
+      {"a channel out of range", [](nlohmann::json& j) { j["head"]["joints"]["neck_pitch"]["channel"] = 40; },
+       "channel"},
+      {"two joints on one channel", [](nlohmann::json& j) { j["head"]["joints"]["neck_yaw"]["channel"] = 0; },
+       "also neck_pitch"},
+      {"another controller", [](nlohmann::json& j) { j["head"]["controller"] = "dynamixel"; }, "pololu-maestro"},
+      {"a typo in a key", [](nlohmann::json& j) { j["sync"]["tolerence_ms"] = 5; }, "unknown key \"tolerence_ms\""},
+      {"a negative tolerance", [](nlohmann::json& j) { j["sync"]["tolerance_ms"] = -5; }, "tolerance_ms"},
+      {"a string for a number", [](nlohmann::json& j) { j["cameras"]["foveal_left"]["fps"] = "thirty"; },
+       "must be a number"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = GoodFile();
+    c.spoil(j);
+    const std::string path = Write("bad.json", j.dump());
+    try {
+      ReadDeviceFile(path);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << c.what << ": " << m;
+      EXPECT_NE(m.find(c.message), std::string::npos) << c.what << ": " << m;
+    }
+  }
+  // Not JSON, and no file at all.
+  const std::string broken = Write("broken.json", "{\"format\": \"saccade-devices\",");
+  EXPECT_THROW(ReadDeviceFile(broken), std::runtime_error);
+  try {
+    ReadDeviceFile(broken + ".missing");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open the device file"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DeviceFile, AResolutionThatIsNotTheCalibrationsIsRefused) {
+  nlohmann::json j = GoodFile();
+  j["cameras"]["foveal_left"].erase("calibration");
+  j["cameras"]["peripheral_right"]["width"] = 1280;
+  j["cameras"]["peripheral_right"]["height"] = 720;
+  const std::string path = Write("resolution.json", j.dump());
+  try {
+    LoadDeviceHead(ReadDeviceFile(path));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("1280x720 but its calibration is for 640x480"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DeviceFile, RealDevicesWithoutTheirControllerSayWhatIsMissing) {
+  nlohmann::json j = GoodFile();
+  j["cameras"]["foveal_left"].erase("calibration");
+  const std::string path = Write("real.json", j.dump());
+  auto state = std::make_shared<fake::MaestroState>();
+  state->present = false;
+  try {
+    RealDevices devices(path, std::make_unique<fake::FakeBus>(state));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("serial 00012345 is not on the USB bus"), std::string::npos) << e.what();
+  }
+  // With the controller there, the cameras are next: none of these devices exist here.
+  state->present = true;
+  try {
+    RealDevices devices(path, std::make_unique<fake::FakeBus>(state));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("camera peripheral_left: cannot open /dev/video0"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(DeviceListing, ListsTheMaestrosAndTheCamerasAndSaysWhyOneCannotBeUsed) {
+  auto state = std::make_shared<fake::MaestroState>();
+  state->access_denied = true;
+  fake::FakeBus bus(state);
+  const std::string dir = ::testing::TempDir() + "/saccade_video4linux";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/video2");
+  std::ofstream(dir + "/video2/name") << "HD Pro Webcam C920\n";
+  const DeviceListing l = ListDevices(&bus, dir);
+  ASSERT_EQ(l.controllers.size(), 1u) << "the webcam on the bus is not a controller";
+  EXPECT_EQ(l.controllers[0].model, "Mini Maestro 12");
+  EXPECT_NE(l.controllers[0].note.find("permission denied"), std::string::npos) << l.controllers[0].note;
+  ASSERT_EQ(l.cameras.size(), 1u);
+  EXPECT_EQ(l.cameras[0].device, "/dev/video2");
+  EXPECT_EQ(l.cameras[0].name, "HD Pro Webcam C920");
+  state->present = false;
+  EXPECT_TRUE(ListDevices(&bus, dir + "/none").controllers.empty());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace saccade
