@@ -20,6 +20,7 @@ void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands);
 void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands);
 void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands);
 void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands);
+void RegisterDeviceCommands(CLI::App& app, std::vector<Command>& commands);
 /// `saccade` with no command: the window with its defaults.
 void RunDefaultGui();
 

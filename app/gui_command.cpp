@@ -8,6 +8,7 @@
 
 #include "app/commands.h"
 #include "devices/camera/replay.h"
+#include "devices/real/real_devices.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
 #include "devices/sim/sim_cameras.h"
@@ -22,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct GuiArgs {
-  std::string scene, db, head, status, replay;
+  std::string scene, db, head, status, replay, devices, record;
   uint64_t seed = 1;
   int pushes = 3;
   int width = 1280, height = 800;
@@ -33,7 +34,7 @@ struct GuiArgs {
 class SimDevices : public DeviceSet {
  public:
   SimDevices(const std::string& scene_file, const std::string& head_dir, uint64_t seed)
-      : scene_file_(scene_file), head_(LoadHead(head_dir)) {
+      : scene_file_(scene_file), head_dir_(fs::absolute(head_dir).string()), head_(LoadHead(head_dir)) {
     scene_ = std::make_unique<sim::LoadedScene>(sim::LoadSceneFile(scene_file, head_.model));
     head_.world_from_base = scene_->scene.WorldFromHeadBase();
     renderer_ = std::make_unique<sim::SceneRenderer>(*scene_, head_);
@@ -48,9 +49,10 @@ class SimDevices : public DeviceSet {
   std::string Describe() const override {
     return "simulated head, scene " + scene_file_ + " (" + std::to_string(scene_->scene.objects.size()) + " objects)";
   }
+  std::string HeadDirectory() const override { return head_dir_; }
 
  private:
-  std::string scene_file_;
+  std::string scene_file_, head_dir_;
   Head head_;
   std::unique_ptr<sim::LoadedScene> scene_;
   std::unique_ptr<sim::SceneRenderer> renderer_;
@@ -86,6 +88,7 @@ class ReplayDeviceSet : public DeviceSet {
       options->foveal_sff = inputs->sff;
     }
   }
+  std::string HeadDirectory() const override { return replay_.recording().header.head_directory; }
   std::string Describe() const override {
     return "recording " + directory_ + " (" + std::to_string(replay_.recording().events.size()) + " events)";
   }
@@ -94,6 +97,22 @@ class ReplayDeviceSet : public DeviceSet {
   std::string directory_;
   ReplayDevices replay_;
   Head head_;
+};
+
+/// A real head from a device file (devices/real): the person at the robot moves the objects.
+class RealDeviceSet : public DeviceSet {
+ public:
+  explicit RealDeviceSet(const std::string& file) : real_(file) {}
+  const Head& head() const override { return real_.head(); }
+  HeadActuator& actuator() override { return real_.actuator(); }
+  FrameSource& cameras() override { return real_.cameras(); }
+  std::string Describe() const override { return real_.Describe(); }
+  std::string HeadDirectory() const override {
+    return real_.file().head_description.empty() ? DefaultHeadDirectory() : real_.file().head_description;
+  }
+
+ private:
+  RealDevices real_;
 };
 
 /// The database a user's sessions go to when none is given: $XDG_DATA_HOME/saccade/objects.db
@@ -129,10 +148,16 @@ void RunGuiCommand(const GuiArgs& a) {
   options.scene_devices = [head_dir, seed](const std::string& file) -> DeviceFactory {
     return [file, head_dir, seed] { return std::make_unique<SimDevices>(file, head_dir, seed); };
   };
-  if (!a.replay.empty() && !a.scene.empty()) throw std::invalid_argument("give --scene or --replay, not both");
+  if ((!a.replay.empty()) + (!a.scene.empty()) + (!a.devices.empty()) > 1)
+    throw std::invalid_argument("give one of --scene, --devices and --replay");
   SessionController controller;
   controller.OpenDatabase(a.db.empty() ? DefaultDatabase() : a.db);
-  if (!a.replay.empty()) {
+  if (!a.record.empty()) controller.RecordSessions(a.record);
+  if (!a.devices.empty()) {
+    const std::string file = a.devices;
+    options.scene.clear();
+    controller.OpenDevices([file] { return std::make_unique<RealDeviceSet>(file); }, options.session);
+  } else if (!a.replay.empty()) {
     const std::string replay = a.replay, head = a.head;
     options.scene.clear();
     controller.OpenDevices([replay, head] { return std::make_unique<ReplayDeviceSet>(replay, head); }, options.session);
@@ -149,9 +174,13 @@ void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* sub = app.add_subcommand("gui", "The teaching program's window (the default when no command is given)");
   auto a = std::make_shared<GuiArgs>();
   sub->add_option("--scene", a->scene, "scene file of the simulated head (default: the shipped default scene)");
+  sub->add_option("--devices", a->devices,
+                  "device file (JSON) of a real head: its controller and cameras (see `saccade devices list`)");
   sub->add_option("--replay", a->replay,
                   "a recorded session (saccade learn --record DIR) instead of the simulator: its frames, head and "
                   "teacher; each new session replays it from the start");
+  sub->add_option("--record", a->record,
+                  "record every session into a new folder DIR/session-NNN (replay one with `saccade replay`)");
   sub->add_option("--db", a->db, "object database (default: $XDG_DATA_HOME/saccade/objects.db; created when missing)");
   sub->add_option("--head", a->head, "head description directory (default: the shipped one)");
   sub->add_option("--seed", a->seed, "seed of the simulated teacher's moves")->capture_default_str();

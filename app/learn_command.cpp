@@ -3,10 +3,12 @@
 // what was confirmed.
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "app/commands.h"
 #include "app/output.h"
@@ -16,6 +18,7 @@
 #include "engine/session/learning.h"
 #include "engine/session/recording.h"
 #ifdef SACCADE_HAVE_SIM
+#include "devices/real/real_devices.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
 #include "devices/sim/sim_cameras.h"
@@ -29,9 +32,24 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct LearnArgs {
-  std::string scene, object, filter = "both", out = "saccade-learn", record, replay, head, db, name;
+  std::string scene, object, filter = "both", out = "saccade-learn", record, replay, head, db, name, devices;
   int pushes = 6;
+  int hypothesis = -1;
+  double wait_s = 120;
   uint64_t seed = 1;
+};
+
+/// The teacher at the terminal (a real head): the prompt on stdout, Enter when the object was
+/// moved; a closed stdin means nobody is there.
+class ConsoleTeacher : public Teacher {
+ public:
+  TeacherReply Move(const TeacherRequest& request) override {
+    std::printf("\n  >> %s (move %d) -- press Enter when done: ", request.prompt.c_str(), request.push);
+    std::fflush(stdout);
+    std::string line;
+    if (!std::getline(std::cin, line)) return {false, "no teacher at the terminal (stdin is closed)", ""};
+    return {true, "", "the teacher pressed Enter"};
+  }
 };
 
 json ReportJson(const std::optional<ValidationReport>& r) {
@@ -121,7 +139,11 @@ void RunLearn(const LearnArgs& a) {
   options.pushes = a.pushes;
   options.foveal_rbmf = a.filter != "sff";
   options.foveal_sff = a.filter != "rbmf";
-  if (!a.replay.empty() && !a.scene.empty()) throw std::invalid_argument("give --scene or --replay, not both");
+  options.chosen_hypothesis = a.hypothesis;
+  if ((!a.replay.empty()) + (!a.scene.empty()) + (!a.devices.empty()) > 1)
+    throw std::invalid_argument("give one of --scene, --devices and --replay");
+  if (!a.db.empty() && a.name.empty() && a.object.empty())
+    throw std::invalid_argument("--db needs --name: the name the learned object is stored under");
   // The database first: a damaged one is refused before the session starts.
   std::unique_ptr<ObjectStore> store;
   if (!a.db.empty()) {
@@ -142,8 +164,25 @@ void RunLearn(const LearnArgs& a) {
   std::unique_ptr<sim::SimHead> sim_head;
   std::unique_ptr<sim::SimCameras> sim_cameras;
   std::unique_ptr<sim::SimTeacher> sim_teacher;
+  std::unique_ptr<RealDevices> real;
+  std::unique_ptr<ConsoleTeacher> console_teacher;
 #endif
-  if (!a.replay.empty()) {
+  if (!a.devices.empty()) {
+#ifdef SACCADE_HAVE_SIM
+    real = std::make_unique<RealDevices>(a.devices);
+    std::printf("%s\n", real->Describe().c_str());
+    head = real->head();
+    console_teacher = std::make_unique<ConsoleTeacher>();
+    actuator = &real->actuator();
+    cameras = &real->cameras();
+    teacher = console_teacher.get();
+    header.head_directory =
+        real->file().head_description.empty() ? DefaultHeadDirectory() : real->file().head_description;
+    source = a.devices;
+#else
+    throw std::invalid_argument("this build has no devices: give --replay DIR");
+#endif
+  } else if (!a.replay.empty()) {
     replay = std::make_unique<ReplayDevices>(a.replay);
     header = replay->recording().header;
     if (const RecordedEvent* inputs = replay->Inputs()) {
@@ -166,7 +205,7 @@ void RunLearn(const LearnArgs& a) {
     source = a.replay;
   } else {
 #ifdef SACCADE_HAVE_SIM
-    if (a.scene.empty()) throw std::invalid_argument("give --scene FILE (or --replay DIR)");
+    if (a.scene.empty()) throw std::invalid_argument("give --scene FILE (or --devices FILE, or --replay DIR)");
     if (a.object.empty()) throw std::invalid_argument("give --object NAME: the object the teacher will move");
     const std::string head_dir = a.head.empty() ? DefaultHeadDirectory() : a.head;
     head = LoadHead(head_dir);
@@ -220,8 +259,25 @@ void RunLearn(const LearnArgs& a) {
   json initial_recognition = nullptr;
   int step = 0;
   std::shared_ptr<const LearningSnapshot> s = session.Snapshot();
+  auto paused_since = std::chrono::steady_clock::now();
   while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
+    const bool was_paused = s->step == LearningStep::kPaused;
+    if (was_paused) {
+      // A device fault: try again every second until it is back, for --wait seconds at most.
+      if (std::chrono::steady_clock::now() - paused_since > std::chrono::duration<double>(a.wait_s))
+        throw std::runtime_error("paused for " + std::to_string(static_cast<int>(a.wait_s)) +
+                                 " s and the device did not come back: " + s->error);
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
     s = session.Step();
+    if (s->step == LearningStep::kPaused) {
+      if (!was_paused) {
+        paused_since = std::chrono::steady_clock::now();
+        std::printf("[   paused    ] %s\n", s->message.c_str());
+        std::fflush(stdout);
+      }
+      continue;
+    }
     ++step;
     if (recorder && s->step == LearningStep::kHypotheses)
       recorder->Inputs(s->chosen, options.pushes, options.foveal_rbmf, options.foveal_sff);
@@ -286,9 +342,9 @@ void RunLearn(const LearnArgs& a) {
               fs::absolute(json_path).string().c_str());
   if (store) {
     const std::string name = a.name.empty() ? a.object : a.name;
-    if (name.empty()) throw std::invalid_argument("--db needs --name for a replayed session");
+    if (name.empty()) throw std::invalid_argument("--db needs --name (the object's name)");
     SessionRecord record;
-    record.kind = a.replay.empty() ? "simulated" : "replay";
+    record.kind = !a.devices.empty() ? "real" : a.replay.empty() ? "simulated" : "replay";
     record.source = fs::absolute(a.replay.empty() ? source : a.replay).string();
     record.parameters =
         json{{"object", a.object}, {"pushes", options.pushes}, {"filter", a.filter}, {"seed", a.seed}}.dump();
@@ -314,6 +370,14 @@ void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* sub = app.add_subcommand("learn", "Learn an object: hypotheses, saccade, the teacher's moves, validation");
   auto a = std::make_shared<LearnArgs>();
   sub->add_option("--scene", a->scene, "scene file (JSON) of the simulated head");
+  sub->add_option("--devices", a->devices,
+                  "device file (JSON) of a real head: its controller and cameras; the teacher answers at the terminal");
+  sub->add_option("--hypothesis", a->hypothesis,
+                  "the peripheral hypothesis to learn (default: as --object shows, or "
+                  "the largest)");
+  sub->add_option("--wait", a->wait_s, "seconds a session paused by a device fault waits for it to come back")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
   sub->add_option("--object", a->object, "name of the object in the scene that the teacher moves");
   sub->add_option("--pushes", a->pushes, "teacher moves")->capture_default_str()->check(CLI::Range(1, 100));
   sub->add_option("--filter", a->filter, "foveal validation: rbmf, sff or both")
@@ -329,6 +393,18 @@ void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
                   "when missing)");
   sub->add_option("--name", a->name, "the learned object's name in the database (default: --object)");
   commands.push_back({sub, [a] { RunLearn(*a); }});
+
+  auto* replay = app.add_subcommand(
+      "replay",
+      "Re-run the engine on a recorded session (saccade learn --record DIR) headlessly and print the results");
+  auto r = std::make_shared<LearnArgs>();
+  r->out = "saccade-replay";
+  replay->add_option("DIR", r->replay, "the recording")->required();
+  replay->add_option("--out", r->out, "output directory (overlays and learned.json)")->capture_default_str();
+  replay->add_option("--head", r->head, "head description directory (default: the recording's)");
+  replay->add_option("--db", r->db, "object database: recognise with it, then store what was learned");
+  replay->add_option("--name", r->name, "the learned object's name in the database");
+  commands.push_back({replay, [r] { RunLearn(*r); }});
 }
 
 }  // namespace saccade::app

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
 #ifdef SACCADE_HAVE_SIM
   saccade::app::RegisterSimCommands(app, commands);
   saccade::app::RegisterExperimentCommand(app, commands);
+  saccade::app::RegisterDeviceCommands(app, commands);
 #endif
 #ifdef SACCADE_HAVE_UI
   saccade::app::RegisterGuiCommand(app, commands);

@@ -37,6 +37,8 @@ if(SACCADE_BUILD_DEVICES)
   saccade_test(saccade_real_device_tests
     SOURCES devices/maestro_test.cpp devices/capture_test.cpp devices/device_file_test.cpp
     LIBS saccade_real LABELS devices)
+  target_compile_definitions(saccade_real_device_tests PRIVATE
+                             SACCADE_UDEV_RULES="${CMAKE_SOURCE_DIR}/packaging/udev/99-saccade.rules")
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp

@@ -25,6 +25,11 @@ int StepIndex(const LearningSnapshot* s, bool waiting) {
       return 3;
     case LearningStep::kDone:
       return 4;
+    case LearningStep::kPaused: {
+      LearningSnapshot in = *s;
+      in.step = s->paused_in;
+      return StepIndex(&in, false);
+    }
     default:
       return -1;
   }
@@ -79,9 +84,20 @@ void ProcedurePanel::Draw(PanelContext& c) {
 
   // What happened, and the prompt.
   // (A failed step shows its error alone: its message says the same.)
-  if (snap && !snap->message.empty() && !st.waiting_for_teacher && snap->step != LearningStep::kFailed)
+  if (snap && !snap->message.empty() && !st.waiting_for_teacher && snap->step != LearningStep::kFailed &&
+      snap->step != LearningStep::kPaused)
     ImGui::TextWrapped("%s", snap->message.c_str());
   if (snap && snap->step == LearningStep::kFailed) ErrorBox(c.shared, "The session stopped: " + snap->error);
+  if (snap && snap->step == LearningStep::kPaused) {
+    // A device fault: the session waits for the device and goes on by itself when it is back.
+    ErrorBox(c.shared, "Paused: " + snap->error);
+    ImGui::TextWrapped(
+        "Everything learned so far is kept. The session goes on by itself when the device is back (it is tried "
+        "every second).");
+    const bool retry = ImGui::Button("Try again now");
+    Mark(c.shared, "resume");
+    if (retry) c.controller.Resume();
+  }
   if (!st.error.empty()) ErrorBox(c.shared, st.error);
 
   if (st.waiting_for_teacher) {
@@ -131,8 +147,10 @@ void ProcedurePanel::Draw(PanelContext& c) {
   }
 
   // Naming.
-  if (snap && (snap->step == LearningStep::kDone || snap->step == LearningStep::kFailed) && c.Idle() &&
-      snap->validated_moves > 0) {
+  if (snap &&
+      (snap->step == LearningStep::kDone || snap->step == LearningStep::kFailed ||
+       snap->step == LearningStep::kPaused) &&
+      c.Idle() && snap->validated_moves > 0) {
     if (st.unsaved) {
       ImGui::TextUnformatted("Name the object and save it:");
       ImGui::SetNextItemWidth(-90);

@@ -47,7 +47,10 @@ struct ReplayDevices::Shared {
     FrameResult Grab() override {
       FrameResult r;
       const RecordedEvent* e = s->Next(RecordedEvent::Kind::kGrab, &r.error);
-      if (!e) return r;
+      if (!e) {
+        r.fault = false;  // the recording cannot give what was asked: no use trying again
+        return r;
+      }
       const size_t index = static_cast<size_t>(e - s->recording.events.data());
       r.ok = e->ok;
       r.error = e->error;
@@ -78,7 +81,7 @@ struct ReplayDevices::Shared {
         }
       }
       r = e->move;
-      if (r.ok) s->joints = r.reached;
+      if (r.ok || r.fault) s->joints = r.reached;  // (a faulty move may have stopped half way)
       return r;
     }
   } head;

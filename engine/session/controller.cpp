@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "engine/session/learned_views.h"
@@ -102,8 +104,12 @@ SessionController::~SessionController() {
   queue_cv_.notify_all();
   teacher_.Cancel();
   worker_.join();
-  // The session refers to the devices: it goes first.
+  // The session refers to the devices (and the recording wrappers to both): they go first.
   session_.reset();
+  recorded_teacher_.reset();
+  recorded_head_.reset();
+  recorded_cameras_.reset();
+  recorder_.reset();
   devices_.reset();
 }
 
@@ -255,6 +261,10 @@ void SessionController::OpenDevices(DeviceFactory factory, std::optional<Learnin
     auto fresh = factory();
     if (!fresh) throw std::runtime_error("no devices were made");
     session_.reset();
+    recorded_teacher_.reset();
+    recorded_head_.reset();
+    recorded_cameras_.reset();
+    recorder_.reset();
     teacher_.SetAutomatic(nullptr);
     devices_ = std::move(fresh);
     Update([&](ControllerState& s) {
@@ -296,11 +306,44 @@ void SessionController::NewSession(LearningOptions options) {
   Post("forming hypotheses", [this, options = std::move(options)] { StartSession(options); });
 }
 
+void SessionController::RecordSessions(std::string directory) {
+  Post("recording sessions", [this, directory = std::move(directory)] {
+    record_directory_ = directory;
+    Log(directory.empty() ? "sessions are not recorded" : "new sessions are recorded in " + directory);
+  });
+}
+
 void SessionController::StartSession(LearningOptions options) {
   if (!devices_) throw std::runtime_error("no devices are open");
   session_.reset();
+  recorded_teacher_.reset();
+  recorded_head_.reset();
+  recorded_cameras_.reset();
+  recorder_.reset();
   devices_->PrepareSession(&options);
   options.Check();
+  HeadActuator* actuator = &devices_->actuator();
+  FrameSource* cameras = &devices_->cameras();
+  Teacher* teacher = &teacher_;
+  if (!record_directory_.empty()) {
+    namespace fs = std::filesystem;
+    std::string folder;
+    for (int n = 1; folder.empty() || fs::exists(folder); ++n) {
+      char name[32];
+      std::snprintf(name, sizeof name, "session-%03d", n);
+      folder = (fs::path(record_directory_) / name).string();
+    }
+    const RecordingHeader header{actuator->State(), actuator->Limits(), devices_->HeadDirectory(),
+                                 devices_->head().world_from_base};
+    recorder_ = std::make_unique<SessionRecorder>(folder, header);
+    recorded_cameras_ = std::make_unique<RecordingFrameSource>(*cameras, *recorder_);
+    recorded_head_ = std::make_unique<RecordingHead>(*actuator, *recorder_);
+    recorded_teacher_ = std::make_unique<RecordingTeacher>(*teacher, *recorder_);
+    cameras = recorded_cameras_.get();
+    actuator = recorded_head_.get();
+    teacher = recorded_teacher_.get();
+    Log("recording the session in " + folder);
+  }
   teacher_.Reset();
   session_id_ = -1;
   options.recogniser = recogniser_;
@@ -309,8 +352,7 @@ void SessionController::StartSession(LearningOptions options) {
     s.busy_with = "forming hypotheses";
     s.last_saved.clear();
   });
-  session_ =
-      std::make_unique<LearningSession>(devices_->head(), devices_->actuator(), devices_->cameras(), teacher_, options);
+  session_ = std::make_unique<LearningSession>(devices_->head(), *actuator, *cameras, *teacher, options);
   Publish(session_->Step());
 }
 
@@ -321,6 +363,9 @@ void SessionController::Learn(int hypothesis) {
       throw std::runtime_error("the session is not choosing an object now (start a new session)");
     if (hypothesis >= 0 && !session_->Choose(hypothesis))
       throw std::runtime_error("there is no hypothesis " + std::to_string(hypothesis));
+    if (recorder_)  // what a replay must choose again
+      recorder_->Inputs(session_->Snapshot()->chosen, session_options_.pushes, session_options_.foveal_rbmf,
+                        session_options_.foveal_sff);
     ContinueLearning();
   });
 }

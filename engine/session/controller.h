@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "engine/session/learning.h"
+#include "engine/session/recording.h"
 #include "engine/store/recheck.h"
 #include "engine/store/store.h"
 
@@ -44,6 +45,9 @@ class DeviceSet {
   /// Called before every new session: devices that replay a recording start it again and set the
   /// session's recorded inputs (which hypothesis, how many moves, which filters).
   virtual void PrepareSession(LearningOptions* /*options*/) {}
+  /// The head description folder the head was loaded from (written into recordings; "" when
+  /// unknown: a replay then uses the shipped one).
+  virtual std::string HeadDirectory() const { return ""; }
 };
 using DeviceFactory = std::function<std::unique_ptr<DeviceSet>()>;
 
@@ -162,6 +166,9 @@ class SessionController {
   /// Resume() tries at once. While the device is still gone it stays paused.
   void SetResumeInterval(std::chrono::milliseconds interval);
   void Resume();
+  /// Records every session from now on (engine/session/recording.h) into a new folder
+  /// DIR/session-NNN (the first number not taken), replayable with `saccade replay`; "" stops.
+  void RecordSessions(std::string directory);
 
   // Answers to the teacher's request (not queued: the worker is waiting for them).
   bool Moved() { return teacher_.Moved(); }
@@ -194,6 +201,13 @@ class SessionController {
   int64_t session_id_ = -1;
 
   InteractiveTeacher teacher_;
+
+  // Recording (worker-owned): the wrappers the session runs on while it records.
+  std::string record_directory_;
+  std::unique_ptr<SessionRecorder> recorder_;
+  std::unique_ptr<RecordingFrameSource> recorded_cameras_;
+  std::unique_ptr<RecordingHead> recorded_head_;
+  std::unique_ptr<RecordingTeacher> recorded_teacher_;
 
   mutable std::mutex state_mutex_;
   std::shared_ptr<const ControllerState> state_;

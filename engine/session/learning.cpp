@@ -282,7 +282,11 @@ bool LearningSession::GrabInto(CameraFrames* frames, const char* stage, Learning
   FrameResult r = cameras_.Grab();
   s.timings.push_back({stage, Ms(t0), true});
   if (!r.ok) {
-    Pause(s, in, std::string("the cameras gave no frames (") + stage + "): " + r.error);
+    const std::string why = std::string("the cameras gave no frames (") + stage + "): " + r.error;
+    if (r.fault)
+      Pause(s, in, why);
+    else
+      Fail(s, why);
     return false;
   }
   *frames = std::move(r.frames);
@@ -348,7 +352,7 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   const cv::Mat before_left = frames_.images[Index(CameraId::kPeripheralLeft)].clone();
   const JointState before_joints = frames_.joints;
   if (!GrabInto(&frames_, "grab", s)) {
-    paused_in_find_ = true;
+    paused_in_find_ = step_ == LearningStep::kPaused;
     return false;
   }
   s.frames = frames_;

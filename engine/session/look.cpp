@@ -24,7 +24,7 @@ LookReport LookAt(const Head& head, HeadActuator& actuator, FrameSource& cameras
   report.moved = true;
   report.frames = cameras.Grab();
   if (!report.frames.ok) {
-    report.device_fault = true;
+    report.device_fault = report.frames.fault;
     report.error = "no frames after the saccade: " + report.frames.error;
     return report;
   }

@@ -40,11 +40,14 @@ struct CameraFrames {
   double timestamp_s = 0.0;                 ///< capture time (device clock)
 };
 
-/// Outcome of a frame request. A failed grab is always a device fault (the session pauses).
+/// Outcome of a frame request.
 struct FrameResult {
   bool ok = false;
   std::string error;
   CameraFrames frames;
+  /// When not ok: a device fault (the session pauses and tries again), unless the source can
+  /// never give these frames (a replay that diverged from its recording: the session stops).
+  bool fault = true;
 };
 
 /// A source of synchronised frames from the four cameras.

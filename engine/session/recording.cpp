@@ -109,6 +109,7 @@ void SessionRecorder::Move(const JointState& target, const HeadMoveResult& resul
              {"target", Joints(target)},
              {"ok", result.ok},
              {"error", result.error},
+             {"fault", result.fault},
              {"reached", Joints(result.reached)},
              {"duration_s", result.duration_s}}
             .dump());
@@ -213,6 +214,7 @@ Recording ReadRecording(const std::string& directory) {
         e.move.error = e.error;
         e.move.reached = ReadJoints(j.at("reached"), where + ": reached");
         e.move.duration_s = j.value("duration_s", 0.0);
+        e.move.fault = j.value("fault", false);
       } else if (kind == "teacher") {
         e.kind = RecordedEvent::Kind::kTeacher;
         e.push = j.at("push").get<int>();

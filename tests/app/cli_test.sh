@@ -139,9 +139,10 @@ assert reps["foveal_sff"]["features"] > reps["peripheral"]["features"]
 assert len(reps["foveal_rbmf"]["points"]) == reps["foveal_rbmf"]["features"]
 PY
 [ -s "$work/rec/events.jsonl" ] && [ -s "$work/rec/session.json" ] || fail "learn --record wrote no recording"
-if ! "$saccade" learn --replay "$work/rec" --out "$work/replay" >"$work/out.txt" 2>&1; then
-  fail "learn --replay exited non-zero: $(cat "$work/out.txt")"
+if ! "$saccade" replay "$work/rec" --out "$work/replay" >"$work/out.txt" 2>&1; then
+  fail "replay exited non-zero: $(cat "$work/out.txt")"
 fi
+grep -q "^learned in .* foveal RBMF" "$work/out.txt" || fail "replay printed no result: $(cat "$work/out.txt")"
 python3 - "$work/learn/learned.json" "$work/replay/learned.json" <<'PY' || fail "the replay learned something else"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
@@ -195,6 +196,21 @@ if "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --fil
 fi
 
 "$saccade" --version | grep -q "saccade" || fail "--version"
+
+# Real devices, with none attached: the listing says so; a device file that is missing or wrong is
+# refused by name, with status 1.
+"$saccade" devices list >"$work/out.txt" 2>&1 || fail "devices list exited non-zero: $(cat "$work/out.txt")"
+[ "$(grep -c "none found" "$work/out.txt")" = 2 ] || fail "devices list did not say none was found: $(cat "$work/out.txt")"
+"$saccade" devices list --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["controllers"]==[] and d["cameras"]==[], d' ||
+  fail "devices list --json"
+if "$saccade" devices check "$work/nothing.json" >"$work/err.txt" 2>&1; then fail "devices check of no file"; fi
+grep -q "nothing.json: cannot open the device file" "$work/err.txt" || fail "missing device file: $(cat "$work/err.txt")"
+echo '{"format": "saccade-devices", "version": 1, "cameras": {}}' >"$work/devices.json"
+if "$saccade" learn --devices "$work/devices.json" --out "$work/bad" >"$work/err.txt" 2>&1; then
+  fail "learn accepted a device file without cameras"
+fi
+grep -q 'devices.json: cameras: "peripheral_left" is missing' "$work/err.txt" ||
+  fail "bad device file message: $(cat "$work/err.txt")"
 
 # The window without an X display: a message and status 1, for `saccade` alone and `saccade gui`.
 if "$saccade" --help | grep -q "^  gui "; then

@@ -2,6 +2,9 @@
 // and the head over a fake USB bus that fails on purpose.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <set>
+
 #include "devices/head/maestro_head.h"
 #include "devices/head/maestro_protocol.h"
 #include "tests/devices/fake_maestro.h"
@@ -39,6 +42,23 @@ TEST(MaestroProtocol, ModelsAreKnownByTheirProductIds) {
   for (Model m : {Model::kMicro6, Model::kMini12, Model::kMini18, Model::kMini24})
     EXPECT_EQ(maestro::ModelFromProduct(maestro::ProductId(m)), m);
   EXPECT_EQ(maestro::Channels(Model::kMini18), 18);
+}
+
+TEST(MaestroProtocol, TheShippedUdevRuleCoversEveryModel) {
+  std::ifstream in(SACCADE_UDEV_RULES);
+  ASSERT_TRUE(in) << SACCADE_UDEV_RULES;
+  std::set<uint16_t> covered;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    EXPECT_NE(line.find("ATTRS{idVendor}==\"1ffb\""), std::string::npos) << line;
+    const auto at = line.find("ATTRS{idProduct}==\"");
+    ASSERT_NE(at, std::string::npos) << line;
+    covered.insert(static_cast<uint16_t>(std::stoi(line.substr(at + 19, 4), nullptr, 16)));
+    EXPECT_NE(line.find("TAG+=\"uaccess\""), std::string::npos) << line;
+  }
+  for (Model m : {Model::kMicro6, Model::kMini12, Model::kMini18, Model::kMini24})
+    EXPECT_TRUE(covered.count(maestro::ProductId(m))) << maestro::ModelName(m);
+  EXPECT_NE(UdevHint().find("packaging/udev/99-saccade.rules"), std::string::npos);
 }
 
 TEST(MaestroProtocol, ServoStatusIsDecodedLittleEndianAtTheModelsOffset) {

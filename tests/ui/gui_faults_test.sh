@@ -6,7 +6,8 @@
 #   - a damaged database opened from the database tab while a good one is open: the good one stays;
 #   - a parameter out of range (0 teacher moves): not applied, the next session keeps the old one;
 #   - a scene path that does not exist typed while a session runs: the session stays;
-#   - a session cancelled while the teacher is asked to move: stopped, and a new one starts.
+#   - a session cancelled while the teacher is asked to move: stopped, and a new one starts;
+#   - a device file whose head controller is not connected: said, and a scene can be opened.
 #   gui_faults_test.sh SACCADE SOURCE_DIR OUTDIR
 set -euo pipefail
 saccade="$1"
@@ -113,5 +114,26 @@ key n
 wait_for 's["step"] == "hypotheses" and not s["busy"]' 60
 
 kill -0 "$gui_pid" || fail "the program died"
+gui_quit
+
+# 7. A real head whose controller is not connected (there is none here): the window says so and
+# which device, and runs without devices; a scene can then be opened.
+python3 - "$out/devices.json" <<'PY'
+import json, sys
+cams = {c: {"device": "/dev/video%d" % (2 * i)} for i, c in
+        enumerate(["peripheral_left", "peripheral_right", "foveal_left", "foveal_right"])}
+json.dump({"format": "saccade-devices", "version": 1, "cameras": cams,
+           "head": {"controller": "pololu-maestro", "serial": "00012345",
+                    "joints": {"neck_pitch": {"channel": 0}}}}, open(sys.argv[1], "w"))
+PY
+gui_start "$out" --devices "$out/devices.json" --db "$out/good.db"
+wait_for 'not s["busy"] and "00012345 is not on the USB bus" in s["error"]' 30
+screenshot "$out/7_no_controller.png"
+red_error_shown "$out/7_no_controller.png"
+[[ "$(q 's["step"]')" == none ]] || fail "a session started without its head"
+click_widget tab_head
+set_field scene_path "$scene"
+click_widget open_scene
+wait_for 's["step"] == "hypotheses" and not s["busy"]' 60
 gui_quit
 echo "PASS: every malformed input was shown in the window and nothing was lost"

@@ -5,6 +5,7 @@
 # recognises it after a move. Checks the program's status file, the screenshots (the selection
 # ring, the confirmed features drawn in the foveal view) and the saved database (saccade db list).
 # A second object is learned the same way, so that the recognition must tell the two apart.
+# The sessions are recorded (--record); the first one, replayed headlessly, must learn the same.
 #   gui_learn_test.sh SACCADE OUTDIR [SCREENSHOT_DIR]
 set -euo pipefail
 saccade="$1"
@@ -15,7 +16,7 @@ gui_own_display "$0" "$@"
 gui_fresh_dir "$out"
 db="$out/objects.db"
 
-gui_start "$out" --db "$db" --pushes 3 --seed 1
+gui_start "$out" --db "$db" --pushes 3 --seed 1 --record "$out/rec"
 wait_for 's["step"] == "hypotheses" and not s["busy"] and len(s["hypotheses"]) > 0' 60
 screenshot "$out/1_hypotheses.png"
 
@@ -46,6 +47,14 @@ screenshot "$out/4_learned.png"
 # The confirmed features drawn in green on foveal_left.
 green=$(colour_in_widget "$out/4_learned.png" view_foveal_left 0 220 0)
 (( green >= 100 )) || fail "the confirmed features are not drawn in foveal_left ($green green pixels)"
+
+# The session was recorded: replayed headlessly, it learns the same.
+accumulated=$(q '" ".join(str(n) for n in s["accumulated"])')
+"$saccade" replay "$out/rec/session-001" --out "$out/replay1" >"$out/replay1.txt" 2>&1 ||
+  fail "the recorded session does not replay: $(tail -3 "$out/replay1.txt")"
+read -r p r f <<<"$accumulated"
+grep -q "^learned in $validated of 3 moves: $p peripheral, $r foveal RBMF, $f foveal SFF features" "$out/replay1.txt" ||
+  fail "the replay learned otherwise than the window ($validated validated; $accumulated): $(tail -1 "$out/replay1.txt")"
 
 # Name it and save it.
 save_as "green tea box" enter
