@@ -83,7 +83,8 @@ struct CaptureCameras::Reader {
     double t = 0;
   };
   std::unique_ptr<CameraStream> stream;
-  std::string camera;  // peripheral_left, ...
+  std::vector<CameraId> cameras;  // one, or a side-by-side pair
+  std::string camera;             // "peripheral_left", or "peripheral_left+peripheral_right"
   int buffer = 8;
   double reopen_s = 0.5;
   std::mutex mutex;
@@ -135,22 +136,46 @@ struct CaptureCameras::Reader {
   }
 };
 
+namespace {
+std::vector<CaptureSource> Singles(std::array<std::unique_ptr<CameraStream>, kNumCameras> streams) {
+  std::vector<CaptureSource> out;
+  for (int c = 0; c < kNumCameras; ++c)
+    out.push_back({std::move(streams[static_cast<size_t>(c)]), {static_cast<CameraId>(c)}});
+  return out;
+}
+}  // namespace
+
 CaptureCameras::CaptureCameras(std::array<std::unique_ptr<CameraStream>, kNumCameras> streams,
                                std::function<JointState()> joints, CaptureOptions options)
+    : CaptureCameras(Singles(std::move(streams)), std::move(joints), options) {}
+
+CaptureCameras::CaptureCameras(std::vector<CaptureSource> sources, std::function<JointState()> joints,
+                               CaptureOptions options)
     : joints_(std::move(joints)), options_(options) {
   options_.Check();
-  for (int c = 0; c < kNumCameras; ++c) {
-    auto& stream = streams[static_cast<size_t>(c)];
-    const std::string camera = CameraName(static_cast<CameraId>(c));
-    if (!stream) throw std::invalid_argument("cameras: no device for " + camera);
+  std::array<int, kNumCameras> given{};
+  for (const CaptureSource& source : sources) {
+    if (source.cameras.empty() || source.cameras.size() > 2)
+      throw std::invalid_argument("cameras: a stream gives one camera or a side-by-side pair");
+    for (CameraId c : source.cameras) ++given[static_cast<size_t>(Index(c))];
+  }
+  for (CameraId c : kAllCameras)
+    if (given[static_cast<size_t>(Index(c))] != 1)
+      throw std::invalid_argument("cameras: " + CameraName(c) +
+                                  (given[static_cast<size_t>(Index(c))] ? " is given twice" : " has no device"));
+  for (CaptureSource& source : sources) {
+    std::string camera;
+    for (CameraId c : source.cameras) camera += (camera.empty() ? "" : "+") + CameraName(c);
+    if (!source.stream) throw std::invalid_argument("cameras: no device for " + camera);
     std::string why;
-    if (!stream->Open(&why)) throw std::runtime_error("camera " + camera + ": " + why);
+    if (!source.stream->Open(&why)) throw std::runtime_error("camera " + camera + ": " + why);
     auto r = std::make_unique<Reader>();
-    r->stream = std::move(stream);
+    r->stream = std::move(source.stream);
+    r->cameras = source.cameras;
     r->camera = camera;
     r->buffer = options_.buffer;
     r->reopen_s = options_.reopen_s;
-    readers_[static_cast<size_t>(c)] = std::move(r);
+    readers_.push_back(std::move(r));
   }
   for (auto& r : readers_) r->thread = std::thread([p = r.get()] { p->Run(); });
 }
@@ -187,26 +212,36 @@ FrameResult CaptureCameras::Grab() {
   // Each camera's frames since the request; the grab's instant is the latest of their first
   // frames, and each camera gives its frame nearest that instant.
   for (;;) {
-    std::array<std::vector<Reader::Frame>, kNumCameras> since;
+    const size_t n = readers_.size();
+    std::vector<std::vector<Reader::Frame>> since(n);
     int missing = -1;
-    for (int c = 0; c < kNumCameras; ++c) {
-      Reader& r = *readers_[static_cast<size_t>(c)];
+    for (size_t c = 0; c < n; ++c) {
+      Reader& r = *readers_[c];
       std::unique_lock lock(r.mutex);
       for (const auto& f : r.frames)
-        if (f.t >= request) since[static_cast<size_t>(c)].push_back(f);
-      if (since[static_cast<size_t>(c)].empty() && missing < 0) missing = c;
+        if (f.t >= request) since[c].push_back(f);
+      if (since[c].empty() && missing < 0) missing = static_cast<int>(c);
     }
     if (missing < 0) {
       double instant = 0;
       for (const auto& f : since) instant = std::max(instant, f.front().t);
       double spread = 0;
-      for (int c = 0; c < kNumCameras; ++c) {
-        const auto& fs = since[static_cast<size_t>(c)];
+      for (size_t c = 0; c < n; ++c) {
+        const auto& fs = since[c];
         const Reader::Frame* best = &fs.front();
         for (const auto& f : fs)
           if (std::abs(f.t - instant) < std::abs(best->t - instant)) best = &f;
         spread = std::max(spread, std::abs(best->t - instant));
-        result.frames.images[static_cast<size_t>(c)] = best->image;
+        const std::vector<CameraId>& cams = readers_[c]->cameras;
+        if (cams.size() == 1) {
+          result.frames.images[static_cast<size_t>(Index(cams[0]))] = best->image;
+        } else {  // a stereo camera: left half, right half
+          const int half = best->image.cols / 2;
+          result.frames.images[static_cast<size_t>(Index(cams[0]))] =
+              best->image(cv::Rect(0, 0, half, best->image.rows)).clone();
+          result.frames.images[static_cast<size_t>(Index(cams[1]))] =
+              best->image(cv::Rect(half, 0, half, best->image.rows)).clone();
+        }
       }
       if (spread <= options_.sync_tolerance_s) {
         result.ok = true;

@@ -1,6 +1,7 @@
 #pragma once
-// Real cameras (FrameSource): four streams (OpenCV VideoCapture: V4L2 devices by path or index,
-// or a video file or image sequence), each read on its own thread into a short buffer of
+// Real cameras (FrameSource): four cameras, or two stereo cameras whose frames hold the left and
+// the right image side by side, or a mix (OpenCV VideoCapture: V4L2 devices by path or index, or
+// a video file or image sequence); each stream is read on its own thread into a short buffer of
 // timestamped frames. A grab takes, for every camera, the frame captured after the request that
 // is nearest in time to the others' (within a tolerance), with the head's joint state at the
 // request: the frames come from one instant and one posture. A camera that stops delivering
@@ -11,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "engine/session/ports.h"
 
@@ -47,10 +49,20 @@ struct CaptureOptions {
   void Check() const;
 };
 
+/// One stream and the camera(s) it gives: one camera, or a stereo pair side by side (the left
+/// half of each frame is `cameras[0]`, the right half `cameras[1]`).
+struct CaptureSource {
+  std::unique_ptr<CameraStream> stream;
+  std::vector<CameraId> cameras;
+};
+
 class CaptureCameras : public FrameSource {
  public:
-  /// Starts the four readers (indexed by CameraId). `joints` gives the head's state at a grab.
-  /// Throws std::runtime_error naming a camera that cannot be opened at all.
+  /// Starts a reader per source; together the sources must give each of the four cameras once.
+  /// `joints` gives the head's state at a grab. Throws std::runtime_error naming a camera that
+  /// cannot be opened at all, std::invalid_argument when the sources do not give the four.
+  CaptureCameras(std::vector<CaptureSource> sources, std::function<JointState()> joints, CaptureOptions options = {});
+  /// Four single cameras, indexed by CameraId.
   CaptureCameras(std::array<std::unique_ptr<CameraStream>, kNumCameras> streams, std::function<JointState()> joints,
                  CaptureOptions options = {});
   ~CaptureCameras() override;
@@ -62,7 +74,7 @@ class CaptureCameras : public FrameSource {
 
  private:
   struct Reader;
-  std::array<std::unique_ptr<Reader>, kNumCameras> readers_;
+  std::vector<std::unique_ptr<Reader>> readers_;
   std::function<JointState()> joints_;
   CaptureOptions options_;
 };

@@ -1,5 +1,6 @@
 #include "devices/real/device_file.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -90,43 +91,74 @@ DeviceFile ReadDeviceFile(const std::string& path) {
   }
 
   const json& cameras = r.Object(root, "cameras", "device file");
-  for (auto it = cameras.begin(); it != cameras.end(); ++it) {
-    bool known = false;
-    for (CameraId c : kAllCameras) known = known || it.key() == CameraName(c);
-    if (!known)
-      r.Fail("cameras: unknown camera \"" + it.key() +
-             "\" (the four are peripheral_left, peripheral_right, foveal_left, foveal_right)");
-  }
-  for (CameraId c : kAllCameras) {
-    const std::string name = CameraName(c);
-    const json& cam = r.Object(cameras, name, "cameras");
-    const std::string where = "cameras." + name;
-    r.OnlyKeys(cam, {"device", "width", "height", "fps", "calibration"}, where);
-    CaptureDevice& d = out.cameras[static_cast<size_t>(Index(c))];
+  std::array<int, kNumCameras> given{};
+  auto read_device = [&](const json& cam, const std::string& where, CaptureDevice* d) {
     if (!cam.contains("device")) r.Fail(where + ": \"device\" is missing (a path such as /dev/video0, or an index)");
     if (cam["device"].is_number_integer()) {
       const int index = cam["device"].get<int>();
       if (index < 0 || index > 255) r.Fail(where + ": \"device\" index must be 0-255");
-      d.device = std::to_string(index);
+      d->device = std::to_string(index);
     } else if (cam["device"].is_string()) {
-      d.device = cam["device"].get<std::string>();
-      if (d.device.empty()) r.Fail(where + ": \"device\" is empty");
+      d->device = cam["device"].get<std::string>();
+      if (d->device.empty()) r.Fail(where + ": \"device\" is empty");
       // A file or an image sequence is relative to the device file; a /dev path is not.
-      if (d.device.rfind("/dev/", 0) != 0) d.device = resolve(d.device);
+      if (d->device.rfind("/dev/", 0) != 0) d->device = resolve(d->device);
     } else {
       r.Fail(where + ": \"device\" must be a path or an index");
     }
-    d.width = static_cast<int>(r.Number(cam, "width", 0, where, 0, 16384));
-    d.height = static_cast<int>(r.Number(cam, "height", 0, where, 0, 16384));
-    d.fps = r.Number(cam, "fps", 0, where, 0, 1000);
-    out.calibration[static_cast<size_t>(Index(c))] = resolve(r.String(cam, "calibration", where));
+    d->width = static_cast<int>(r.Number(cam, "width", 0, where, 0, 16384));
+    d->height = static_cast<int>(r.Number(cam, "height", 0, where, 0, 16384));
+    d->fps = r.Number(cam, "fps", 0, where, 0, 1000);
+  };
+  for (auto it = cameras.begin(); it != cameras.end(); ++it) {
+    const std::string& key = it.key();
+    const std::string where = "cameras." + key;
+    if (!it.value().is_object()) r.Fail(where + " must be an object");
+    const json& cam = it.value();
+    DeviceCamera stream;
+    if (key == "peripheral" || key == "foveal") {
+      r.OnlyKeys(cam, {"device", "layout", "width", "height", "fps", "calibration_left", "calibration_right"}, where);
+      if (r.String(cam, "layout", where) != "side_by_side")
+        r.Fail(where + ": a stereo camera needs \"layout\": \"side_by_side\" (the left image in the left half)");
+      read_device(cam, where, &stream.device);
+      if (stream.device.width % 2) r.Fail(where + ": the width of a side-by-side frame must be even");
+      const bool peripheral = key == "peripheral";
+      stream.cameras = {peripheral ? CameraId::kPeripheralLeft : CameraId::kFovealLeft,
+                        peripheral ? CameraId::kPeripheralRight : CameraId::kFovealRight};
+      out.calibration[static_cast<size_t>(Index(stream.cameras[0]))] =
+          resolve(r.String(cam, "calibration_left", where));
+      out.calibration[static_cast<size_t>(Index(stream.cameras[1]))] =
+          resolve(r.String(cam, "calibration_right", where));
+    } else {
+      int c = -1;
+      for (CameraId id : kAllCameras) c = CameraName(id) == key ? Index(id) : c;
+      if (c < 0)
+        r.Fail("cameras: unknown camera \"" + key +
+               "\" (the four are peripheral_left, peripheral_right, foveal_left, foveal_right; or the pairs "
+               "peripheral and foveal)");
+      r.OnlyKeys(cam, {"device", "width", "height", "fps", "calibration"}, where);
+      read_device(cam, where, &stream.device);
+      stream.cameras = {static_cast<CameraId>(c)};
+      out.calibration[static_cast<size_t>(c)] = resolve(r.String(cam, "calibration", where));
+    }
+    for (CameraId id : stream.cameras)
+      if (given[static_cast<size_t>(Index(id))]++)
+        r.Fail("cameras: " + CameraName(id) + " is given twice (alone and in its pair)");
+    out.streams.push_back(std::move(stream));
   }
-  for (int a = 0; a < kNumCameras; ++a)
-    for (int b = 0; b < a; ++b)
-      if (out.cameras[static_cast<size_t>(a)].device == out.cameras[static_cast<size_t>(b)].device &&
-          out.cameras[static_cast<size_t>(a)].device.rfind("/dev/", 0) == 0)
-        r.Fail("cameras: " + CameraName(static_cast<CameraId>(a)) + " and " + CameraName(static_cast<CameraId>(b)) +
-               " are the same device " + out.cameras[static_cast<size_t>(a)].device);
+  for (CameraId c : kAllCameras)
+    if (!given[static_cast<size_t>(Index(c))])
+      r.Fail("cameras: \"" + CameraName(c) + "\" is missing (give it, or its pair \"" +
+             (c == CameraId::kPeripheralLeft || c == CameraId::kPeripheralRight ? "peripheral" : "foveal") + "\")");
+  std::sort(out.streams.begin(), out.streams.end(), [](const DeviceCamera& a, const DeviceCamera& b) {
+    return Index(a.cameras[0]) < Index(b.cameras[0]);
+  });
+  for (size_t a = 0; a < out.streams.size(); ++a)
+    for (size_t b = 0; b < a; ++b)
+      if (out.streams[a].device.device == out.streams[b].device.device &&
+          out.streams[a].device.device.rfind("/dev/", 0) == 0)
+        r.Fail("cameras: " + CameraName(out.streams[a].cameras[0]) + " and " + CameraName(out.streams[b].cameras[0]) +
+               " are the same device " + out.streams[a].device.device);
 
   if (root.contains("sync")) {
     const json& sync = r.Object(root, "sync", "device file");
@@ -180,12 +212,18 @@ Head LoadDeviceHead(const DeviceFile& file) {
   for (CameraId c : kAllCameras) {
     const size_t i = static_cast<size_t>(Index(c));
     if (!file.calibration[i].empty()) head.intrinsics[i] = ReadCameraCalibration(file.calibration[i]);
-    const CaptureDevice& d = file.cameras[i];
-    const CameraIntrinsics& k = head.intrinsics[i];
-    if ((d.width > 0 && d.width != k.width) || (d.height > 0 && d.height != k.height))
-      throw std::runtime_error(file.path + ": cameras." + CameraName(c) + " asks for " + std::to_string(d.width) + "x" +
-                               std::to_string(d.height) + " but its calibration is for " + std::to_string(k.width) +
-                               "x" + std::to_string(k.height));
+  }
+  for (const DeviceCamera& s : file.streams) {
+    const int split = static_cast<int>(s.cameras.size());  // a pair: each image is half the frame's width
+    for (CameraId c : s.cameras) {
+      const CameraIntrinsics& k = head.intrinsics[static_cast<size_t>(Index(c))];
+      const int w = s.device.width / split, h = s.device.height;
+      if ((w > 0 && w != k.width) || (h > 0 && h != k.height))
+        throw std::runtime_error(file.path + ": cameras." + CameraName(c) + " asks for " + std::to_string(w) + "x" +
+                                 std::to_string(h) + (split > 1 ? " (half of its pair's frame)" : "") +
+                                 " but its calibration is for " + std::to_string(k.width) + "x" +
+                                 std::to_string(k.height));
+    }
   }
   head.world_from_base = file.world_from_base;
   return head;

@@ -12,6 +12,9 @@
 //                          "calibration": "peripheral_left.yml"},   (optional: overrides the
 //                                                                     description's)
 //     "peripheral_right": {...}, "foveal_left": {...}, "foveal_right": {...}
+//     (or a stereo camera for a pair, its frames the left and right image side by side:
+//      "foveal": {"device": "/dev/video4", "layout": "side_by_side", "width": 1280, "height": 480,
+//                 "calibration_left": "...", "calibration_right": "..."})
 //   },
 //   "sync": {"tolerance_ms": 20, "timeout_ms": 1000, "settle_ms": 0},          (optional)
 //   "head": {
@@ -27,6 +30,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "devices/camera/capture_cameras.h"
 #include "devices/head/maestro_head.h"
@@ -34,11 +38,17 @@
 
 namespace saccade {
 
+/// One camera device: a camera, or a stereo pair side by side (cameras = {left, right}).
+struct DeviceCamera {
+  CaptureDevice device;
+  std::vector<CameraId> cameras;
+};
+
 struct DeviceFile {
   std::string path;
   std::string head_description;                      ///< absolute; "" for the shipped one
   std::array<std::string, kNumCameras> calibration;  ///< absolute; "" for the description's
-  std::array<CaptureDevice, kNumCameras> cameras;    ///< indexed by CameraId
+  std::vector<DeviceCamera> streams;                 ///< together they give each camera once
   CaptureOptions capture;
   std::string controller = "pololu-maestro";
   MaestroOptions maestro;

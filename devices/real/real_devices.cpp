@@ -10,12 +10,11 @@ RealDevices::RealDevices(const std::string& device_file, std::unique_ptr<UsbBus>
     : file_(ReadDeviceFile(device_file)), head_(LoadDeviceHead(file_)), bus_(std::move(bus)) {
   if (!bus_) bus_ = MakeLibusbBus();
   actuator_ = std::make_unique<MaestroHead>(*bus_, head_.model, file_.maestro);
-  std::array<std::unique_ptr<CameraStream>, kNumCameras> streams;
-  for (int c = 0; c < kNumCameras; ++c)
-    streams[static_cast<size_t>(c)] = MakeVideoCaptureStream(file_.cameras[static_cast<size_t>(c)]);
+  std::vector<CaptureSource> sources;
+  for (const DeviceCamera& s : file_.streams) sources.push_back({MakeVideoCaptureStream(s.device), s.cameras});
   MaestroHead* head = actuator_.get();
   cameras_ = std::make_unique<CaptureCameras>(
-      std::move(streams), [head] { return head->State(); }, file_.capture);
+      std::move(sources), [head] { return head->State(); }, file_.capture);
 }
 
 RealDevices::~RealDevices() {
@@ -25,8 +24,11 @@ RealDevices::~RealDevices() {
 
 std::string RealDevices::Describe() const {
   std::string cams;
-  for (CameraId c : kAllCameras)
-    cams += (cams.empty() ? "" : ", ") + CameraName(c) + " " + file_.cameras[static_cast<size_t>(Index(c))].device;
+  for (const DeviceCamera& s : file_.streams) {
+    std::string names;
+    for (CameraId c : s.cameras) names += (names.empty() ? "" : "+") + CameraName(c);
+    cams += (cams.empty() ? "" : ", ") + names + " " + s.device.device;
+  }
   return "real head (" + file_.path + "): " + actuator_->Describe() + "; cameras " + cams;
 }
 

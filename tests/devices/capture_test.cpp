@@ -118,6 +118,38 @@ TEST(CaptureCameras, ACameraThatCannotBeOpenedIsNamed) {
   }
 }
 
+/// A stereo camera: each frame is the left image (grey 10) and the right one (grey 200) side by side.
+struct SideBySide : FakeStream {
+  SideBySide() : FakeStream("/dev/video8", 10, 0) {}
+  bool Read(cv::Mat* image) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
+    *image = cv::Mat(4, 16, CV_8UC3, cv::Scalar::all(10));
+    (*image)(cv::Rect(8, 0, 8, 4)).setTo(cv::Scalar::all(200));
+    return true;
+  }
+};
+
+TEST(CaptureCameras, AStereoCamerasFrameIsSplitIntoItsPair) {
+  Rig rig;
+  std::vector<CaptureSource> sources;
+  sources.push_back({std::move(rig.streams[0]), {CameraId::kPeripheralLeft}});
+  sources.push_back({std::move(rig.streams[1]), {CameraId::kPeripheralRight}});
+  sources.push_back({std::make_unique<SideBySide>(), {CameraId::kFovealLeft, CameraId::kFovealRight}});
+  CaptureCameras cameras(std::move(sources), [&] { return rig.joints; });
+  const FrameResult r = cameras.Grab();
+  ASSERT_TRUE(r.ok) << r.error;
+  const cv::Mat& left = r.frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
+  const cv::Mat& right = r.frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  ASSERT_EQ(left.size(), cv::Size(8, 4));
+  ASSERT_EQ(right.size(), cv::Size(8, 4));
+  EXPECT_EQ(left.at<cv::Vec3b>(2, 7), cv::Vec3b(10, 10, 10));
+  EXPECT_EQ(right.at<cv::Vec3b>(2, 0), cv::Vec3b(200, 200, 200));
+  // The sources must give each camera once.
+  std::vector<CaptureSource> three;
+  three.push_back({std::make_unique<SideBySide>(), {CameraId::kFovealLeft, CameraId::kFovealRight}});
+  EXPECT_THROW(CaptureCameras(std::move(three), [&] { return rig.joints; }), std::invalid_argument);
+}
+
 TEST(CaptureCameras, VideoCaptureReadsAnImageSequenceAndReportsItsEnd) {
   // The VideoCapture path on real files: an image sequence of three frames for each camera.
   const std::string dir = ::testing::TempDir() + "/saccade_capture_test";

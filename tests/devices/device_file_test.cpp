@@ -35,6 +35,13 @@ nlohmann::json GoodFile() {
               {"right_eye_pan", {{"channel", 6}}}}}}}};
 }
 
+const DeviceCamera& StreamOf(const DeviceFile& f, CameraId c) {
+  for (const DeviceCamera& s : f.streams)
+    for (CameraId id : s.cameras)
+      if (id == c) return s;
+  throw std::runtime_error("no stream for " + CameraName(c));
+}
+
 std::string Write(const std::string& name, const std::string& text) {
   const std::string dir = ::testing::TempDir() + "/saccade_device_file_test";
   std::filesystem::create_directories(dir);
@@ -46,10 +53,11 @@ std::string Write(const std::string& name, const std::string& text) {
 TEST(DeviceFile, AGoodFileIsReadWithItsPathsRelativeToIt) {
   const std::string path = Write("good.json", GoodFile().dump(1));
   const DeviceFile f = ReadDeviceFile(path);
-  EXPECT_EQ(f.cameras[static_cast<size_t>(Index(CameraId::kFovealRight))].device, "/dev/video6");
+  ASSERT_EQ(f.streams.size(), 4u);
+  EXPECT_EQ(StreamOf(f, CameraId::kFovealRight).device.device, "/dev/video6");
   EXPECT_EQ(f.calibration[static_cast<size_t>(Index(CameraId::kFovealLeft))],
             (std::filesystem::path(path).parent_path() / "calib/foveal_left.yml").lexically_normal().string());
-  EXPECT_EQ(f.cameras[static_cast<size_t>(Index(CameraId::kPeripheralRight))].width, 640);
+  EXPECT_EQ(StreamOf(f, CameraId::kPeripheralRight).device.width, 640);
   EXPECT_DOUBLE_EQ(f.capture.sync_tolerance_s, 0.015);
   EXPECT_EQ(f.maestro.serial, "00012345");
   EXPECT_EQ(f.maestro.joints[0].channel, 0);
@@ -57,6 +65,33 @@ TEST(DeviceFile, AGoodFileIsReadWithItsPathsRelativeToIt) {
   EXPECT_DOUBLE_EQ(f.maestro.joints[2].us_per_radian, -600);
   EXPECT_DOUBLE_EQ(f.maestro.joints[5].neutral_us, 1450);
   EXPECT_NEAR(f.world_from_base.translation().z(), 0.4, 1e-12);
+}
+
+TEST(DeviceFile, AStereoCameraGivesAPairSideBySide) {
+  nlohmann::json j = GoodFile();
+  j["cameras"].erase("foveal_left");
+  j["cameras"].erase("foveal_right");
+  j["cameras"]["foveal"] = {{"device", "/dev/video4"},
+                            {"layout", "side_by_side"},
+                            {"width", 1280},
+                            {"height", 480},
+                            {"calibration_right", "right.yml"}};
+  const DeviceFile f = ReadDeviceFile(Write("pair.json", j.dump()));
+  ASSERT_EQ(f.streams.size(), 3u);
+  const DeviceCamera& pair = StreamOf(f, CameraId::kFovealLeft);
+  EXPECT_EQ(pair.cameras, (std::vector<CameraId>{CameraId::kFovealLeft, CameraId::kFovealRight}));
+  EXPECT_EQ(pair.device.width, 1280);
+  EXPECT_NE(f.calibration[static_cast<size_t>(Index(CameraId::kFovealRight))].find("right.yml"), std::string::npos);
+  // Each half is checked against its camera's calibration (640x480 in the shipped description).
+  j["cameras"]["foveal"].erase("calibration_right");
+  EXPECT_NO_THROW(LoadDeviceHead(ReadDeviceFile(Write("pair.json", j.dump()))));
+  j["cameras"]["foveal"]["width"] = 640;
+  try {
+    LoadDeviceHead(ReadDeviceFile(Write("pair.json", j.dump())));
+    FAIL() << "a pair of 320-pixel halves passed for 640-pixel cameras";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("half of its pair's frame"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DeviceFile, AMalformedFileIsRefusedWithTheFileAndTheProblem) {
@@ -69,6 +104,18 @@ TEST(DeviceFile, AMalformedFileIsRefusedWithTheFileAndTheProblem) {
       {"not a device file", [](nlohmann::json& j) { j["format"] = "saccade-scene"; }, "\"format\""},
       {"a camera missing", [](nlohmann::json& j) { j["cameras"].erase("foveal_right"); },
        "\"foveal_right\" is missing"},
+      {"a camera alone and in its pair",
+       [](nlohmann::json& j) {
+         j["cameras"]["foveal"] = {{"device", "/dev/video8"}, {"layout", "side_by_side"}};
+       },
+       "given twice"},
+      {"a pair without its layout",
+       [](nlohmann::json& j) {
+         j["cameras"].erase("foveal_left");
+         j["cameras"].erase("foveal_right");
+         j["cameras"]["foveal"] = {{"device", "/dev/video8"}};
+       },
+       "side_by_side"},
       {"an unknown camera",
        [](nlohmann::json& j) {
          j["cameras"]["thermal"] = {{"device", 4}};
