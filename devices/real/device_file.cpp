@@ -150,9 +150,8 @@ DeviceFile ReadDeviceFile(const std::string& path) {
     if (!given[static_cast<size_t>(Index(c))])
       r.Fail("cameras: \"" + CameraName(c) + "\" is missing (give it, or its pair \"" +
              (c == CameraId::kPeripheralLeft || c == CameraId::kPeripheralRight ? "peripheral" : "foveal") + "\")");
-  std::sort(out.streams.begin(), out.streams.end(), [](const DeviceCamera& a, const DeviceCamera& b) {
-    return Index(a.cameras[0]) < Index(b.cameras[0]);
-  });
+  std::sort(out.streams.begin(), out.streams.end(),
+            [](const DeviceCamera& a, const DeviceCamera& b) { return Index(a.cameras[0]) < Index(b.cameras[0]); });
   for (size_t a = 0; a < out.streams.size(); ++a)
     for (size_t b = 0; b < a; ++b)
       if (out.streams[a].device.device == out.streams[b].device.device &&
