@@ -1,6 +1,7 @@
 // `saccade experiment`: the paper's Table I on the simulator (devices/sim/experiment.h), with its
 // outputs: results.json, table.md, recognition.png, a confusion matrix per representation.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -155,7 +156,8 @@ void RunExperiment(const ExperimentArgs& a) {
                       {"answer", t.answer},
                       {"distance", t.distance},
                       {"features", t.features},
-                      {"correct", t.correct}});
+                      {"correct", t.correct},
+                      {"unconfirmed", t.unconfirmed}});
     if (t.step >= 1) matrix[static_cast<size_t>(rep)][t.object][t.answer] += 1;  // after the moves
   }
   for (int rep = 0; rep < 3; ++rep) confusion[kRepNames[rep]] = matrix[static_cast<size_t>(rep)];
@@ -211,6 +213,22 @@ void RunExperiment(const ExperimentArgs& a) {
     std::snprintf(cell, sizeof cell, "%.1f | %.1f (%.1f)", r.features_after_last_push[static_cast<size_t>(rep)],
                   r.features_learned[static_cast<size_t>(rep)], r.features_after_3[static_cast<size_t>(rep)]);
     md << " | " << cell << " |\n";
+  }
+  {
+    // How many right answers after a push came from the view the head looked at, the object's
+    // motion not being confirmed (the session's recognise_unconfirmed fallback).
+    std::array<std::vector<int>, 3> fallback;
+    for (auto& f : fallback) f.assign(static_cast<size_t>(options.test_pushes) + 1, 0);
+    for (const auto& t : r.trials)
+      if (t.unconfirmed && t.correct) ++fallback[static_cast<size_t>(t.representation)][static_cast<size_t>(t.step)];
+    md << "\nRight answers after each push from an unconfirmed view (the object's motion not confirmed: what the "
+          "head looked at was recognised):";
+    for (int rep = 1; rep < 3; ++rep) {
+      md << (rep == 1 ? " " : "; ") << kRepTitles[rep];
+      for (int k = 1; k <= options.test_pushes; ++k)
+        md << (k == 1 ? " " : " / ") << fallback[static_cast<size_t>(rep)][static_cast<size_t>(k)];
+    }
+    md << ".\n";
   }
   md << "\n" << r.tested << " objects recognised, seed " << a.seed << ", " << static_cast<int>(wall) << " s.\n";
   std::ofstream(fs::path(a.out) / "table.md") << md.str();

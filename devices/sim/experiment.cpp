@@ -288,6 +288,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
                 t.distance = a->distance;
                 t.features = snap.accumulated[static_cast<size_t>(r)];
                 t.correct = t.answer == truth;
+                t.unconfirmed = snap.recognition_unconfirmed[static_cast<size_t>(r)];
               }
             });
       std::string line = "recognise set " + std::to_string(set + 1) + "/" + std::to_string(sets) + "  " + truth + ":";

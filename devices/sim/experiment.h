@@ -44,6 +44,9 @@ struct ExperimentTrial {
   double distance = 0;
   int features = 0;  ///< of the representation after the step (accumulated in this session)
   bool correct = false;
+  /// After a move: the answer is of what the head looked at, the object's motion not being
+  /// confirmed (LearningOptions::recognise_unconfirmed), not of confirmed features.
+  bool unconfirmed = false;
 };
 
 struct ExperimentLearned {

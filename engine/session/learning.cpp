@@ -528,6 +528,18 @@ void LearningSession::StepStart(LearningSnapshot& s) {
               std::to_string(chosen->points.size()) + " points)";
 }
 
+std::vector<int> LearningSession::FixationPoints(const FeatureCloud& cloud, const Eigen::Vector3d& at) const {
+  std::vector<int> near;
+  const double floor = table_ ? table_->offset + options_.perception.hypotheses.table_threshold : 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d& x = cloud.world[i];
+    if ((x - at).norm() > options_.recognition_fixation_radius) continue;
+    if (table_ && table_->normal.dot(x) < floor) continue;
+    near.push_back(static_cast<int>(i));
+  }
+  return near;
+}
+
 void LearningSession::StepLook(LearningSnapshot& s) {
   const Hypothesis* chosen = nullptr;
   for (const auto& h : hypotheses_) chosen = h.id == chosen_ ? &h : chosen;
@@ -560,14 +572,7 @@ void LearningSession::StepLook(LearningSnapshot& s) {
       // Too few points near the peripheral hypothesis (a plain or small object, or one found by
       // what changed): the points around where the head looks, where the object is, that are not
       // on the table; the whole view (other objects too) only when that is too few as well.
-      near.clear();
-      const double floor = table_ ? table_->offset + options_.perception.hypotheses.table_threshold : 0;
-      for (size_t i = 0; i < foveal_before_.size(); ++i) {
-        const Eigen::Vector3d& x = foveal_before_.world[i];
-        if ((x - target_).norm() > options_.recognition_fixation_radius) continue;
-        if (table_ && table_->normal.dot(x) < floor) continue;
-        near.push_back(static_cast<int>(i));
-      }
+      near = FixationPoints(foveal_before_, target_);
       if (static_cast<int>(near.size()) < options_.recognition_min_points) near = foveal_hypothesis_;
     }
     s.recognised = std::move(near);
@@ -662,6 +667,20 @@ void LearningSession::StepMove(LearningSnapshot& s) {
                 "; peripheral: " + peripheral_report_->reason + (lost.empty() ? "" : "; " + lost) + ")";
     s.peripheral = MakeView(peripheral_before_, peripheral_hypothesis_);
     s.foveal = MakeView(foveal_before_, foveal_hypothesis_);
+    if (options_.recogniser && options_.recognise_unconfirmed) {
+      // The object was not followed: what the head still looks at, where it stood, is recognised
+      // as the initial hypothesis was.
+      const std::vector<int> near = FixationPoints(foveal_same, target_);
+      if (static_cast<int>(near.size()) >= options_.recognition_min_points) {
+        const Recogniser& rec = *options_.recogniser;
+        const Appearance a = DescribePoints(
+            rec, foveal_same, near, frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
+        for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+          s.recognition[static_cast<size_t>(r)] = rec.Recognise(RepresentationName(r), a);
+          s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+        }
+      }
+    }
     return;
   }
   step_ = LearningStep::kTracked;
@@ -796,8 +815,17 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     LearnedView view = MakeLearnedView(rep, foveal_after, foveal_image, object_from_world_after, moves_, options_.hue);
     if (options_.recogniser) {
       const Recogniser& rec = *options_.recogniser;
-      s.recognition[static_cast<size_t>(r)] =
-          rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
+      if (view.descriptors.rows >= options_.recognition_min_points) {
+        s.recognition[static_cast<size_t>(r)] =
+            rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
+      } else if (const std::vector<int> near = FixationPoints(foveal_after, target);
+                 options_.recognise_unconfirmed && static_cast<int>(near.size()) >= options_.recognition_min_points) {
+        // Nothing of the object is confirmed yet (its moves were not validated): what the head
+        // looks at, where the object went, is recognised as the initial hypothesis was.
+        s.recognition[static_cast<size_t>(r)] =
+            rec.Recognise(RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
+        s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+      }
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
   }

@@ -109,6 +109,11 @@ struct LearningOptions {
   /// `recognition_fixation_radius` of where the head looks and not on the table (at least
   /// `recognition_min_points` of them); else the whole view.
   double recognition_radius = 0.03;
+  /// After a move whose object has fewer than `recognition_min_points` confirmed features (no move
+  /// validated yet), or whose motion was not found: the foveal points where the head looks (within
+  /// `recognition_fixation_radius`, not on the table) are recognised, as the initial hypothesis
+  /// is; false: no foveal answer then.
+  bool recognise_unconfirmed = true;
   double recognition_fixation_radius = 0.08;
   int recognition_min_points = 3;
   /// Recognises the initial hypothesis and the object after every move (an answer per
@@ -179,6 +184,9 @@ struct LearningSnapshot {
   /// With a recogniser: per representation, the answer for the step's view of the object (after
   /// the saccade: the initial hypotheses; after a move: the features tracked on the object).
   std::array<std::optional<RecognitionAnswer>, kNumRepresentations> recognition;
+  /// Per representation: the answer after a move is of the points where the head looks, not of
+  /// confirmed features (LearningOptions::recognise_unconfirmed).
+  std::array<bool, kNumRepresentations> recognition_unconfirmed{};
   /// After the saccade (kReady, no move yet): the foveal points (indices into `foveal`) whose
   /// appearance is the initial hypothesis that is recognised.
   std::vector<int> recognised;
@@ -229,6 +237,8 @@ class LearningSession {
   /// A device fault in the step `in`: kPaused, to try `in` again.
   void Pause(LearningSnapshot& s, LearningStep in, const std::string& error);
   FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;
+  /// The points of `cloud` within recognition_fixation_radius of `at` that are not on the table.
+  std::vector<int> FixationPoints(const FeatureCloud& cloud, const Eigen::Vector3d& at) const;
   bool GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s);
   ValidationOptions PeripheralValidation() const;
 

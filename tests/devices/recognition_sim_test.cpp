@@ -33,7 +33,8 @@ struct Taught {
 // `on_step` sees every snapshot after that.
 template <typename OnStep>
 std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, uint64_t seed, int pushes,
-                             std::shared_ptr<const Recogniser> recogniser, OnStep on_step) {
+                             std::shared_ptr<const Recogniser> recogniser, OnStep on_step,
+                             Teacher* teacher_instead = nullptr, bool recognise_unconfirmed = true) {
   SceneRenderer renderer(scene, setup.head);
   std::vector<Taught> out;
   for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
@@ -42,9 +43,10 @@ std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, u
     LearningOptions options;
     options.pushes = pushes;
     options.recogniser = recogniser;
+    options.recognise_unconfirmed = recognise_unconfirmed;
     const std::string name = scene.scene.objects[i].name;
     SimTeacher teacher(scene, renderer, setup.head, actuator, name, seed * 100 + i);
-    LearningSession session(setup.head, actuator, cameras, teacher, options);
+    LearningSession session(setup.head, actuator, cameras, teacher_instead ? *teacher_instead : teacher, options);
     auto s = session.Step();
     if (s->step != LearningStep::kHypotheses) continue;
     const cv::Mat ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
@@ -54,6 +56,7 @@ std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, u
           test::MajorityId(ids, h.points, [&](int k) { return s->peripheral.left_px[static_cast<size_t>(k)]; });
       if (majority == ObjectId(i) && chosen < 0) chosen = h.id;
     }
+    if (chosen < 0 && teacher_instead) continue;  // (FindByMotion needs a teacher who moves it)
     if (chosen >= 0 ? !session.Choose(chosen) : !session.FindByMotion()) continue;
     while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
       s = session.Step();
@@ -142,6 +145,38 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   // After a move the object's own features describe it: the foveal representations recognise it.
   EXPECT_GE(moved_ok[1], moved_n - 1);
   EXPECT_GE(moved_ok[2], moved_n - 1);
+
+  // A move the session cannot follow (here the teacher moves nothing): nothing is confirmed, and
+  // the foveal views answer with what the head looks at, as for the initial hypothesis; with
+  // recognise_unconfirmed off they give no answer.
+  struct StillTeacher : Teacher {
+    TeacherReply Move(const TeacherRequest&) override { return {true, "", "moved nothing"}; }
+  } still;
+  for (const bool fallback : {true, false}) {
+    int unfollowed = 0, answered = 0, right = 0;
+    TeachAll(
+        setup, second, 611, 1, recogniser,
+        [&](const std::string& truth, const LearningSnapshot& s) {
+          if (!known.count(truth) || s.step != LearningStep::kDone) return;
+          EXPECT_EQ(s.validated_moves, 0);
+          ++unfollowed;
+          for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+            const auto& a = s.recognition[static_cast<size_t>(r)];
+            answered += a.has_value();
+            right += a && recogniser->Name(a->object) == truth;
+          }
+        },
+        &still, fallback);
+    std::printf("[ measured ] a move not followed (fallback %s): %d objects, %d foveal answers, %d right\n",
+                fallback ? "on" : "off", unfollowed, answered, right);
+    ASSERT_GE(unfollowed, 2);
+    if (fallback) {
+      EXPECT_EQ(answered, 2 * unfollowed);
+      EXPECT_GE(right, 2 * (unfollowed - 1)) << "the object did not move: the head still looks at it";
+    } else {
+      EXPECT_EQ(answered, 0);
+    }
+  }
   fs::remove(path);
 }
 
