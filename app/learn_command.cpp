@@ -239,18 +239,12 @@ void RunLearn(const LearnArgs& a) {
   header.initial = actuator->State();
   header.limits = actuator->Limits();
   header.world_from_base = head.world_from_base;
-  std::unique_ptr<SessionRecorder> recorder;
-  std::unique_ptr<RecordingFrameSource> rec_cameras;
-  std::unique_ptr<RecordingHead> rec_head;
-  std::unique_ptr<RecordingTeacher> rec_teacher;
+  std::unique_ptr<RecordedDevices> recorded;
   if (!a.record.empty()) {
-    recorder = std::make_unique<SessionRecorder>(a.record, header);
-    rec_cameras = std::make_unique<RecordingFrameSource>(*cameras, *recorder);
-    rec_head = std::make_unique<RecordingHead>(*actuator, *recorder);
-    rec_teacher = std::make_unique<RecordingTeacher>(*teacher, *recorder);
-    cameras = rec_cameras.get();
-    actuator = rec_head.get();
-    teacher = rec_teacher.get();
+    recorded = std::make_unique<RecordedDevices>(a.record, header, *cameras, *actuator, *teacher);
+    cameras = &recorded->cameras();
+    actuator = &recorded->head();
+    teacher = &recorded->teacher();
   }
 
   fs::create_directories(a.out);
@@ -279,8 +273,8 @@ void RunLearn(const LearnArgs& a) {
       continue;
     }
     ++step;
-    if (recorder && s->step == LearningStep::kHypotheses)
-      recorder->Inputs(s->chosen, options.pushes, options.foveal_rbmf, options.foveal_sff);
+    if (recorded && s->step == LearningStep::kHypotheses)
+      recorded->recorder().Inputs(s->chosen, options.pushes, options.foveal_rbmf, options.foveal_sff);
     std::printf("[%2d %-10s] %s\n", step, StepName(s->step), s->message.c_str());
     std::fflush(stdout);
     char prefix[64];

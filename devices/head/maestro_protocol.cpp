@@ -6,62 +6,33 @@
 
 namespace saccade::maestro {
 
+namespace {
+struct ModelInfo {
+  Model model;
+  uint16_t product_id;
+  int channels;
+  const char* name;
+};
+constexpr ModelInfo kModels[] = {{Model::kMicro6, 0x0089, 6, "Micro Maestro 6"},
+                                 {Model::kMini12, 0x008a, 12, "Mini Maestro 12"},
+                                 {Model::kMini18, 0x008b, 18, "Mini Maestro 18"},
+                                 {Model::kMini24, 0x008c, 24, "Mini Maestro 24"}};
+const ModelInfo& Info(Model model) {
+  for (const ModelInfo& m : kModels)
+    if (m.model == model) return m;
+  throw std::invalid_argument("maestro: unknown model");
+}
+}  // namespace
+
 std::optional<Model> ModelFromProduct(uint16_t product_id) {
-  switch (product_id) {
-    case 0x0089:
-      return Model::kMicro6;
-    case 0x008a:
-      return Model::kMini12;
-    case 0x008b:
-      return Model::kMini18;
-    case 0x008c:
-      return Model::kMini24;
-    default:
-      return std::nullopt;
-  }
+  for (const ModelInfo& m : kModels)
+    if (m.product_id == product_id) return m.model;
+  return std::nullopt;
 }
 
-uint16_t ProductId(Model model) {
-  switch (model) {
-    case Model::kMicro6:
-      return 0x0089;
-    case Model::kMini12:
-      return 0x008a;
-    case Model::kMini18:
-      return 0x008b;
-    case Model::kMini24:
-      return 0x008c;
-  }
-  return 0;
-}
-
-int Channels(Model model) {
-  switch (model) {
-    case Model::kMicro6:
-      return 6;
-    case Model::kMini12:
-      return 12;
-    case Model::kMini18:
-      return 18;
-    case Model::kMini24:
-      return 24;
-  }
-  return 0;
-}
-
-const char* ModelName(Model model) {
-  switch (model) {
-    case Model::kMicro6:
-      return "Micro Maestro 6";
-    case Model::kMini12:
-      return "Mini Maestro 12";
-    case Model::kMini18:
-      return "Mini Maestro 18";
-    case Model::kMini24:
-      return "Mini Maestro 24";
-  }
-  return "?";
-}
+uint16_t ProductId(Model model) { return Info(model).product_id; }
+int Channels(Model model) { return Info(model).channels; }
+const char* ModelName(Model model) { return Info(model).name; }
 
 namespace {
 

@@ -106,10 +106,7 @@ SessionController::~SessionController() {
   worker_.join();
   // The session refers to the devices (and the recording wrappers to both): they go first.
   session_.reset();
-  recorded_teacher_.reset();
-  recorded_head_.reset();
-  recorded_cameras_.reset();
-  recorder_.reset();
+  recorded_.reset();
   devices_.reset();
 }
 
@@ -261,10 +258,7 @@ void SessionController::OpenDevices(DeviceFactory factory, std::optional<Learnin
     auto fresh = factory();
     if (!fresh) throw std::runtime_error("no devices were made");
     session_.reset();
-    recorded_teacher_.reset();
-    recorded_head_.reset();
-    recorded_cameras_.reset();
-    recorder_.reset();
+    recorded_.reset();
     teacher_.SetAutomatic(nullptr);
     devices_ = std::move(fresh);
     Update([&](ControllerState& s) {
@@ -316,10 +310,7 @@ void SessionController::RecordSessions(std::string directory) {
 void SessionController::StartSession(LearningOptions options) {
   if (!devices_) throw std::runtime_error("no devices are open");
   session_.reset();
-  recorded_teacher_.reset();
-  recorded_head_.reset();
-  recorded_cameras_.reset();
-  recorder_.reset();
+  recorded_.reset();
   devices_->PrepareSession(&options);
   options.Check();
   HeadActuator* actuator = &devices_->actuator();
@@ -335,13 +326,10 @@ void SessionController::StartSession(LearningOptions options) {
     }
     const RecordingHeader header{actuator->State(), actuator->Limits(), devices_->HeadDirectory(),
                                  devices_->head().world_from_base};
-    recorder_ = std::make_unique<SessionRecorder>(folder, header);
-    recorded_cameras_ = std::make_unique<RecordingFrameSource>(*cameras, *recorder_);
-    recorded_head_ = std::make_unique<RecordingHead>(*actuator, *recorder_);
-    recorded_teacher_ = std::make_unique<RecordingTeacher>(*teacher, *recorder_);
-    cameras = recorded_cameras_.get();
-    actuator = recorded_head_.get();
-    teacher = recorded_teacher_.get();
+    recorded_ = std::make_unique<RecordedDevices>(folder, header, *cameras, *actuator, *teacher);
+    cameras = &recorded_->cameras();
+    actuator = &recorded_->head();
+    teacher = &recorded_->teacher();
     Log("recording the session in " + folder);
   }
   teacher_.Reset();
@@ -363,9 +351,9 @@ void SessionController::Learn(int hypothesis) {
       throw std::runtime_error("the session is not choosing an object now (start a new session)");
     if (hypothesis >= 0 && !session_->Choose(hypothesis))
       throw std::runtime_error("there is no hypothesis " + std::to_string(hypothesis));
-    if (recorder_)  // what a replay must choose again
-      recorder_->Inputs(session_->Snapshot()->chosen, session_options_.pushes, session_options_.foveal_rbmf,
-                        session_options_.foveal_sff);
+    if (recorded_)  // what a replay must choose again
+      recorded_->recorder().Inputs(session_->Snapshot()->chosen, session_options_.pushes, session_options_.foveal_rbmf,
+                                   session_options_.foveal_sff);
     ContinueLearning();
   });
 }

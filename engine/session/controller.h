@@ -204,10 +204,7 @@ class SessionController {
 
   // Recording (worker-owned): the wrappers the session runs on while it records.
   std::string record_directory_;
-  std::unique_ptr<SessionRecorder> recorder_;
-  std::unique_ptr<RecordingFrameSource> recorded_cameras_;
-  std::unique_ptr<RecordingHead> recorded_head_;
-  std::unique_ptr<RecordingTeacher> recorded_teacher_;
+  std::unique_ptr<RecordedDevices> recorded_;
 
   mutable std::mutex state_mutex_;
   std::shared_ptr<const ControllerState> state_;

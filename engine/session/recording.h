@@ -80,6 +80,27 @@ class RecordingTeacher : public Teacher {
   SessionRecorder& recorder_;
 };
 
+/// A session's three ports, recorded into one folder: the recorder and its wrappers together.
+class RecordedDevices {
+ public:
+  RecordedDevices(const std::string& directory, const RecordingHeader& header, FrameSource& cameras, HeadActuator& head,
+                  Teacher& teacher)
+      : recorder_(directory, header),
+        cameras_(cameras, recorder_),
+        head_(head, recorder_),
+        teacher_(teacher, recorder_) {}
+  FrameSource& cameras() { return cameras_; }
+  HeadActuator& head() { return head_; }
+  Teacher& teacher() { return teacher_; }
+  SessionRecorder& recorder() { return recorder_; }
+
+ private:
+  SessionRecorder recorder_;
+  RecordingFrameSource cameras_;
+  RecordingHead head_;
+  RecordingTeacher teacher_;
+};
+
 /// One recorded event.
 struct RecordedEvent {
   enum class Kind { kGrab, kMove, kTeacher, kInputs };
