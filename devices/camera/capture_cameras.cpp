@@ -31,8 +31,8 @@ class VideoCaptureStream : public CameraStream {
       opened = cap_.open(std::stoi(d_.device), cv::CAP_V4L2);
     else if (d_.device.rfind("/dev/", 0) == 0)
       opened = cap_.open(d_.device, cv::CAP_V4L2);
-    else
-      opened = cap_.open(d_.device);
+    else  // (not CAP_ANY: its camera backends, gphoto2 among them, probe the USB bus at every open)
+      opened = cap_.open(d_.device, d_.device.find('%') != std::string::npos ? cv::CAP_IMAGES : cv::CAP_FFMPEG);
     if (!opened) {
       *why =
           "cannot open " + d_.device +
