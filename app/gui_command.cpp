@@ -1,6 +1,7 @@
 // `saccade gui` (and `saccade` alone): the teaching program's window on the simulated head. The
 // devices are made on the controller's worker thread, where the simulator's renderer keeps its own
 // offscreen GL context; the window's context stays on the UI thread.
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -26,6 +27,7 @@ struct GuiArgs {
   std::string scene, db, head, status, replay, devices, record;
   uint64_t seed = 1;
   int pushes = 3;
+  double resume_s = 1.0;
   int width = 1280, height = 800;
 };
 
@@ -153,6 +155,7 @@ void RunGuiCommand(const GuiArgs& a) {
   SessionController controller;
   controller.OpenDatabase(a.db.empty() ? DefaultDatabase() : a.db);
   if (!a.record.empty()) controller.RecordSessions(a.record);
+  controller.SetResumeInterval(std::chrono::milliseconds(static_cast<long>(1000 * a.resume_s)));
   if (!a.devices.empty()) {
     const std::string file = a.devices;
     options.scene.clear();
@@ -187,6 +190,10 @@ void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands) {
   sub->add_option("--pushes", a->pushes, "teacher moves per session (the parameters tab changes it)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
+  sub->add_option("--resume-every", a->resume_s,
+                  "seconds between tries of a session paused by a device fault (\"Try again now\" tries at once)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 3600.0));
   sub->add_option("--width", a->width, "window width")->capture_default_str()->check(CLI::Range(640, 8192));
   sub->add_option("--height", a->height, "window height")->capture_default_str()->check(CLI::Range(480, 8192));
   sub->add_option("--status", a->status,

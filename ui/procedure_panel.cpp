@@ -25,11 +25,8 @@ int StepIndex(const LearningSnapshot* s, bool waiting) {
       return 3;
     case LearningStep::kDone:
       return 4;
-    case LearningStep::kPaused: {
-      LearningSnapshot in = *s;
-      in.step = s->paused_in;
-      return StepIndex(&in, false);
-    }
+    case LearningStep::kPaused:  // where it stopped: a pause in kReady came after the teacher's move
+      return s->paused_in == LearningStep::kStart ? 0 : s->paused_in == LearningStep::kHypotheses ? 1 : 3;
     default:
       return -1;
   }
@@ -93,7 +90,7 @@ void ProcedurePanel::Draw(PanelContext& c) {
     ErrorBox(c.shared, "Paused: " + snap->error);
     ImGui::TextWrapped(
         "Everything learned so far is kept. The session goes on by itself when the device is back (it is tried "
-        "every second).");
+        "again every so often), or now:");
     const bool retry = ImGui::Button("Try again now");
     Mark(c.shared, "resume");
     if (retry) c.controller.Resume();

@@ -149,6 +149,25 @@ a, b = (json.load(open(p)) for p in sys.argv[1:])
 assert a["representations"] == b["representations"]
 assert a["world_from_object"] == b["world_from_object"]
 PY
+# A recording of a session paused by a camera that gave no frame once (after the first move): the
+# replay pauses there, tries again, and learns the same.
+cp -r "$work/rec" "$work/rec_paused"
+python3 - "$work/rec_paused/events.jsonl" <<'PY'
+import json, sys
+lines = open(sys.argv[1]).read().splitlines()
+first_move = next(i for i, l in enumerate(lines) if json.loads(l)["event"] == "teacher")
+lines.insert(first_move + 1, json.dumps({"event": "grab", "ok": False, "error": "/dev/video2: gave no frame"}))
+open(sys.argv[1], "w").write("\n".join(lines) + "\n")
+PY
+"$saccade" replay "$work/rec_paused" --out "$work/replay_paused" >"$work/out.txt" 2>&1 ||
+  fail "the replay of a paused session exited non-zero: $(cat "$work/out.txt")"
+grep -q "paused: the cameras gave no frames (grab): /dev/video2: gave no frame" "$work/out.txt" ||
+  fail "the replay did not pause: $(cat "$work/out.txt")"
+python3 - "$work/learn/learned.json" "$work/replay_paused/learned.json" <<'PY' || fail "the paused replay learned something else"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+assert a["representations"] == b["representations"]
+PY
 # learn --db: the session's representations go into the database; the next session recognises.
 "$saccade" learn --replay "$work/rec" --out "$work/db1" --db "$work/objects.db" --name tea >"$work/out.txt" 2>&1 ||
   fail "learn --db exited non-zero: $(cat "$work/out.txt")"
