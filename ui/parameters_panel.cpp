@@ -152,6 +152,7 @@ void EditAll(LearningOptions& o) {
     FIELD(o, recognition_radius);
     FIELD(o, recognition_fixation_radius);
     FIELD(o, recognition_min_points);
+    FIELD(o, recognise_unconfirmed);
     ImGui::TreePop();
   }
 }

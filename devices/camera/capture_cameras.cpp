@@ -225,31 +225,33 @@ FrameResult CaptureCameras::Grab() {
     if (missing < 0) {
       double instant = 0;
       for (const auto& f : since) instant = std::max(instant, f.front().t);
+      std::vector<const Reader::Frame*> best(n);
       double spread = 0;
       for (size_t c = 0; c < n; ++c) {
-        const auto& fs = since[c];
-        const Reader::Frame* best = &fs.front();
-        for (const auto& f : fs)
-          if (std::abs(f.t - instant) < std::abs(best->t - instant)) best = &f;
-        spread = std::max(spread, std::abs(best->t - instant));
-        const std::vector<CameraId>& cams = readers_[c]->cameras;
-        if (cams.size() == 1) {
-          result.frames.images[static_cast<size_t>(Index(cams[0]))] = best->image;
-        } else {  // a stereo camera: left half, right half
-          const int half = best->image.cols / 2;
-          result.frames.images[static_cast<size_t>(Index(cams[0]))] =
-              best->image(cv::Rect(0, 0, half, best->image.rows)).clone();
-          result.frames.images[static_cast<size_t>(Index(cams[1]))] =
-              best->image(cv::Rect(half, 0, half, best->image.rows)).clone();
-        }
+        best[c] = &since[c].front();
+        for (const auto& f : since[c])
+          if (std::abs(f.t - instant) < std::abs(best[c]->t - instant)) best[c] = &f;
+        spread = std::max(spread, std::abs(best[c]->t - instant));
       }
       if (spread <= options_.sync_tolerance_s) {
+        for (size_t c = 0; c < n; ++c) {
+          const cv::Mat& image = best[c]->image;
+          const std::vector<CameraId>& cams = readers_[c]->cameras;
+          if (cams.size() == 1) {
+            result.frames.images[static_cast<size_t>(Index(cams[0]))] = image;
+          } else {  // a stereo camera: left half, right half
+            const int half = image.cols / 2;
+            result.frames.images[static_cast<size_t>(Index(cams[0]))] = image(cv::Rect(0, 0, half, image.rows)).clone();
+            result.frames.images[static_cast<size_t>(Index(cams[1]))] =
+                image(cv::Rect(half, 0, half, image.rows)).clone();
+          }
+        }
         result.ok = true;
         result.frames.joints = joints;
         result.frames.timestamp_s = instant;
         return result;
       }
-      missing = -2;  // not in step yet: wait for the next frames
+      // (not in step yet: wait for the next frames)
     }
     if (Clock::now() > deadline) {
       if (missing >= 0) {
@@ -259,7 +261,7 @@ FrameResult CaptureCameras::Grab() {
         std::snprintf(text, sizeof text, "%.1f s", options_.frame_timeout_s);
         result.error = "camera " + r.camera + " (" + r.stream->Name() + ") delivered no frame in " + text +
                        (r.error.empty() ? "" : ": " + r.error);
-      } else {
+      } else {  // every camera gave frames, never within the tolerance of one another
         char text[160];
         std::snprintf(text, sizeof text,
                       "the four cameras' frames could not be matched within %.0f ms of one another in %.1f s (are "
@@ -267,7 +269,6 @@ FrameResult CaptureCameras::Grab() {
                       1000 * options_.sync_tolerance_s, options_.frame_timeout_s);
         result.error = text;
       }
-      result.frames = {};
       return result;
     }
     // Wait for any camera's next frame.

@@ -382,11 +382,10 @@ void SessionController::Resume() {
 
 void SessionController::ResumeNow() {
   if (!session_ || session_->Current() != LearningStep::kPaused) return;
-  const LearningStep in = session_->Snapshot()->paused_in;
   Publish(session_->Step());
-  // Back in the procedure: a session interrupted while it learned goes on learning; one
-  // interrupted before the object was chosen waits for the choice again.
-  if (in != LearningStep::kStart && session_->Current() != LearningStep::kHypotheses) ContinueLearning();
+  // Back in the procedure: a session interrupted while it learned goes on learning; one that is
+  // back to choosing the object (interrupted before the choice) waits for the choice again.
+  if (session_->Current() != LearningStep::kHypotheses) ContinueLearning();
 }
 
 void SessionController::FindByMotion() {

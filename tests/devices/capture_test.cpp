@@ -93,18 +93,18 @@ TEST(CaptureCameras, ACameraThatStopsFailsTheGrabWithItsNameAndComesBack) {
 }
 
 TEST(CaptureCameras, CamerasThatCannotBeMatchedInTimeAreReported) {
-  Rig rig(10);
-  // One camera at 200 ms a frame: its frames are never within 1 ms of the others'... unless by
-  // chance; with a 50 ms timeout there is at most one of its frames.
-  static_cast<FakeStream*>(rig.fakes[1])->period_ms = 200;
+  // All four deliver, at 20 ms, but one is 10 ms out of step with the others: never within 2 ms.
+  Rig rig(20);
+  for (int c = 0; c < kNumCameras; ++c) rig.fakes[static_cast<size_t>(c)]->delay_ms = c == 1 ? 10 : 0;
   CaptureOptions options;
-  options.frame_timeout_s = 0.05;
-  options.sync_tolerance_s = 0.0005;
+  options.frame_timeout_s = 0.15;
+  options.sync_tolerance_s = 0.002;
   CaptureCameras cameras(
       std::move(rig.streams), [&] { return rig.joints; }, options);
   const FrameResult r = cameras.Grab();
   EXPECT_FALSE(r.ok);
-  EXPECT_FALSE(r.error.empty());
+  EXPECT_NE(r.error.find("could not be matched within 2 ms"), std::string::npos) << r.error;
+  for (const auto& image : r.frames.images) EXPECT_TRUE(image.empty()) << "a failed grab gives no images";
 }
 
 TEST(CaptureCameras, ACameraThatCannotBeOpenedIsNamed) {
