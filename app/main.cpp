@@ -3,14 +3,24 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include "app/commands.h"
+#include "engine/util/data_dir.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
       "saccade: a robot head with foveal and peripheral stereo cameras learns objects that a "
       "teacher moves, and recognises them afterwards"};
-  app.set_version_flag("--version", std::string("saccade ") + SACCADE_VERSION);
+  // The version, and where this binary finds its assets and data (an installed package finds
+  // /usr/share/saccade/assets beside its bin/).
+  app.set_version_flag("--version", [] {
+    const std::string data = saccade::DataDir();
+    return std::string("saccade ") + SACCADE_VERSION + "\nassets: " + saccade::AssetsDir() + "\ndata: " +
+           (data.empty()
+                ? "(none; set SACCADE_DATA_DIR)"
+                : data + (std::filesystem::is_directory(data) ? "" : " (does not exist; set SACCADE_DATA_DIR)"));
+  });
   app.require_subcommand(0, 1);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")

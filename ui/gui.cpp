@@ -143,6 +143,9 @@ int RunGui(SessionController& controller, GuiOptions options) {
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  // The desktop entry's StartupWMClass: the menu finds the window it started by this name.
+  glfwWindowHintString(GLFW_X11_CLASS_NAME, "saccade");
+  glfwWindowHintString(GLFW_X11_INSTANCE_NAME, "saccade");
   GLFWwindow* window = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
   if (!window) {
     std::fprintf(stderr, "saccade gui: cannot open an OpenGL 3.3 window on display %s: %s\n", display,

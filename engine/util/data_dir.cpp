@@ -15,6 +15,11 @@ std::string AssetsDir() {
     const fs::path installed = exe.parent_path().parent_path() / "share" / "saccade" / "assets";
     if (fs::is_directory(installed / "head", ec)) return installed.string();
   }
+  // Without /proc (a chroot, some containers) the executable's place is unknown: a build run in
+  // place has its source tree; an installed package has the system's share directory.
+  if (fs::is_directory(fs::path(SACCADE_SOURCE_ASSETS_DIR) / "head", ec)) return SACCADE_SOURCE_ASSETS_DIR;
+  for (const char* system : {"/usr/share/saccade/assets", "/usr/local/share/saccade/assets"})
+    if (fs::is_directory(fs::path(system) / "head", ec)) return system;
   return SACCADE_SOURCE_ASSETS_DIR;
 }
 

@@ -7,7 +7,9 @@
 namespace saccade {
 
 /// The assets directory: $SACCADE_ASSETS_DIR if set, else the installed share/saccade/assets
-/// next to the executable, else the source tree's assets/ (for builds run in place).
+/// next to the executable, else the source tree's assets/ (for builds run in place), else
+/// /usr/share/saccade/assets or /usr/local/share/saccade/assets (an installed package where
+/// /proc/self/exe cannot be read).
 std::string AssetsDir();
 
 /// The real-data directory (../shared/data/README.md): $SACCADE_DATA_DIR if set, else the
