@@ -31,7 +31,7 @@ void MaestroOptions::Check() const {
 
 std::string UdevHint() {
   return "install the udev rule shipped with Saccade and plug the controller in again: sudo cp "
-         "packaging/udev/99-saccade.rules /etc/udev/rules.d/ && sudo udevadm control --reload-rules && sudo "
+         "packaging/udev/70-saccade.rules /etc/udev/rules.d/ && sudo udevadm control --reload-rules && sudo "
          "udevadm trigger (or, once installed from the .deb, it is in /usr/lib/udev/rules.d already)";
 }
 

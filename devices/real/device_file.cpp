@@ -63,7 +63,7 @@ DeviceFile ReadDeviceFile(const std::string& path) {
   json root;
   try {
     root = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number too large
     r.Fail(std::string("invalid JSON: ") + e.what());
   }
   if (!root.is_object()) r.Fail("the device file must be a JSON object");
@@ -207,10 +207,22 @@ DeviceFile ReadDeviceFile(const std::string& path) {
 }
 
 Head LoadDeviceHead(const DeviceFile& file) {
-  Head head = LoadHead(file.head_description.empty() ? DefaultHeadDirectory() : file.head_description);
+  // The head description and calibrations name their own files; the device file that named them
+  // comes first, so the user knows which file to mend.
+  Head head;
+  try {
+    head = LoadHead(file.head_description.empty() ? DefaultHeadDirectory() : file.head_description);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(file.path + ": head_description: " + e.what());
+  }
   for (CameraId c : kAllCameras) {
     const size_t i = static_cast<size_t>(Index(c));
-    if (!file.calibration[i].empty()) head.intrinsics[i] = ReadCameraCalibration(file.calibration[i]);
+    if (file.calibration[i].empty()) continue;
+    try {
+      head.intrinsics[i] = ReadCameraCalibration(file.calibration[i]);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(file.path + ": cameras." + CameraName(c) + " calibration: " + e.what());
+    }
   }
   for (const DeviceCamera& s : file.streams) {
     const int split = static_cast<int>(s.cameras.size());  // a pair: each image is half the frame's width

@@ -160,6 +160,7 @@ std::string TextureFromMtl(const std::string& mtl_path) {
 cv::Mat LoadTexture(const std::string& path, double needed_texels_per_metre, double surface_area, double uv_area,
                     int max_size, const std::string& mtl) {
   if (!fs::exists(path)) throw MeshError(mtl + ": texture '" + path + "' does not exist");
+  if (!fs::is_regular_file(path)) throw MeshError(mtl + ": texture '" + path + "' is not a file");
   // Decode at reduced size where the cameras cannot resolve the full texture: JPEG decoders
   // scale by 1/2, 1/4, 1/8 during decoding, which is several times faster than full decoding.
   int reduction = 1;
@@ -167,7 +168,7 @@ cv::Mat LoadTexture(const std::string& path, double needed_texels_per_metre, dou
     // texels per metre of surface = size * sqrt(uv_area / surface_area)
     const double needed_size = needed_texels_per_metre * std::sqrt(surface_area / uv_area);
     cv::Mat header = cv::imread(path, cv::IMREAD_REDUCED_COLOR_8);  // cheap: 1/64 of the pixels
-    if (header.empty()) throw MeshError(path + ": texture cannot be decoded as an image");
+    if (header.empty()) throw MeshError(mtl + ": texture '" + path + "' cannot be decoded as an image");
     const double full = 8.0 * std::max(header.cols, header.rows);
     while (reduction < 8 && full / (2 * reduction) >= needed_size) reduction *= 2;
   }
@@ -176,7 +177,7 @@ cv::Mat LoadTexture(const std::string& path, double needed_texels_per_metre, dou
                    : reduction == 4 ? cv::IMREAD_REDUCED_COLOR_4
                                     : cv::IMREAD_REDUCED_COLOR_8;
   cv::Mat image = cv::imread(path, flag);
-  if (image.empty()) throw MeshError(path + ": texture cannot be decoded as an image");
+  if (image.empty()) throw MeshError(mtl + ": texture '" + path + "' cannot be decoded as an image");
   if (max_size > 0 && std::max(image.cols, image.rows) > max_size) {
     const double s = static_cast<double>(max_size) / std::max(image.cols, image.rows);
     cv::resize(image, image, cv::Size(), s, s, cv::INTER_AREA);

@@ -91,7 +91,7 @@ Scene ParseScene(const std::string& text, const std::string& source, const HeadM
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number too large
     throw SceneError(source + ": invalid JSON: " + e.what());
   }
   Scene scene;

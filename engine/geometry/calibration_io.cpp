@@ -1,10 +1,14 @@
 #include "engine/geometry/calibration_io.h"
 
+#include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <string_view>
 
 namespace saccade {
 namespace {
@@ -17,19 +21,121 @@ namespace {
   throw CalibrationError(out.str());
 }
 
+/// A line of YAML as OpenCV writes it, outside flow brackets: "%YAML:1.0", "---", "key: value",
+/// "key:", or sequence items "- value".
+bool IsOpenCvYamlLine(std::string_view line) {
+  auto trim = [](std::string_view v) {
+    const size_t a = v.find_first_not_of(" \t\r");
+    if (a == std::string_view::npos) return std::string_view();
+    return v.substr(a, v.find_last_not_of(" \t\r") - a + 1);
+  };
+  std::string_view rest = trim(line);
+  if (rest.empty() || rest.front() == '#' || rest == "---" || rest.rfind("%YAML", 0) == 0) return true;
+  bool item = false;
+  while (!rest.empty() && rest.front() == '-' && (rest.size() == 1 || rest[1] == ' ' || rest[1] == '\t')) {
+    rest = trim(rest.substr(1));
+    item = true;
+  }
+  if (item) return true;  // a sequence item holds any value
+  size_t key = 0;
+  if (!rest.empty() && (std::isalpha(static_cast<unsigned char>(rest[0])) || rest[0] == '_')) {
+    while (key < rest.size() && (std::isalnum(static_cast<unsigned char>(rest[key])) || rest[key] == '_' ||
+                                 rest[key] == '-' || rest[key] == '.'))
+      ++key;
+  } else if (!rest.empty() && rest[0] == '"') {
+    key = rest.find('"', 1);
+    if (key == std::string_view::npos) return false;
+    ++key;
+  }
+  return key > 0 && key < rest.size() && rest[key] == ':' && (key + 1 == rest.size() || rest[key + 1] == ' ');
+}
+
+/// OpenCV 4.6's YAML parser loops forever on some malformed files (found by
+/// tests/fuzz/fuzz_calibration: a ']' that closes nothing, an indented first field followed by a
+/// line without a colon or by a second document). Files are refused before the parser sees them
+/// unless they look as OpenCV writes them: text without control characters but tabs, brackets
+/// outside comments and quotes in pairs, and (YAML) every line outside brackets a directive, a
+/// document start, a "key:" or a "- item"; one document, whose first field is not indented.
+void RefuseWhatHangsTheParser(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::string open;      // the brackets still open, innermost last
+  bool yaml = true;      // false for XML or JSON, which OpenCV's FileStorage also reads
+  bool content = false;  // a field or item seen
+  bool started = false;  // "---" seen
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (number == 1) {
+      const size_t a = line.find_first_not_of(" \t\r");
+      yaml = a == std::string::npos || (line[a] != '<' && line[a] != '{');
+    }
+    const bool in_brackets = !open.empty();
+    char quote = 0;
+    for (const char c : line) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        Fail(path, "", "line " + std::to_string(number) + ": a control character (byte " + hex + "): not a text file");
+      }
+      if (quote) {
+        if (c == quote) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '#') {
+        break;
+      } else if (c == '[' || c == '{') {
+        open.push_back(c);
+      } else if (c == ']' || c == '}') {
+        if (open.empty() || open.back() != (c == ']' ? '[' : '{'))
+          Fail(path, "", "line " + std::to_string(number) + ": '" + std::string(1, c) + "' closes nothing");
+        open.pop_back();
+      }
+    }
+    if (yaml && !in_brackets) {
+      // One document, whose first field starts the line (OpenCV writes no other kind).
+      const size_t a = line.find_first_not_of(" \t\r");
+      if (a != std::string::npos && line[a] != '#' && !(a == 0 && line[0] == '%' && !content && !started)) {
+        if (line.compare(a, 3, "---") == 0 && line.find_first_not_of(" \t\r", a + 3) == std::string::npos) {
+          if (content || started) Fail(path, "", "line " + std::to_string(number) + ": a second document (\"---\")");
+          started = true;
+        } else {
+          if (!content && a != 0) Fail(path, "", "line " + std::to_string(number) + ": the first field is indented");
+          content = true;
+        }
+      }
+    }
+    if (yaml && !in_brackets && !IsOpenCvYamlLine(line))
+      Fail(
+          path, "",
+          "line " + std::to_string(number) + ": not a line of YAML as OpenCV writes it (\"key: value\" or \"- item\")");
+  }
+  if (!open.empty()) Fail(path, "", "'" + std::string(1, open.back()) + "' is never closed");
+}
+
 cv::FileStorage Open(const std::string& path) {
   if (!std::filesystem::exists(path)) Fail(path, "", "file does not exist");
+  RefuseWhatHangsTheParser(path);
   cv::FileStorage fs;
+  bool opened = false;
   try {
-    if (!fs.open(path, cv::FileStorage::READ)) Fail(path, "", "cannot be opened as OpenCV YAML/XML");
+    opened = fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     Fail(path, "", std::string("not a valid OpenCV YAML/XML file (") + e.err + ")");
+  } catch (const std::exception& e) {
+    Fail(path, "", std::string("not a valid OpenCV YAML/XML file (") + e.what() + ")");
   }
+  if (!opened) Fail(path, "", "cannot be opened as OpenCV YAML/XML");
+  // Fields are looked up by name: the top level must be a map (OpenCV asserts it otherwise).
+  if (!fs.root().isMap()) Fail(path, "", "not a calibration: its top level is not a map of named fields");
   return fs;
 }
 
 cv::FileNode Require(const cv::FileStorage& fs, const std::string& path, const std::string& field) {
-  cv::FileNode node = fs[field];
+  cv::FileNode node;
+  try {
+    node = fs[field];  // looks in every document: each must be a map
+  } catch (const cv::Exception& e) {
+    Fail(path, field, std::string("cannot be looked up (") + e.err + ")");
+  }
   if (node.empty() || node.isNone()) Fail(path, field, "missing");
   return node;
 }
@@ -42,11 +148,24 @@ int ReadInt(const cv::FileStorage& fs, const std::string& path, const std::strin
 
 cv::Mat ReadMat(const cv::FileStorage& fs, const std::string& path, const std::string& field) {
   cv::FileNode node = Require(fs, path, field);
+  // Check the header before OpenCV reads the matrix: a garbled "cols" can ask it for gigabytes.
+  if (!node.isMap()) Fail(path, field, "not a matrix (expected !!opencv-matrix with rows, cols, dt and data)");
+  for (const char* dim : {"rows", "cols"}) {
+    const cv::FileNode n = node[dim];
+    if (!n.isInt() || static_cast<int>(n) < 1 || static_cast<int>(n) > 64)
+      Fail(path, field, std::string("not a matrix (\"") + dim + "\" must be a whole number from 1 to 64)");
+  }
+  const cv::FileNode data = node["data"];
+  if (!data.isSeq() ||
+      data.size() != static_cast<size_t>(static_cast<int>(node["rows"]) * static_cast<int>(node["cols"])))
+    Fail(path, field, "not a matrix (\"data\" must hold rows x cols numbers)");
   cv::Mat mat;
   try {
     node >> mat;
   } catch (const cv::Exception& e) {
     Fail(path, field, std::string("not a matrix (") + e.err + ")");
+  } catch (const std::exception& e) {  // a malformed header can make OpenCV's reader ask for absurd sizes
+    Fail(path, field, std::string("not a matrix (") + e.what() + ")");
   }
   if (mat.empty()) Fail(path, field, "not a matrix (expected !!opencv-matrix)");
   mat.convertTo(mat, CV_64F);
@@ -204,15 +323,22 @@ MiddleburyCalibration ReadMiddleburyCalibration(const std::string& path) {
     if (v.size() != 9 || !ss.eof()) Fail(path, key, "expected 9 numbers [f 0 cx; 0 f cy; 0 0 1]");
     return cv::Mat(v, true).reshape(1, 3);
   };
+  auto integer = [&](const std::string& key, double lo, double hi) {
+    const double v = number(key);
+    if (v != std::floor(v) || v < lo || v > hi)
+      Fail(path, key,
+           "'" + field(key) + "' is not a whole number from " + std::to_string(static_cast<long>(lo)) + " to " +
+               std::to_string(static_cast<long>(hi)));
+    return static_cast<int>(v);
+  };
   MiddleburyCalibration out;
-  const int width = static_cast<int>(number("width")), height = static_cast<int>(number("height"));
+  const int width = integer("width", 1, 100000), height = integer("height", 1, 100000);
   out.stereo.left = IntrinsicsFrom(path, "cam0", matrix("cam0"), "", cv::Mat(), width, height);
   out.stereo.right = IntrinsicsFrom(path, "cam1", matrix("cam1"), "", cv::Mat(), width, height);
   out.doffs = number("doffs");
   out.baseline_m = number("baseline") / 1000.0;
   if (!(out.baseline_m > 0)) Fail(path, "baseline", "must be positive (millimetres)");
-  out.ndisp = static_cast<int>(number("ndisp"));
-  if (out.ndisp <= 0) Fail(path, "ndisp", "must be positive");
+  out.ndisp = integer("ndisp", 1, 100000);
   out.stereo.right_from_left.translation() = Eigen::Vector3d(-out.baseline_m, 0, 0);
   return out;
 }

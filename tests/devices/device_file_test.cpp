@@ -153,6 +153,16 @@ TEST(DeviceFile, AMalformedFileIsRefusedWithTheFileAndTheProblem) {
       EXPECT_NE(m.find(c.message), std::string::npos) << c.what << ": " << m;
     }
   }
+  // A number too large for a double (found by tests/fuzz/fuzz_device_file: nlohmann's out_of_range
+  // escaped without the file's name).
+  const std::string huge = Write("huge.json", "{\"format\": \"saccade-devices\", \"version\": 55555e5545555555}");
+  try {
+    ReadDeviceFile(huge);
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(huge + ": ", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("invalid JSON"), std::string::npos) << e.what();
+  }
   // Not JSON, and no file at all.
   const std::string broken = Write("broken.json", "{\"format\": \"saccade-devices\",");
   EXPECT_THROW(ReadDeviceFile(broken), std::runtime_error);
@@ -175,6 +185,33 @@ TEST(DeviceFile, AResolutionThatIsNotTheCalibrationsIsRefused) {
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("1280x720 but its calibration is for 640x480"), std::string::npos) << e.what();
+  }
+}
+
+// Found by tests/fuzz/fuzz_device_file: a calibration the device file names but that does not
+// exist was reported with the calibration's path only, not the device file that named it.
+TEST(DeviceFile, AMissingCalibrationOrHeadIsReportedWithTheDeviceFile) {
+  nlohmann::json j = GoodFile();
+  j["cameras"]["foveal_left"]["calibration"] = "calib/nowhere.yml";
+  const std::string path = Write("missing_calibration.json", j.dump());
+  try {
+    LoadDeviceHead(ReadDeviceFile(path));
+    FAIL() << "a missing calibration was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(path + ": cameras.foveal_left calibration: ", 0), 0u) << m;
+    EXPECT_NE(m.find("nowhere.yml"), std::string::npos) << m;
+  }
+  j = GoodFile();
+  j["head_description"] = "no_such_head";
+  const std::string head = Write("missing_head.json", j.dump());
+  try {
+    LoadDeviceHead(ReadDeviceFile(head));
+    FAIL() << "a missing head description was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(head + ": head_description: ", 0), 0u) << m;
+    EXPECT_NE(m.find("no_such_head"), std::string::npos) << m;
   }
 }
 

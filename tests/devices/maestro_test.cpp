@@ -2,6 +2,8 @@
 // and the head over a fake USB bus that fails on purpose.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -45,6 +47,13 @@ TEST(MaestroProtocol, ModelsAreKnownByTheirProductIds) {
 }
 
 TEST(MaestroProtocol, TheShippedUdevRuleCoversEveryModel) {
+  // systemd's 73-seat-late.rules turns TAG+="uaccess" into an ACL; a rule that sorts after it
+  // tags the device too late, and the user at the desk gets no access.
+  const std::string file_name = std::filesystem::path(SACCADE_UDEV_RULES).filename().string();
+  ASSERT_TRUE(std::isdigit(static_cast<unsigned char>(file_name[0])) &&
+              std::isdigit(static_cast<unsigned char>(file_name[1])))
+      << file_name;
+  EXPECT_LT(std::stoi(file_name.substr(0, 2)), 73) << file_name;
   std::ifstream in(SACCADE_UDEV_RULES);
   ASSERT_TRUE(in) << SACCADE_UDEV_RULES;
   std::set<uint16_t> covered;
@@ -58,7 +67,7 @@ TEST(MaestroProtocol, TheShippedUdevRuleCoversEveryModel) {
   }
   for (Model m : {Model::kMicro6, Model::kMini12, Model::kMini18, Model::kMini24})
     EXPECT_TRUE(covered.count(maestro::ProductId(m))) << maestro::ModelName(m);
-  EXPECT_NE(UdevHint().find("packaging/udev/99-saccade.rules"), std::string::npos);
+  EXPECT_NE(UdevHint().find("packaging/udev/70-saccade.rules"), std::string::npos);
 }
 
 TEST(MaestroProtocol, ServoStatusIsDecodedLittleEndianAtTheModelsOffset) {
@@ -174,7 +183,7 @@ TEST(MaestroHead, NoControllerOrPermissionDeniedIsAClearError) {
       FAIL() << "opened without permission";
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find("permission denied"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("packaging/udev/99-saccade.rules"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("packaging/udev/70-saccade.rules"), std::string::npos) << e.what();
     }
   }
   {

@@ -69,6 +69,30 @@ TEST(ObjLoader, MissingTextureIsAnErrorNamingIt) {
   }
 }
 
+// Found by tests/fuzz/fuzz_obj: "map_Kd tex.png //" names the root directory as the texture; the
+// message named only "//", not the material library that names it.
+TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
+  const fs::path dir = WriteSquare("texture_is_a_directory");
+  std::ofstream(dir / "textured.mtl", std::ios::binary) << "newmtl m\nmap_Kd tex.png //\n";
+  try {
+    LoadObjectFolder(dir.string());
+    FAIL() << "a directory was accepted as a texture";
+  } catch (const MeshError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind((dir / "textured.mtl").string() + ": texture '", 0), 0u) << m;
+    EXPECT_NE(m.find("is not a file"), std::string::npos) << m;
+  }
+  std::ofstream(dir / "textured.mtl", std::ios::binary) << "newmtl m\nmap_Kd textured.obj\n";
+  try {
+    LoadObjectFolder(dir.string());
+    FAIL() << "an OBJ was accepted as a texture";
+  } catch (const MeshError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind((dir / "textured.mtl").string() + ": texture '", 0), 0u) << m;
+    EXPECT_NE(m.find("cannot be decoded as an image"), std::string::npos) << m;
+  }
+}
+
 TEST(ObjLoader, BadFaceIndexNamesTheLine) {
   try {
     LoadObjectFolder(WriteSquare("bad_index", true, "f 1/1 2/2 9/9\r\n").string());

@@ -167,6 +167,17 @@ TEST(Scene, UnreadableFileIsNamed) {
   }
 }
 
+// Found by tests/fuzz/fuzz_scene: a number too large for a double is nlohmann's out_of_range, not a
+// parse_error, and escaped without the file's name.
+TEST(Scene, ANumberTooLargeIsRefusedWithTheFile) {
+  try {
+    ParseScene(R"({"seed": 7777E7777777777, "objects": []})", "huge.json", Model());
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("huge.json: invalid JSON", 0), 0u) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace saccade::sim
 

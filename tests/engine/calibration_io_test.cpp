@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <opencv2/core.hpp>
 #include <sstream>
 
@@ -126,6 +130,114 @@ TEST(CalibrationIo, MalformedFilesAreRefusedWithAMessage) {
   const std::string message = MessageOf([&] { ReadStereoCalibration(bad_r.string()); });
   EXPECT_NE(message.find("'R'"), std::string::npos) << message;
   EXPECT_NE(message.find("rotation"), std::string::npos) << message;
+}
+
+// Found by tests/fuzz/fuzz_calibration: a YAML file whose top level is a sequence made OpenCV's
+// FileStorage assert inside operator[], and the exception did not name the file.
+TEST(CalibrationIo, AFileWhoseTopLevelIsNotAMapIsRefusedWithTheFile) {
+  for (const std::string text : {"%YAML:1.0\n---\n- 1\n- 2\n", "%YAML:1.0\n--- 5\n"}) {
+    const fs::path path = Temp("not_a_map.yml");
+    Write(path, text);
+    for (const auto& read : std::vector<std::function<void()>>{[&] { ReadCameraCalibration(path.string()); },
+                                                               [&] { ReadStereoCalibration(path.string()); }}) {
+      const std::string message = MessageOf(read);
+      EXPECT_EQ(message.rfind(path.string() + ": ", 0), 0u) << text << ": " << message;
+    }
+  }
+}
+
+// Found by tests/fuzz/fuzz_calibration: a matrix whose "dt" key is garbled made OpenCV's reader throw
+// std::length_error, which escaped without the file's name.
+TEST(CalibrationIo, AMatrixWithAGarbledHeaderIsRefusedWithTheFileAndTheField) {
+  const fs::path path = Temp("garbled_dt.yml");
+  Write(path,
+        "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+        "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   :dt d\x1a   data: [ 1600.0, 0., 319.5, 0., 1600.0, "
+        "239.5, 0., 0., 1. ]\n"
+        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n");
+  const std::string message = MessageOf([&] { ReadCameraCalibration(path.string()); });
+  EXPECT_EQ(message.rfind(path.string() + ": ", 0), 0u) << message;
+}
+
+// Found by tests/fuzz/fuzz_calibration: a garbled "cols" made OpenCV ask for a 48 GiB matrix.
+TEST(CalibrationIo, AMatrixHeaderOutOfRangeIsRefusedBeforeReadingIt) {
+  const std::string head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  const std::string dist =
+      "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0,0,0,0,0]\n";
+  for (const std::string k :
+       {"   rows: 3\n   cols: 1073741824\n   dt: d\n   data: [ 533.0, 0., 319.5, 0., 533.0, 239.5, 0., 0., 1. ]\n",
+        "   rows: 3\n   cols: \xc6\n   dt: d\n   data: [ 533.0, 0., 319.5, 0., 533.0, 239.5, 0., 0., 1. ]\n",
+        "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 533.0, 0., 319.5 ]\n"}) {
+    const fs::path path = Temp("bad_header.yml");
+    Write(path, head + "camera_matrix: !!opencv-matrix\n" + k + dist);
+    const std::string message = MessageOf([&] { ReadCameraCalibration(path.string()); });
+    EXPECT_EQ(message.rfind(path.string() + ": field 'camera_matrix': not a matrix", 0), 0u) << k << ": " << message;
+  }
+}
+
+// Found by tests/fuzz/fuzz_calibration: OpenCV 4.6's YAML parser never returns on some malformed files
+// (a ']' that closes nothing; an indented first field followed by a line without a colon, or by a
+// second document). They, and the other files OpenCV does not write (control characters, lines
+// that are neither keys nor items), are refused before the parser sees them. Run on another thread
+// so that a hang fails the test instead of stopping the suite.
+TEST(CalibrationIo, AFileThatHangsOpenCvsParserIsRefused) {
+  struct Case {
+    std::string text, message;
+  };
+  for (const Case& c :
+       {Case{"%YAML:1.0\n--- a: x.]\n\n. ]\n-0,]\n", ": line 2: ']' closes nothing"},
+        Case{"%YAML:1.0\n---\n# matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: 1600.0, 8., 1. ]\n"
+             "D---\n   data: [ -0.093, 0., 0. ]\n",
+             ": line 4: the first field is indented"},
+        Case{"%YAML:1.0\n---\na: [ 1, 2\n", ": '[' is never closed"},
+        Case{std::string("%YAML:1.0\n---\nrows: 3\0\0\n", 24), ": line 3: a control character (byte 0x00)"},
+        Case{"%YAML:1.0x\n   ros: ).\nim0\n-- ", ": line 2: the first field is indented"},
+        Case{"%YAML:1.0\nros: ).\nim0\n-- ", ": line 3: not a line of YAML as OpenCV writes it"},
+        Case{"%YAML:1.0\n  rnws:  c\n\n---\n- x\n-\n", ": line 2: the first field is indented"},
+        Case{"%YAML:1.0\nrnws: c\n---\n- x\n", ": line 3: a second document"},
+        Case{"%YAML:1.0\n---\n   %YAML: ze0.0\n---\n# f\n", ": line 3: the first field is indented"},
+        Case{"%YAML:1.0\n---\n---\na: 1\n", ": line 3: a second document"}}) {
+    const fs::path path = Temp("hangs_opencv.yml");
+    Write(path, c.text);
+    auto message =
+        std::async(std::launch::async, [&] { return MessageOf([&] { ReadCameraCalibration(path.string()); }); });
+    if (message.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+      ADD_FAILURE() << "reading " << path << " did not return in 20 s";
+      std::fflush(nullptr);
+      std::_Exit(1);
+    }
+    const std::string m = message.get();
+    EXPECT_EQ(m.rfind(path.string() + c.message, 0), 0u) << c.text << ": " << m;
+  }
+  // Files as OpenCV writes them still read.
+  EXPECT_EQ(ReadCameraCalibration(DefaultHeadDirectory() + "/foveal_left.yml").width, 640);
+  EXPECT_GT(ReadStereoCalibration(DefaultHeadDirectory() + "/foveal_stereo.yml").left.fx, 0);
+}
+
+// Found by tests/fuzz/fuzz_middlebury: a width of 3e31 was cast to int (undefined behaviour).
+TEST(CalibrationIo, MiddleburySizesMustBeWholeNumbersInRange) {
+  const std::string cams =
+      "cam0=[1733.74 0 792.27; 0 1733.74 541.89; 0 0 1]\ncam1=[1733.74 0 792.27; 0 1733.74 541.89; 0 0 1]\n";
+  const std::string rest = "doffs=0\nbaseline=536.62\n";
+  struct Case {
+    std::string fields, field;
+  };
+  for (const Case& c : {Case{"width=2.96444e+31\nheight=1000\nndisp=170\n", "'width'"},
+                        Case{"width=1500\nheight=-1000\nndisp=170\n", "'height'"},
+                        Case{"width=1500\nheight=1000\nndisp=1e300\n", "'ndisp'"},
+                        Case{"width=1500.5\nheight=1000\nndisp=170\n", "'width'"}}) {
+    const fs::path path = Temp("calib.txt");
+    Write(path, cams + rest + c.fields);
+    const std::string message = MessageOf([&] { ReadMiddleburyCalibration(path.string()); });
+    EXPECT_EQ(message.rfind(path.string() + ": ", 0), 0u) << c.fields << ": " << message;
+    EXPECT_NE(message.find(c.field), std::string::npos) << c.fields << ": " << message;
+    EXPECT_NE(message.find("whole number"), std::string::npos) << message;
+  }
+  const fs::path good = Temp("calib.txt");
+  Write(good, cams + rest + "width=1500\nheight=1000\nndisp=170\n");
+  const MiddleburyCalibration m = ReadMiddleburyCalibration(good.string());
+  EXPECT_EQ(m.stereo.left.width, 1500);
+  EXPECT_EQ(m.ndisp, 170);
 }
 
 }  // namespace

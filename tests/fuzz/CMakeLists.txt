@@ -1,0 +1,18 @@
+# libFuzzer targets for every parser of outside input (-DSACCADE_FUZZ=ON, clang only); their seed
+# corpora are corpus/<name>/. scripts/fuzz.sh builds and runs them.
+set(SACCADE_FUZZERS scene device_file calibration middlebury obj db_import)
+set(_libs_scene saccade_sim_core)
+set(_libs_device_file saccade_real)
+set(_libs_calibration saccade_engine)
+set(_libs_middlebury saccade_engine)
+set(_libs_obj saccade_sim_core)
+set(_libs_db_import saccade_engine)
+add_custom_target(saccade_fuzzers)
+foreach(name ${SACCADE_FUZZERS})
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(fuzz_${name} PRIVATE ${_libs_${name}})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  saccade_warnings(fuzz_${name})
+  add_dependencies(saccade_fuzzers fuzz_${name})
+endforeach()
