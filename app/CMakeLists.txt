@@ -1,5 +1,6 @@
+include(GNUInstallDirs)
 add_executable(saccade main.cpp engine_commands.cpp learn_command.cpp db_commands.cpp)
-target_link_libraries(saccade PRIVATE saccade_engine saccade_camera CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(saccade PRIVATE saccade_engine saccade_camera CLI11::CLI11 nlohmann_json::nlohmann_json saccade_executable_init)
 if(SACCADE_BUILD_DEVICES)
   target_sources(saccade PRIVATE sim_commands.cpp experiment_command.cpp device_commands.cpp)
   target_link_libraries(saccade PRIVATE saccade_sim saccade_real)
@@ -11,6 +12,7 @@ if(SACCADE_BUILD_UI)
   target_compile_definitions(saccade PRIVATE SACCADE_HAVE_UI=1)
 endif()
 saccade_warnings(saccade)
+install(TARGETS saccade RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex> when the sanitizers are on (a
 # false positive in std::function's move); db_commands.cpp uses std::regex for --pattern.
 set_source_files_properties(db_commands.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")

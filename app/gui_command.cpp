@@ -10,11 +10,8 @@
 #include "app/commands.h"
 #include "devices/camera/replay.h"
 #include "devices/real/real_devices.h"
-#include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
-#include "devices/sim/sim_cameras.h"
-#include "devices/sim/sim_head.h"
-#include "devices/sim/sim_teacher.h"
+#include "devices/sim/sim_devices.h"
 #include "engine/session/controller.h"
 #include "engine/util/data_dir.h"
 #include "ui/gui.h"
@@ -29,38 +26,6 @@ struct GuiArgs {
   int pushes = 3;
   double resume_s = 1.0;
   int width = 1280, height = 800;
-};
-
-/// The simulated head, its cameras and the simulated teacher (who moves the object the head looks
-/// at) over a scene file.
-class SimDevices : public DeviceSet {
- public:
-  SimDevices(const std::string& scene_file, const std::string& head_dir, uint64_t seed)
-      : scene_file_(scene_file), head_dir_(fs::absolute(head_dir).string()), head_(LoadHead(head_dir)) {
-    scene_ = std::make_unique<sim::LoadedScene>(sim::LoadSceneFile(scene_file, head_.model));
-    head_.world_from_base = scene_->scene.WorldFromHeadBase();
-    renderer_ = std::make_unique<sim::SceneRenderer>(*scene_, head_);
-    sim_head_ = std::make_unique<sim::SimHead>(head_.model, scene_->scene.joints);
-    cameras_ = std::make_unique<sim::SimCameras>(*renderer_, *sim_head_, false);
-    teacher_ = std::make_unique<sim::SimTeacher>(*scene_, *renderer_, head_, *sim_head_, "", seed);
-  }
-  const Head& head() const override { return head_; }
-  HeadActuator& actuator() override { return *sim_head_; }
-  FrameSource& cameras() override { return *cameras_; }
-  Teacher* automatic_teacher() override { return teacher_.get(); }
-  std::string Describe() const override {
-    return "simulated head, scene " + scene_file_ + " (" + std::to_string(scene_->scene.objects.size()) + " objects)";
-  }
-  std::string HeadDirectory() const override { return head_dir_; }
-
- private:
-  std::string scene_file_, head_dir_;
-  Head head_;
-  std::unique_ptr<sim::LoadedScene> scene_;
-  std::unique_ptr<sim::SceneRenderer> renderer_;
-  std::unique_ptr<sim::SimHead> sim_head_;
-  std::unique_ptr<sim::SimCameras> cameras_;
-  std::unique_ptr<sim::SimTeacher> teacher_;
 };
 
 /// A recorded session replayed (devices/camera/replay.h): the recorded frames, head and teacher
@@ -148,7 +113,7 @@ void RunGuiCommand(const GuiArgs& a) {
   options.scene = scene;
   options.status_file = a.status;
   options.scene_devices = [head_dir, seed](const std::string& file) -> DeviceFactory {
-    return [file, head_dir, seed] { return std::make_unique<SimDevices>(file, head_dir, seed); };
+    return [file, head_dir, seed] { return std::make_unique<sim::SimDeviceSet>(file, head_dir, seed); };
   };
   if ((!a.replay.empty()) + (!a.scene.empty()) + (!a.devices.empty()) > 1)
     throw std::invalid_argument("give one of --scene, --devices and --replay");

@@ -197,6 +197,12 @@ void SessionController::Run() {
   idle_cv_.notify_all();
 }
 
+void SessionController::RunStep() {
+  const auto snapshot = session_->Step();
+  Update([](ControllerState& s) { ++s.steps_run; });
+  Publish(snapshot);
+}
+
 void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& snapshot) {
   const JointState joints = devices_ ? devices_->actuator().State() : JointState{};
   Update([&](ControllerState& s) {
@@ -341,7 +347,7 @@ void SessionController::StartSession(LearningOptions options) {
     s.last_saved.clear();
   });
   session_ = std::make_unique<LearningSession>(devices_->head(), *actuator, *cameras, *teacher, options);
-  Publish(session_->Step());
+  RunStep();
 }
 
 void SessionController::Learn(int hypothesis) {
@@ -364,7 +370,7 @@ void SessionController::ContinueLearning() {
     if (now != LearningStep::kHypotheses && now != LearningStep::kReady && now != LearningStep::kTracked) return;
     const char* what = now == LearningStep::kTracked ? "validating the move" : "looking at the object";
     Update([&](ControllerState& s) { s.busy_with = what; });
-    Publish(session_->Step());
+    RunStep();
   }
 }
 
@@ -382,7 +388,7 @@ void SessionController::Resume() {
 
 void SessionController::ResumeNow() {
   if (!session_ || session_->Current() != LearningStep::kPaused) return;
-  Publish(session_->Step());
+  RunStep();
   // Back in the procedure: a session interrupted while it learned goes on learning; one that is
   // back to choosing the object (interrupted before the choice) waits for the choice again.
   if (session_->Current() != LearningStep::kHypotheses) ContinueLearning();

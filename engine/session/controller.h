@@ -101,6 +101,7 @@ struct ControllerState {
   std::string error;
   // The session.
   std::shared_ptr<const LearningSnapshot> snapshot;  ///< null before the first session
+  uint64_t steps_run = 0;                            ///< session steps the worker has run, over all sessions
   bool waiting_for_teacher = false;
   TeacherRequest request;  ///< valid while waiting_for_teacher
   bool unsaved = false;    ///< the session learned something that is not in the database yet
@@ -186,6 +187,7 @@ class SessionController {
   void Update(const std::function<void(ControllerState&)>& change);
   void Log(const std::string& line);
   void Publish(const std::shared_ptr<const LearningSnapshot>& snapshot);
+  void RunStep();         ///< one Step() of the session, counted and published
   void LoadRecogniser();  ///< and the database's objects and vocabulary size into the state
   void StartSession(LearningOptions options);
   /// Steps the session until it is done, failed, paused, or waits for the teacher's choice.

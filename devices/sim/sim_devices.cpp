@@ -1,0 +1,21 @@
+#include "devices/sim/sim_devices.h"
+
+#include <filesystem>
+
+namespace saccade::sim {
+
+SimDeviceSet::SimDeviceSet(const std::string& scene_file, const std::string& head_dir, uint64_t seed)
+    : scene_file_(scene_file), head_dir_(std::filesystem::absolute(head_dir).string()), head_(LoadHead(head_dir)) {
+  scene_ = std::make_unique<LoadedScene>(LoadSceneFile(scene_file, head_.model));
+  head_.world_from_base = scene_->scene.WorldFromHeadBase();
+  renderer_ = std::make_unique<SceneRenderer>(*scene_, head_);
+  sim_head_ = std::make_unique<SimHead>(head_.model, scene_->scene.joints);
+  cameras_ = std::make_unique<SimCameras>(*renderer_, *sim_head_, false);
+  teacher_ = std::make_unique<SimTeacher>(*scene_, *renderer_, head_, *sim_head_, "", seed);
+}
+
+std::string SimDeviceSet::Describe() const {
+  return "simulated head, scene " + scene_file_ + " (" + std::to_string(scene_->scene.objects.size()) + " objects)";
+}
+
+}  // namespace saccade::sim

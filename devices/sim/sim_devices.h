@@ -1,0 +1,39 @@
+#pragma once
+// The simulated head as the controller's DeviceSet: a scene file, its VTK renderer, the simulated
+// head and cameras, and the simulated teacher (who moves the object the head looks at). Made on
+// the controller's worker thread, where the renderer keeps its own offscreen GL context.
+
+#include <memory>
+#include <string>
+
+#include "devices/sim/renderer.h"
+#include "devices/sim/scene.h"
+#include "devices/sim/sim_cameras.h"
+#include "devices/sim/sim_head.h"
+#include "devices/sim/sim_teacher.h"
+#include "engine/session/controller.h"
+
+namespace saccade::sim {
+
+class SimDeviceSet : public DeviceSet {
+ public:
+  /// Throws what loading the head, the scene or its meshes throws (naming the file).
+  SimDeviceSet(const std::string& scene_file, const std::string& head_dir, uint64_t seed);
+  const Head& head() const override { return head_; }
+  HeadActuator& actuator() override { return *sim_head_; }
+  FrameSource& cameras() override { return *cameras_; }
+  Teacher* automatic_teacher() override { return teacher_.get(); }
+  std::string Describe() const override;
+  std::string HeadDirectory() const override { return head_dir_; }
+
+ private:
+  std::string scene_file_, head_dir_;
+  Head head_;
+  std::unique_ptr<LoadedScene> scene_;
+  std::unique_ptr<SceneRenderer> renderer_;
+  std::unique_ptr<SimHead> sim_head_;
+  std::unique_ptr<SimCameras> cameras_;
+  std::unique_ptr<SimTeacher> teacher_;
+};
+
+}  // namespace saccade::sim
