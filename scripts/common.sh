@@ -1,5 +1,5 @@
 # Shared by scripts/run.sh and scripts/test.sh: configure and build one configuration.
-#   saccade_build DIR [cmake options...]
+#   saccade_build DIR [cmake options...]     (SACCADE_TARGET=T builds only target T)
 saccade_build() {
   local dir="$1"
   shift
@@ -8,7 +8,7 @@ saccade_build() {
     echo "configure of $dir failed" >&2
     return 1
   }
-  cmake --build "$dir" -j "$(nproc)"
+  cmake --build "$dir" -j "$(nproc)" ${SACCADE_TARGET:+--target "$SACCADE_TARGET"}
 }
 
 # Runs a command under Xvfb when there is no X display (the simulator renders through GLX).

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Quick start, the tests: installs what is missing, then builds and runs the whole test suite in
-# three configurations (under Xvfb when there is no display):
-#   build/release  everything (engine, simulator, app)
+# four configurations (under Xvfb when there is no display), and the fuzzers:
+#   build/release  everything (engine, simulator, app), the soak test, and the Debian package
+#                  (built, unpacked and run; then installed with apt on a clean Debian 12)
 #   build/engine   the engine alone: -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF
 #   build/asan     everything with AddressSanitizer + UndefinedBehaviorSanitizer
+#   build/tsan     everything with ThreadSanitizer
+#   build/fuzz     the libFuzzer targets (clang), each run for SACCADE_FUZZ_SECONDS (default 30)
 #   scripts/test.sh [--quick]        --quick: only build/release
 set -euo pipefail
 SACCADE_ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -28,6 +31,10 @@ run_suite() {
     # tests run with ASan and UBSan but without leak detection. All others keep it.
     (cd "$SACCADE_ROOT/build/$name" && ctest -j 2 --timeout 600 -LE display)
     (cd "$SACCADE_ROOT/build/$name" && ASAN_OPTIONS="detect_leaks=0" with_display ctest -j 2 --timeout 600 -L display)
+  elif [[ "$name" == tsan ]]; then
+    (cd "$SACCADE_ROOT/build/$name" &&
+      TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$SACCADE_ROOT/tests/sanitizers/tsan.supp" \
+        with_display ctest -j 2 --timeout 1200)
   else
     (cd "$SACCADE_ROOT/build/$name" && with_display ctest -j 2 --timeout 600)
   fi
@@ -40,5 +47,11 @@ if [[ $quick -eq 0 ]]; then
   export ASAN_OPTIONS="detect_leaks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   run_suite asan -DSACCADE_SANITIZE=ON -DSACCADE_BUILD_BENCHMARKS=OFF
+  unset ASAN_OPTIONS UBSAN_OPTIONS
+  run_suite tsan -DSACCADE_TSAN=ON -DSACCADE_BUILD_BENCHMARKS=OFF
+  start=$SECONDS
+  echo "=== fuzz"
+  "$SACCADE_ROOT/scripts/fuzz.sh" --seconds "${SACCADE_FUZZ_SECONDS:-30}"
+  summary+=("fuzz: passed in $((SECONDS - start)) s")
 fi
 printf '%s\n' "${summary[@]}"

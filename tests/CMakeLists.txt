@@ -3,7 +3,7 @@ include(GoogleTest)
 function(saccade_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main saccade_executable_init)
   saccade_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
@@ -38,12 +38,16 @@ if(SACCADE_BUILD_DEVICES)
     SOURCES devices/maestro_test.cpp devices/capture_test.cpp devices/device_file_test.cpp
     LIBS saccade_real LABELS devices)
   target_compile_definitions(saccade_real_device_tests PRIVATE
-                             SACCADE_UDEV_RULES="${CMAKE_SOURCE_DIR}/packaging/udev/99-saccade.rules")
+                             SACCADE_UDEV_RULES="${CMAKE_SOURCE_DIR}/packaging/udev/70-saccade.rules")
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp
             devices/recognition_sim_test.cpp devices/show_sim_test.cpp
     LIBS saccade_sim saccade_camera LABELS display)
+  # Long: 500 steps on the simulator (about 3 minutes); not in the sanitizer builds.
+  if(NOT SACCADE_SANITIZE AND NOT SACCADE_TSAN)
+    saccade_test(saccade_soak_test SOURCES devices/soak_test.cpp LIBS saccade_sim LABELS "display;soak")
+  endif()
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.render_and_move PROPERTIES LABELS display)
@@ -65,6 +69,22 @@ if(SACCADE_BUILD_UI)
                    ${CMAKE_CURRENT_BINARY_DIR}/gui_replay)
   set_tests_properties(gui.learn_name_and_recognise gui.malformed_input gui.replay_a_recording
                        PROPERTIES LABELS display RUN_SERIAL TRUE)
+endif()
+
+# The Debian package (packaging/CMakeLists.txt): built by CPack, unpacked and run; then installed
+# with apt on a clean Debian 12 made by debootstrap. Not in sanitizer builds: their binary needs
+# the sanitizer runtimes, which a package does not declare.
+if(SACCADE_BUILD_UI AND NOT SACCADE_SANITIZE AND NOT SACCADE_TSAN)
+  set(_deb ${CMAKE_CURRENT_BINARY_DIR}/package/pkg/saccade_${PROJECT_VERSION}_amd64.deb)
+  add_test(NAME package.deb_unpacked
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/deb_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_VERSION}
+                   ${CMAKE_CURRENT_BINARY_DIR}/package)
+  add_test(NAME package.clean_debian_install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/clean_install_test.sh ${_deb}
+                   ${CMAKE_CURRENT_BINARY_DIR}/package_install)
+  set_tests_properties(package.deb_unpacked PROPERTIES LABELS package FIXTURES_SETUP deb)
+  set_tests_properties(package.clean_debian_install PROPERTIES LABELS package FIXTURES_REQUIRED deb
+                       SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
 find_program(CLANG_FORMAT clang-format)
