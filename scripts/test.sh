@@ -5,7 +5,7 @@
 #                  (built, unpacked and run; then installed with apt on a clean Debian 12)
 #   build/engine   the engine alone: -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF
 #   build/asan     everything with AddressSanitizer + UndefinedBehaviorSanitizer
-#   build/tsan     everything with ThreadSanitizer
+#   build/tsan     ThreadSanitizer over the tests labelled "threads" (the multi-threaded code)
 #   build/fuzz     the libFuzzer targets (clang), each run for SACCADE_FUZZ_SECONDS (default 30)
 #   scripts/test.sh [--quick]        --quick: only build/release
 set -euo pipefail
@@ -34,7 +34,7 @@ run_suite() {
   elif [[ "$name" == tsan ]]; then
     (cd "$SACCADE_ROOT/build/$name" &&
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$SACCADE_ROOT/tests/sanitizers/tsan.supp" \
-        with_display ctest -j 2 --timeout 1200)
+        with_display ctest -j 2 --timeout 1200 -L threads)
   else
     (cd "$SACCADE_ROOT/build/$name" && with_display ctest -j 2 --timeout 600)
   fi
@@ -43,12 +43,19 @@ run_suite() {
 
 run_suite release
 if [[ $quick -eq 0 ]]; then
-  run_suite engine -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF -DSACCADE_BUILD_BENCHMARKS=OFF
+  # The engine alone: the release build's optimisation without its debug info, which it does not
+  # need and which costs compile and link time.
+  run_suite engine -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF -DSACCADE_BUILD_BENCHMARKS=OFF \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG"
+  # The sanitizer builds: -O1 (as the sanitizers' documentation advises) and -g1 (line tables and
+  # function names, all a sanitizer's stack trace needs) compile faster than -O2 -g.
+  sanitizer_flags=(-DSACCADE_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+                   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
   export ASAN_OPTIONS="detect_leaks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  run_suite asan -DSACCADE_SANITIZE=ON -DSACCADE_BUILD_BENCHMARKS=OFF
+  run_suite asan -DSACCADE_SANITIZE=ON "${sanitizer_flags[@]}"
   unset ASAN_OPTIONS UBSAN_OPTIONS
-  run_suite tsan -DSACCADE_TSAN=ON -DSACCADE_BUILD_BENCHMARKS=OFF
+  run_suite tsan -DSACCADE_TSAN=ON "${sanitizer_flags[@]}"
   start=$SECONDS
   echo "=== fuzz"
   "$SACCADE_ROOT/scripts/fuzz.sh" --seconds "${SACCADE_FUZZ_SECONDS:-30}"

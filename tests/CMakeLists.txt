@@ -16,7 +16,7 @@ saccade_test(saccade_engine_tests
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
           engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
-  LIBS saccade_engine saccade_camera LABELS engine)
+  LIBS saccade_engine saccade_camera LABELS "engine;threads")
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
 add_test(NAME layering.engine_has_no_ui_or_device_dependencies
@@ -30,22 +30,29 @@ set_tests_properties(cli.calibrate_and_stereo PROPERTIES LABELS app)
 add_test(NAME cli.db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_db_test.sh $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
 set_tests_properties(cli.db PROPERTIES LABELS app)
 
+# Label "threads": the tests of the code that runs on more than one thread (the controller's
+# worker, the session's two-eye perception, the cameras' readers, the window over the
+# controller). The TSan build (SACCADE_TSAN) builds and runs only these; the rest is
+# single-threaded and covered by the release and ASan builds.
 if(SACCADE_BUILD_DEVICES)
+  saccade_test(saccade_real_device_tests
+    SOURCES devices/maestro_test.cpp devices/capture_test.cpp devices/device_file_test.cpp
+    LIBS saccade_real LABELS "devices;threads")
+  target_compile_definitions(saccade_real_device_tests PRIVATE
+                             SACCADE_UDEV_RULES="${CMAKE_SOURCE_DIR}/packaging/udev/70-saccade.rules")
+endif()
+
+if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
   saccade_test(saccade_sim_tests
     SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/sim_head_test.cpp
     LIBS saccade_sim_core LABELS devices)
-  saccade_test(saccade_real_device_tests
-    SOURCES devices/maestro_test.cpp devices/capture_test.cpp devices/device_file_test.cpp
-    LIBS saccade_real LABELS devices)
-  target_compile_definitions(saccade_real_device_tests PRIVATE
-                             SACCADE_UDEV_RULES="${CMAKE_SOURCE_DIR}/packaging/udev/70-saccade.rules")
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp
             devices/recognition_sim_test.cpp devices/show_sim_test.cpp
     LIBS saccade_sim saccade_camera LABELS display)
   # Long: 500 steps on the simulator (about 3 minutes); not in the sanitizer builds.
-  if(NOT SACCADE_SANITIZE AND NOT SACCADE_TSAN)
+  if(NOT SACCADE_SANITIZE)
     saccade_test(saccade_soak_test SOURCES devices/soak_test.cpp LIBS saccade_sim LABELS "display;soak")
   endif()
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
@@ -68,7 +75,7 @@ if(SACCADE_BUILD_UI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_replay_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/gui_replay)
   set_tests_properties(gui.learn_name_and_recognise gui.malformed_input gui.replay_a_recording
-                       PROPERTIES LABELS display RUN_SERIAL TRUE)
+                       PROPERTIES LABELS "display;threads" RUN_SERIAL TRUE)
 endif()
 
 # The Debian package (packaging/CMakeLists.txt): built by CPack, unpacked and run; then installed

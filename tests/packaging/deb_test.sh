@@ -40,23 +40,27 @@ done
 if readelf -S "$root/usr/bin/saccade" | grep -q '\.debug_info'; then fail "/usr/bin/saccade is not stripped"; fi
 
 # Every library the program loads comes from a package named in Depends.
+checked=0
 needed=$(readelf -d "$root/usr/bin/saccade" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
 declared=$(printf '%s\n' "$depends" | tr ',|' '\n\n' | sed -e 's/(.*)//' -e 's/ //g' -e '/^$/d' | sort -u)
+# (ldd resolves the whole tree, which must all be found; only the binary's own NEEDED entries must
+# be declared, and asking dpkg about the hundreds of others took two minutes.)
 while read -r lib path; do
   [[ -n "$path" && -e "$path" ]] || fail "ldd: $lib not found"
+  printf '%s\n' "$needed" | grep -qx "$lib" || continue
   pkg=""
   for p in "$path" "$(readlink -f "$path")" "${path#/usr}" "$(readlink -f "$path" | sed 's|^/usr||')"; do
     pkg=$(dpkg -S "$p" 2>/dev/null | head -1 | cut -d: -f1) && [[ -n "$pkg" ]] && break
   done
   [[ -n "$pkg" ]] || fail "no package owns $path ($lib)"
-  if printf '%s\n' "$needed" | grep -qx "$lib"; then
-    # The package, or a virtual package it provides (libspdlog1.10 provides libspdlog1.10-fmt9).
-    names=$(printf '%s\n%s\n' "$pkg" "$(dpkg-query -W -f='${Provides}' "$pkg" | tr ',' '\n' | sed -e 's/(.*)//' -e 's/ //g')")
-    printf '%s\n' "$names" | grep -qxF -f <(printf '%s\n' "$declared") \
-      || fail "$lib comes from $pkg, which Depends does not name"
-  fi
+  # The package, or a virtual package it provides (libspdlog1.10 provides libspdlog1.10-fmt9).
+  names=$(printf '%s\n%s\n' "$pkg" "$(dpkg-query -W -f='${Provides}' "$pkg" | tr ',' '\n' | sed -e 's/(.*)//' -e 's/ //g')")
+  printf '%s\n' "$names" | grep -qxF -f <(printf '%s\n' "$declared") \
+    || fail "$lib comes from $pkg, which Depends does not name"
+  checked=$((checked + 1))
 done < <(ldd "$root/usr/bin/saccade" | awk '$2 == "=>" {print $1, $3}')
-echo "every directly needed library's package is declared"
+[[ $checked -eq $(printf '%s\n' "$needed" | grep -c .) ]] || fail "ldd resolved $checked of the binary's NEEDED libraries"
+echo "every directly needed library's package is declared ($checked)"
 
 # The unpacked program finds the unpacked assets beside its bin/.
 out=$(env -u SACCADE_ASSETS_DIR "$root/usr/bin/saccade" --version)
