@@ -16,6 +16,7 @@ saccade_test(saccade_engine_tests
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
           engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
+          engine/data_dir_test.cpp
   LIBS saccade_engine saccade_camera LABELS "engine;threads")
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.

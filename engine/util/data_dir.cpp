@@ -23,9 +23,26 @@ std::string AssetsDir() {
   return SACCADE_SOURCE_ASSETS_DIR;
 }
 
+std::string ChooseDataDir(const char* env, const std::string& configured, const char* xdg_data_home, const char* home,
+                          const std::string& system) {
+  if (env && *env) return env;
+  std::error_code ec;
+  if (!configured.empty() && fs::is_directory(configured, ec)) return configured;
+  // An installed program on a machine other than the one that built it: the build's directory
+  // means nothing there.
+  std::string user;
+  if (xdg_data_home && *xdg_data_home)
+    user = (fs::path(xdg_data_home) / "saccade" / "data").string();
+  else if (home && *home)
+    user = (fs::path(home) / ".local" / "share" / "saccade" / "data").string();
+  if (!user.empty() && (fs::is_directory(user, ec) || !fs::is_directory(system, ec))) return user;
+  if (fs::is_directory(system, ec)) return system;
+  return configured;
+}
+
 std::string DataDir() {
-  if (const char* env = std::getenv("SACCADE_DATA_DIR"); env && *env) return env;
-  return SACCADE_DEFAULT_DATA_DIR;
+  return ChooseDataDir(std::getenv("SACCADE_DATA_DIR"), SACCADE_DEFAULT_DATA_DIR, std::getenv("XDG_DATA_HOME"),
+                       std::getenv("HOME"));
 }
 
 std::optional<std::string> FindData(const std::string& relative) {

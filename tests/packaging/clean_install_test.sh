@@ -2,7 +2,7 @@
 # The package on a clean Debian 12: debootstrap makes a minimal bookworm system in a scratch
 # directory, apt installs the .deb there (pulling in every dependency it declares and nothing the
 # build machine happens to have), and the installed program runs: --version names
-# /usr/share/saccade/assets, `saccade move` reads the installed head and scene, `saccade render`
+# /usr/share/saccade/assets and ~/.local/share/saccade/data, `saccade move` reads the installed head and scene, `saccade render`
 # without a display says so with status 1, and dpkg lists the desktop entry, icon, udev rule and
 # manual. Then apt removes it and nothing of it is left. Needs root and the Debian archive;
 # without root it is skipped (status 77).
@@ -47,6 +47,8 @@ echo "apt-get install: $((SECONDS - start)) s, $(grep -c '^Setting up' "$scratch
 version=$(in_root saccade --version) || fail "saccade --version"
 printf '%s\n' "$version"
 printf '%s\n' "$version" | grep -qx "assets: /usr/share/saccade/assets" || fail "the installed program does not use /usr/share/saccade/assets"
+# The build machine's data directory does not exist here: the user's data home is named instead.
+printf '%s\n' "$version" | grep -qx "data: /root/.local/share/saccade/data" || fail "the installed program's data directory"
 in_root saccade move --scene /usr/share/saccade/assets/scenes/default.json --object tea --seed 5 --out /tmp/moved.json \
   || fail "saccade move with the installed head and scene"
 grep -q '"tea"' "$root/tmp/moved.json" || fail "saccade move wrote no scene"
