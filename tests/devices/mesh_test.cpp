@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "devices/sim/builtin_objects.h"
+#include "tests/support/scratch_dir.h"
 #include "tests/support/test_data.h"
 
 namespace saccade::sim {
@@ -17,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("saccade_mesh_" + std::to_string(::getpid())) / name;
+  const fs::path dir = test::ProcessScratchDir("saccade_mesh_") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -15,6 +15,7 @@
 #include "engine/session/learned_views.h"
 #include "engine/session/learning.h"
 #include "engine/store/store.h"
+#include "tests/support/scratch_dir.h"
 #include "tests/support/test_data.h"
 #include "tests/support/ycb_scenes.h"
 
@@ -76,8 +77,7 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   const MeshLibrary set({refs[1], refs[2], refs[3], refs[4], refs[5]});
   RandomSceneOptions placement;
   placement.objects = 5;
-  const std::string path =
-      (fs::temp_directory_path() / ("saccade_recognition_sim_" + std::to_string(getpid()) + ".db")).string();
+  const std::string path = (test::ProcessScratchDir("saccade_recognition_sim_") / "objects.db").string();
   fs::remove(path);
 
   // Learning: 3 moves each, stored as the session gives them.

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "engine/util/data_dir.h"
+#include "tests/support/scratch_dir.h"
 #include "tests/support/test_data.h"
 
 namespace saccade::sim {
@@ -21,8 +22,7 @@ HeadModel Model() { return HeadModel::FromUrdfFile(DefaultHeadDirectory() + "/he
 std::string SceneAsset(const std::string& name) { return AssetsDir() + "/scenes/" + name; }
 
 fs::path TempDir() {
-  const fs::path dir = fs::temp_directory_path() / ("saccade_scene_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::ProcessScratchDir("saccade_scene_");
   return dir;
 }
 

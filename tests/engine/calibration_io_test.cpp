@@ -14,14 +14,14 @@
 #include <sstream>
 
 #include "engine/geometry/head_model.h"
+#include "tests/support/scratch_dir.h"
 
 namespace saccade {
 namespace {
 namespace fs = std::filesystem;
 
 fs::path Temp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("saccade_calib_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::ProcessScratchDir("saccade_calib_");
   return dir / name;
 }
 

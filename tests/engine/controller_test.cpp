@@ -13,6 +13,7 @@
 
 #include "engine/session/controller.h"
 #include "tests/engine/stand_in_devices.h"
+#include "tests/support/scratch_dir.h"
 
 namespace saccade {
 namespace {
@@ -173,8 +174,7 @@ TEST(SessionController, CommandsReturnAtOnceAndTheStateGrows) {
 }
 
 TEST(SessionController, ADamagedDatabaseIsRefusedAndNotWritten) {
-  const fs::path dir = fs::temp_directory_path() / ("saccade_controller_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::ProcessScratchDir("saccade_controller_");
   const fs::path damaged = dir / "damaged.db";
   const std::string junk = "this is no database, only some text that happens to be here";
   std::ofstream(damaged) << junk;

@@ -15,6 +15,7 @@
 
 #include "engine/store/recheck.h"
 #include "engine/store/store.h"
+#include "tests/support/scratch_dir.h"
 
 namespace saccade {
 namespace {
@@ -22,8 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("saccade_store_test_" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::ProcessScratchDir("saccade_store_test_");
   const fs::path p = dir / name;
   fs::remove(p);
   fs::remove(p.string() + "-wal");
