@@ -17,9 +17,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", [] {
     const std::string data = saccade::DataDir();
     return std::string("saccade ") + SACCADE_VERSION + "\nassets: " + saccade::AssetsDir() + "\ndata: " +
-           (data.empty()
-                ? "(none; set SACCADE_DATA_DIR)"
-                : data + (std::filesystem::is_directory(data) ? "" : " (does not exist; set SACCADE_DATA_DIR)"));
+           (data.empty() ? "(none; set SACCADE_DATA_DIR)"
+                         : data + (std::filesystem::is_directory(data)
+                                       ? ""
+                                       : " (does not exist: put the data there or set SACCADE_DATA_DIR)"));
   });
   app.require_subcommand(0, 1);
   std::string log_level = "info";

@@ -48,7 +48,8 @@ version=$(in_root saccade --version) || fail "saccade --version"
 printf '%s\n' "$version"
 printf '%s\n' "$version" | grep -qx "assets: /usr/share/saccade/assets" || fail "the installed program does not use /usr/share/saccade/assets"
 # The build machine's data directory does not exist here: the user's data home is named instead.
-printf '%s\n' "$version" | grep -qx "data: /root/.local/share/saccade/data" || fail "the installed program's data directory"
+printf '%s\n' "$version" | grep -qx "data: /root/.local/share/saccade/data (does not exist: put the data there or set SACCADE_DATA_DIR)" \
+  || fail "the installed program's data directory"
 in_root saccade move --scene /usr/share/saccade/assets/scenes/default.json --object tea --seed 5 --out /tmp/moved.json \
   || fail "saccade move with the installed head and scene"
 grep -q '"tea"' "$root/tmp/moved.json" || fail "saccade move wrote no scene"
