@@ -16,6 +16,6 @@ with_display() {
   if [[ -n "${DISPLAY:-}" ]]; then
     "$@"
   else
-    xvfb-run -a -s "-screen 0 1280x800x24" "$@"
+    xvfb-run -a -s "-screen 0 1280x800x24 -noreset" "$@"
   fi
 }

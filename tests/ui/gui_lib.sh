@@ -7,7 +7,9 @@
 gui_own_display() {
   if [[ -z "${SACCADE_GUI_XVFB:-}" ]]; then
     export SACCADE_GUI_XVFB=1
-    exec xvfb-run -a -s "-screen 0 1280x800x24" bash "$@"
+    # -noreset: the server does not reset when its last client leaves (the tests start the program
+    # several times; one that connected while the server reset failed with "Failed to open display").
+    exec xvfb-run -a -s "-screen 0 1280x800x24 -noreset" bash "$@"
   fi
 }
 
