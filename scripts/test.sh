@@ -47,15 +47,14 @@ if [[ $quick -eq 0 ]]; then
   # need and which costs compile and link time.
   run_suite engine -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF -DSACCADE_BUILD_BENCHMARKS=OFF \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG"
-  # The sanitizer builds: -O1 (as the sanitizers' documentation advises) and -g1 (line tables and
-  # function names, all a sanitizer's stack trace needs) compile faster than -O2 -g.
-  sanitizer_flags=(-DSACCADE_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
-                   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
   export ASAN_OPTIONS="detect_leaks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  run_suite asan -DSACCADE_SANITIZE=ON "${sanitizer_flags[@]}"
+  run_suite asan -DSACCADE_SANITIZE=ON -DSACCADE_BUILD_BENCHMARKS=OFF
   unset ASAN_OPTIONS UBSAN_OPTIONS
-  run_suite tsan -DSACCADE_TSAN=ON "${sanitizer_flags[@]}"
+  # TSan: -O1, as its documentation advises, and -g1: line tables and function names, which its
+  # stack traces need, with less debug info to compile and link than -g.
+  run_suite tsan -DSACCADE_TSAN=ON -DSACCADE_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
   start=$SECONDS
   echo "=== fuzz"
   "$SACCADE_ROOT/scripts/fuzz.sh" --seconds "${SACCADE_FUZZ_SECONDS:-30}"
