@@ -5,7 +5,7 @@
 #                  (built, unpacked and run; then installed with apt on a clean Debian 12)
 #   build/engine   the engine alone: -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF
 #   build/asan     everything with AddressSanitizer + UndefinedBehaviorSanitizer
-#   build/tsan     ThreadSanitizer over the tests labelled "threads" (the multi-threaded code)
+#   build/tsan     ThreadSanitizer over the tests of the multi-threaded code (tests/CMakeLists.txt)
 #   build/fuzz     the libFuzzer targets (clang), each run for SACCADE_FUZZ_SECONDS (default 30)
 #   scripts/test.sh [--quick]        --quick: only build/release
 set -euo pipefail
@@ -34,7 +34,7 @@ run_suite() {
   elif [[ "$name" == tsan ]]; then
     (cd "$SACCADE_ROOT/build/$name" &&
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$SACCADE_ROOT/tests/sanitizers/tsan.supp" \
-        with_display ctest -j 2 --timeout 1200 -L threads)
+        with_display ctest -j 2 --timeout 1200 -LE app)
   else
     (cd "$SACCADE_ROOT/build/$name" && with_display ctest -j 2 --timeout 600)
   fi

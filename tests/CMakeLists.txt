@@ -5,6 +5,7 @@ function(saccade_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main saccade_executable_init)
   saccade_warnings(${name})
+  # One label: gtest_discover_tests (CMake 3.25) passes only the first element of a list on.
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
@@ -17,7 +18,7 @@ saccade_test(saccade_engine_tests
           engine/recognition_test.cpp engine/store_test.cpp
           engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
           engine/data_dir_test.cpp
-  LIBS saccade_engine saccade_camera LABELS "engine;threads")
+  LIBS saccade_engine saccade_camera LABELS engine)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
 add_test(NAME layering.engine_has_no_ui_or_device_dependencies
@@ -31,14 +32,15 @@ set_tests_properties(cli.calibrate_and_stereo PROPERTIES LABELS app)
 add_test(NAME cli.db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_db_test.sh $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
 set_tests_properties(cli.db PROPERTIES LABELS app)
 
-# Label "threads": the tests of the code that runs on more than one thread (the controller's
-# worker, the session's two-eye perception, the cameras' readers, the window over the
-# controller). The TSan build (SACCADE_TSAN) builds and runs only these; the rest is
-# single-threaded and covered by the release and ASan builds.
+# The TSan build (SACCADE_TSAN) defines only the tests of the code that runs on more than one
+# thread: the engine's (the controller's worker, the session's two-eye perception), the real
+# devices' (the cameras' readers) and the window's (the UI thread over the controller); it runs
+# them without the command-line tests (label app). The simulator's tests and the command-line
+# tests are single-threaded and run in the release and ASan builds.
 if(SACCADE_BUILD_DEVICES)
   saccade_test(saccade_real_device_tests
     SOURCES devices/maestro_test.cpp devices/capture_test.cpp devices/device_file_test.cpp
-    LIBS saccade_real LABELS "devices;threads")
+    LIBS saccade_real LABELS devices)
   target_compile_definitions(saccade_real_device_tests PRIVATE
                              SACCADE_UDEV_RULES="${CMAKE_SOURCE_DIR}/packaging/udev/70-saccade.rules")
 endif()
@@ -76,7 +78,7 @@ if(SACCADE_BUILD_UI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_replay_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/gui_replay)
   set_tests_properties(gui.learn_name_and_recognise gui.malformed_input gui.replay_a_recording
-                       PROPERTIES LABELS "display;threads" RUN_SERIAL TRUE)
+                       PROPERTIES LABELS display RUN_SERIAL TRUE)
 endif()
 
 # The Debian package (packaging/CMakeLists.txt): built by CPack, unpacked and run; then installed
