@@ -32,9 +32,11 @@ run_suite() {
     (cd "$SACCADE_ROOT/build/$name" && ctest -j 2 --timeout 600 -LE display)
     (cd "$SACCADE_ROOT/build/$name" && ASAN_OPTIONS="detect_leaks=0" with_display ctest -j 2 --timeout 600 -L display)
   elif [[ "$name" == tsan ]]; then
+    # Not the CLI tests, nor the two COIL-100 recognition tests: single-threaded, and 1,003 of the
+    # 1,113 test-seconds of the engine and device tests under TSan (measured).
     (cd "$SACCADE_ROOT/build/$name" &&
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$SACCADE_ROOT/tests/sanitizers/tsan.supp" \
-        with_display ctest -j 2 --timeout 1200 -LE app)
+        with_display ctest -j 2 --timeout 1200 -LE app -E '^CoilRecognition[.]')
   else
     (cd "$SACCADE_ROOT/build/$name" && with_display ctest -j 2 --timeout 600)
   fi
