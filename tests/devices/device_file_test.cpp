@@ -191,28 +191,29 @@ TEST(DeviceFile, AResolutionThatIsNotTheCalibrationsIsRefused) {
 // Found by tests/fuzz/fuzz_device_file: a calibration the device file names but that does not
 // exist was reported with the calibration's path only, not the device file that named it.
 TEST(DeviceFile, AMissingCalibrationOrHeadIsReportedWithTheDeviceFile) {
+  // The message of loading the device file at `path`; empty when it loaded.
+  const auto load_error = [](const std::string& path) -> std::string {
+    try {
+      LoadDeviceHead(ReadDeviceFile(path));
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
   nlohmann::json j = GoodFile();
   j["cameras"]["foveal_left"]["calibration"] = "calib/nowhere.yml";
   const std::string path = Write("missing_calibration.json", j.dump());
-  try {
-    LoadDeviceHead(ReadDeviceFile(path));
-    FAIL() << "a missing calibration was accepted";
-  } catch (const std::runtime_error& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(m.rfind(path + ": cameras.foveal_left calibration: ", 0), 0u) << m;
-    EXPECT_NE(m.find("nowhere.yml"), std::string::npos) << m;
-  }
+  std::string m = load_error(path);
+  ASSERT_FALSE(m.empty()) << "a missing calibration was accepted";
+  EXPECT_EQ(m.rfind(path + ": cameras.foveal_left calibration: ", 0), 0u) << m;
+  EXPECT_NE(m.find("nowhere.yml"), std::string::npos) << m;
   j = GoodFile();
   j["head_description"] = "no_such_head";
   const std::string head = Write("missing_head.json", j.dump());
-  try {
-    LoadDeviceHead(ReadDeviceFile(head));
-    FAIL() << "a missing head description was accepted";
-  } catch (const std::runtime_error& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(m.rfind(head + ": head_description: ", 0), 0u) << m;
-    EXPECT_NE(m.find("no_such_head"), std::string::npos) << m;
-  }
+  m = load_error(head);
+  ASSERT_FALSE(m.empty()) << "a missing head description was accepted";
+  EXPECT_EQ(m.rfind(head + ": head_description: ", 0), 0u) << m;
+  EXPECT_NE(m.find("no_such_head"), std::string::npos) << m;
 }
 
 TEST(DeviceFile, RealDevicesWithoutTheirControllerSayWhatIsMissing) {

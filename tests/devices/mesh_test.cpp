@@ -74,24 +74,25 @@ TEST(ObjLoader, MissingTextureIsAnErrorNamingIt) {
 // message named only "//", not the material library that names it.
 TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
   const fs::path dir = WriteSquare("texture_is_a_directory");
-  std::ofstream(dir / "textured.mtl", std::ios::binary) << "newmtl m\nmap_Kd tex.png //\n";
-  try {
-    LoadObjectFolder(dir.string());
-    FAIL() << "a directory was accepted as a texture";
-  } catch (const MeshError& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(m.rfind((dir / "textured.mtl").string() + ": texture '", 0), 0u) << m;
-    EXPECT_NE(m.find("is not a file"), std::string::npos) << m;
-  }
-  std::ofstream(dir / "textured.mtl", std::ios::binary) << "newmtl m\nmap_Kd textured.obj\n";
-  try {
-    LoadObjectFolder(dir.string());
-    FAIL() << "an OBJ was accepted as a texture";
-  } catch (const MeshError& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(m.rfind((dir / "textured.mtl").string() + ": texture '", 0), 0u) << m;
-    EXPECT_NE(m.find("cannot be decoded as an image"), std::string::npos) << m;
-  }
+  const std::string mtl = (dir / "textured.mtl").string();
+  // The message of loading the folder with `map_kd` as its material's texture; empty when it loaded.
+  const auto load_error = [&](const std::string& map_kd) -> std::string {
+    std::ofstream(mtl, std::ios::binary) << "newmtl m\nmap_Kd " << map_kd << "\n";
+    try {
+      LoadObjectFolder(dir.string());
+    } catch (const MeshError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string m = load_error("tex.png //");
+  ASSERT_FALSE(m.empty()) << "a directory was accepted as a texture";
+  EXPECT_EQ(m.rfind(mtl + ": texture '", 0), 0u) << m;
+  EXPECT_NE(m.find("is not a file"), std::string::npos) << m;
+  m = load_error("textured.obj");
+  ASSERT_FALSE(m.empty()) << "an OBJ was accepted as a texture";
+  EXPECT_EQ(m.rfind(mtl + ": texture '", 0), 0u) << m;
+  EXPECT_NE(m.find("cannot be decoded as an image"), std::string::npos) << m;
 }
 
 TEST(ObjLoader, BadFaceIndexNamesTheLine) {
