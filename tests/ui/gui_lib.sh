@@ -154,8 +154,13 @@ save_as() {
 }
 
 gui_quit() {
-  # (The window may be gone before the key's release reaches it.)
-  xdotool key --window "$wid" ctrl+q 2>/dev/null || true
+  # Through XTEST to the focused window, not with --window: the window is gone before the keys'
+  # release, and xdotool's release aimed at a gone window fails and leaves Ctrl and Q held in the
+  # X server (under -noreset they stay held for the next program, whose Ctrl+Q is then lost).
+  xdotool windowfocus --sync "$wid" 2>/dev/null || true
+  xdotool keydown ctrl+q
+  sleep 0.06
+  xdotool keyup ctrl+q
   local start=$SECONDS
   while kill -0 "$gui_pid" 2>/dev/null && (( SECONDS - start < 20 )); do sleep 0.2; done
   kill -0 "$gui_pid" 2>/dev/null && fail "the program did not quit on Ctrl+Q"
