@@ -51,7 +51,11 @@ if [[ $quick -eq 0 ]]; then
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG"
   export ASAN_OPTIONS="detect_leaks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  run_suite asan -DSACCADE_SANITIZE=ON -DSACCADE_BUILD_BENCHMARKS=OFF
+  # ASan: the release build's -O2 (the same code as the tests it passed with) and -g1: the line
+  # tables and function names its reports need, without the full debug info that made its build
+  # 1,232 of its 2,667 s (clean-clone run at 2860f35, on 2 cores).
+  run_suite asan -DSACCADE_SANITIZE=ON -DSACCADE_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
+    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
   unset ASAN_OPTIONS UBSAN_OPTIONS
   # TSan: -O1, as its documentation advises, and -g1: line tables and function names, which its
   # stack traces need, with less debug info to compile and link than -g.
