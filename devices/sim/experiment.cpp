@@ -49,11 +49,14 @@ int HypothesisOnObject(const LearningSnapshot& s, const cv::Mat& ids, uint16_t i
   return best >= 0 ? best : fallback;
 }
 
+// Where the sessions' wall time goes: the devices' stages (renders, the teacher), the engine's,
+// and what no stage of a snapshot timed (the session's own bookkeeping, the experiment's).
 struct Timing {
-  double device = 0, engine = 0;
+  double device = 0, engine = 0, wall = 0;
   void Add(const LearningSnapshot& s) {
     for (const auto& t : s.timings) (t.device ? device : engine) += t.ms / 1000.0;
   }
+  double Untimed() const { return std::max(0.0, wall - device - engine); }
 };
 
 // A session on `scene` about the object at `index`: hypotheses, the object's hypothesis chosen,
@@ -63,6 +66,12 @@ std::shared_ptr<const LearningSnapshot> Teach(const Head& head, const Scene& bas
                                               SceneRenderer& renderer, size_t index, uint64_t seed,
                                               LearningOptions options, Timing& timing, std::string* error, bool* shown,
                                               OnStep on_step) {
+  const auto t0 = Clock::now();
+  struct AddWall {
+    Timing& timing;
+    Clock::time_point t0;
+    ~AddWall() { timing.wall += Seconds(t0); }
+  } add_wall{timing, t0};
   SimHead actuator(head.model, base.joints);
   SimCameras cameras(renderer, actuator);
   const std::string name = scene.scene.objects[index].name;
@@ -76,6 +85,7 @@ std::shared_ptr<const LearningSnapshot> Teach(const Head& head, const Scene& bas
   }
   const int chosen = HypothesisOnObject(*s, cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids,
                                         static_cast<uint16_t>(index + 2));
+  cameras.SetGroundTruth(false);  // the ids of the first view choose the object; no grab after it is scored
   if (chosen >= 0) {
     session.Choose(chosen);
   } else {
@@ -208,6 +218,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
   }
   result.stage_seconds["learning: devices"] = learn_timing.device;
   result.stage_seconds["learning: engine"] = learn_timing.engine;
+  result.stage_seconds["learning: untimed"] = learn_timing.Untimed();
   int learned_n = 0;
   for (const auto& l : result.learned) {
     if (!l.error.empty()) continue;
@@ -313,6 +324,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
   for (auto& f : result.features_after_last_push) f /= std::max(1, result.tested);
   result.stage_seconds["recognition: devices"] = test_timing.device;
   result.stage_seconds["recognition: engine"] = test_timing.engine;
+  result.stage_seconds["recognition: untimed"] = test_timing.Untimed();
   return result;
 }
 

@@ -69,9 +69,10 @@ struct ExperimentResult {
   std::array<double, kNumRepresentations> features_learned{};  ///< learning: mean after the last move
   std::array<double, kNumRepresentations> features_after_3{};  ///< learning: mean after move 3
   int tested = 0;
-  /// Seconds per stage: "scenes" (loading and arranging), "learning: devices" (rendering, head,
-  /// teacher), "learning: engine", "vocabulary", "database", "recognition: devices",
-  /// "recognition: engine".
+  /// Wall seconds per stage: "scenes" (loading and arranging), "learning: devices" (rendering,
+  /// head, teacher), "learning: engine", "learning: untimed" (the rest of the sessions' wall
+  /// time), "vocabulary", "database", "recognition: devices", "recognition: engine",
+  /// "recognition: untimed". Their sum is the experiment's wall time but for writing the outputs.
   std::map<std::string, double> stage_seconds;
 };
 

@@ -20,6 +20,9 @@ class SimCameras : public FrameSource {
 
   /// Everything the last grab rendered, ground truth included.
   const RenderedFrames& LastRender() const { return last_; }
+  /// Whether the grabs after this one render the ground truth (ids, depth) too: it costs an id
+  /// pass and a depth read-back, which a caller that scores only some grabs can leave out.
+  void SetGroundTruth(bool on) { ground_truth_ = on; }
 
  private:
   SceneRenderer& renderer_;

@@ -276,6 +276,17 @@ void LearningSession::Pause(LearningSnapshot& s, LearningStep in, const std::str
       "paused: " + error + "; everything learned so far is kept, and the session goes on when the device is back";
 }
 
+LookReport LearningSession::Look(const Eigen::Vector3d& target, LearningSnapshot& s) {
+  const auto t0 = Clock::now();
+  LookReport look = LookAt(head_, actuator_, cameras_, target, options_.look);
+  const double wall = Ms(t0);
+  s.timings.push_back({"gaze", look.gaze.ms, false});
+  // The wall time of the move and the grab: the head's motion on a real head, the render on the
+  // simulated one (whose reported duration is what a real head would take, not time spent here).
+  s.timings.push_back({"saccade and grab", std::max(0.0, wall - look.gaze.ms), true});
+  return look;
+}
+
 bool LearningSession::GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s) {
   const auto t0 = Clock::now();
   const LearningStep in = step_;
@@ -544,9 +555,7 @@ void LearningSession::StepLook(LearningSnapshot& s) {
   const Hypothesis* chosen = nullptr;
   for (const auto& h : hypotheses_) chosen = h.id == chosen_ ? &h : chosen;
   if (!chosen) throw std::logic_error("learning: the chosen hypothesis is gone");
-  const LookReport look = LookAt(head_, actuator_, cameras_, target_, options_.look);
-  s.timings.push_back({"gaze", look.gaze.ms, false});
-  s.timings.push_back({"saccade and grab", 1000 * look.move.duration_s, true});
+  const LookReport look = Look(target_, s);
   if (!look.ok) {
     const std::string why = "could not look at hypothesis " + std::to_string(chosen_) + ": " + look.error;
     if (look.device_fault)
@@ -748,9 +757,7 @@ std::optional<Eigen::Vector3d> LearningSession::WhereItWent(const cv::Mat& befor
 
 void LearningSession::StepValidate(LearningSnapshot& s) {
   const Eigen::Vector3d target = motion_ * target_;
-  const LookReport look = LookAt(head_, actuator_, cameras_, target, options_.look);
-  s.timings.push_back({"gaze", look.gaze.ms, false});
-  s.timings.push_back({"saccade and grab", 1000 * look.move.duration_s, true});
+  const LookReport look = Look(target, s);
   if (!look.ok) {
     const std::string why = "could not look at the moved object: " + look.error;
     if (look.device_fault)

@@ -240,6 +240,8 @@ class LearningSession {
   /// The points of `cloud` within recognition_fixation_radius of `at` that are not on the table.
   std::vector<int> FixationPoints(const FeatureCloud& cloud, const Eigen::Vector3d& at) const;
   bool GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s);
+  /// A saccade to `target` and the grab after it, timed (the gaze solution and the wall time).
+  LookReport Look(const Eigen::Vector3d& target, LearningSnapshot& s);
   ValidationOptions PeripheralValidation() const;
 
   const Head& head_;

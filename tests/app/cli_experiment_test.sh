@@ -34,6 +34,11 @@ for rep in ("peripheral", "foveal_rbmf", "foveal_sff"):
     for k in range(2):
         n = sum(t["correct"] for t in a["trials"] if t["representation"] == rep and t["step"] == k)
         assert abs(a["recognition_rate"][rep][k] - n / 4) < 1e-9
+# The stages account for the wall time (in wall seconds, not a simulated head's move durations).
+for d in (a, b):
+    total = sum(d["stage_seconds"].values())
+    assert 0.9 * d["wall_seconds"] <= total <= d["wall_seconds"], (total, d["wall_seconds"], d["stage_seconds"])
+    assert all(s >= 0 for s in d["stage_seconds"].values()), d["stage_seconds"]
 for d in (a, b):
     d.pop("wall_seconds"); d.pop("stage_seconds")
 assert a == b, "the same seed gave different results"
