@@ -157,7 +157,8 @@ void RunExperiment(const ExperimentArgs& a) {
                       {"distance", t.distance},
                       {"features", t.features},
                       {"correct", t.correct},
-                      {"unconfirmed", t.unconfirmed}});
+                      {"unconfirmed", t.unconfirmed},
+                      {"message", t.message}});
     if (t.step >= 1) matrix[static_cast<size_t>(rep)][t.object][t.answer] += 1;  // after the moves
   }
   for (int rep = 0; rep < 3; ++rep) confusion[kRepNames[rep]] = matrix[static_cast<size_t>(rep)];

@@ -151,6 +151,7 @@ void EditAll(LearningOptions& o) {
     FIELD(o, lost_change_margin);
     FIELD(o, recognition_radius);
     FIELD(o, recognition_fixation_radius);
+    FIELD(o, recognition_fixation_height);
     FIELD(o, recognition_min_points);
     FIELD(o, recognise_unconfirmed);
     ImGui::TreePop();
@@ -184,6 +185,7 @@ void ParametersPanel::Draw(PanelContext& c) {
   ImGui::TextDisabled("recognition of the initial hypothesis");
   ImGui::InputDouble("radius (m)", &o.recognition_radius, 0.005, 0.02, "%.3f");
   ImGui::InputDouble("fixation radius (m)", &o.recognition_fixation_radius, 0.01, 0.05, "%.3f");
+  ImGui::InputDouble("fixation height (m)", &o.recognition_fixation_height, 0.01, 0.05, "%.3f");
   ImGui::PopItemWidth();
   ImGui::Columns(1);
   const bool apply = ImGui::Button("Apply to the next session");

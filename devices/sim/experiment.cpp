@@ -283,7 +283,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
       for (size_t k = 0; k < steps.size(); ++k)
         for (int r = 0; r < kNumRepresentations; ++r)
           steps[k][static_cast<size_t>(r)] = {truth, static_cast<int>(k), static_cast<Representation>(r), "none", 0, 0,
-                                              false};
+                                              false, false, ""};
       std::string error;
       bool shown = false;
       Teach(head, base, scene, renderer, i, options.seed * 100000 + 50000 + set * 100 + i, lo, test_timing, &error,
@@ -292,6 +292,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
               const auto k = static_cast<size_t>(snap.moves);
               if (k >= steps.size()) return;
               for (int r = 0; r < kNumRepresentations; ++r) {
+                steps[k][static_cast<size_t>(r)].message = snap.message;
                 const auto& a = snap.recognition[static_cast<size_t>(r)];
                 if (!a) continue;
                 ExperimentTrial& t = steps[k][static_cast<size_t>(r)];

@@ -216,6 +216,8 @@ void LearningOptions::Check() const {
   if (recognition_min_points < 1) throw std::invalid_argument("learning: recognition_min_points must be >= 1");
   if (!(recognition_fixation_radius > 0))
     throw std::invalid_argument("learning: recognition_fixation_radius must be > 0");
+  if (!(recognition_fixation_height > 0))
+    throw std::invalid_argument("learning: recognition_fixation_height must be > 0");
   change.Check();
   if (min_moved_points < 1) throw std::invalid_argument("learning: min_moved_points must be >= 1");
   if (!(max_posture_change >= 0)) throw std::invalid_argument("learning: max_posture_change must be >= 0");
@@ -539,16 +541,29 @@ void LearningSession::StepStart(LearningSnapshot& s) {
               std::to_string(chosen->points.size()) + " points)";
 }
 
-std::vector<int> LearningSession::FixationPoints(const FeatureCloud& cloud, const Eigen::Vector3d& at) const {
+std::vector<int> PointsAtFixation(const FeatureCloud& cloud, const Eigen::Vector3d& at,
+                                  const std::optional<PlaneModel>& table, double table_threshold, double radius,
+                                  double height) {
   std::vector<int> near;
-  const double floor = table_ ? table_->offset + options_.perception.hypotheses.table_threshold : 0;
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d& x = cloud.world[i];
-    if ((x - at).norm() > options_.recognition_fixation_radius) continue;
-    if (table_ && table_->normal.dot(x) < floor) continue;
+    if (table) {
+      const Eigen::Vector3d& up = table->normal;
+      const double above = up.dot(x) - table->offset;
+      if (above < table_threshold || above > height) continue;
+      const Eigen::Vector3d d = x - at;
+      if ((d - up.dot(d) * up).norm() > radius) continue;
+    } else if ((x - at).norm() > radius) {
+      continue;
+    }
     near.push_back(static_cast<int>(i));
   }
   return near;
+}
+
+std::vector<int> LearningSession::FixationPoints(const FeatureCloud& cloud, const Eigen::Vector3d& at) const {
+  return PointsAtFixation(cloud, at, table_, options_.perception.hypotheses.table_threshold,
+                          options_.recognition_fixation_radius, options_.recognition_fixation_height);
 }
 
 void LearningSession::StepLook(LearningSnapshot& s) {

@@ -114,7 +114,13 @@ struct LearningOptions {
   /// `recognition_fixation_radius`, not on the table) are recognised, as the initial hypothesis
   /// is; false: no foveal answer then.
   bool recognise_unconfirmed = true;
+  /// Where the head looks, with a table seen: the points above the table within
+  /// `recognition_fixation_radius` of the vertical line through the fixation point, up to
+  /// `recognition_fixation_height` above the table (an object stands there: a bottle's upper
+  /// half and a bowl's rim are far from a point at its foot); without a table, those within
+  /// `recognition_fixation_radius` of the point.
   double recognition_fixation_radius = 0.08;
+  double recognition_fixation_height = 0.35;
   int recognition_min_points = 3;
   /// Recognises the initial hypothesis and the object after every move (an answer per
   /// representation in the snapshot); none: no recognition.
@@ -194,6 +200,13 @@ struct LearningSnapshot {
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };
 
+/// The points of `cloud` where the head looks at `at`. With a table (normal up): those more than
+/// `table_threshold` and at most `height` above it, within `radius` of the vertical line through
+/// `at` (an object standing there); without one: those within `radius` of `at`.
+std::vector<int> PointsAtFixation(const FeatureCloud& cloud, const Eigen::Vector3d& at,
+                                  const std::optional<PlaneModel>& table, double table_threshold, double radius,
+                                  double height);
+
 class LearningSession {
  public:
   /// The devices must outlive the session.
@@ -237,7 +250,7 @@ class LearningSession {
   /// A device fault in the step `in`: kPaused, to try `in` again.
   void Pause(LearningSnapshot& s, LearningStep in, const std::string& error);
   FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;
-  /// The points of `cloud` within recognition_fixation_radius of `at` that are not on the table.
+  /// The points of `cloud` where the head looks at `at` (see recognition_fixation_radius).
   std::vector<int> FixationPoints(const FeatureCloud& cloud, const Eigen::Vector3d& at) const;
   bool GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s);
   /// A saccade to `target` and the grab after it, timed (the gaze solution and the wall time).

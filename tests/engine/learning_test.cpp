@@ -39,6 +39,9 @@ TEST(LearningSession, OptionsAreChecked) {
   LearningOptions bad_validation;
   bad_validation.validation.max_motion = 0.001;
   EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, bad_validation), std::invalid_argument);
+  LearningOptions no_height;
+  no_height.recognition_fixation_height = 0;
+  EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, no_height), std::invalid_argument);
 }
 
 TEST(LearningSession, ACameraThatFailsPausesTheSessionUntilItIsBack) {
@@ -94,6 +97,30 @@ TEST(LearningSession, AViewWithoutObjectsHasNoHypothesisToLearn) {
   EXPECT_FALSE(s->timings.empty());
   ASSERT_NE(s->object, nullptr);
   EXPECT_EQ(s->object->Get(Representation::kFovealRbmf).size(), 0u);
+}
+
+TEST(PointsAtFixation, AreThoseOfWhatStandsOnTheTableAtTheFixationPoint) {
+  // A table 0.7 m up, tilted a little (normal up), the head looking at a point on it.
+  PlaneModel table;
+  table.normal = Eigen::Vector3d(0.05, -0.03, 1).normalized();
+  const Eigen::Vector3d foot = Eigen::Vector3d(1.0, 0.2, 0.7);
+  table.offset = table.normal.dot(foot);
+  const Eigen::Vector3d up = table.normal;
+  const Eigen::Vector3d side = up.cross(Eigen::Vector3d::UnitX()).normalized();
+  FeatureCloud cloud;
+  auto add = [&](double along_up, double along_side) { cloud.world.push_back(foot + along_up * up + along_side * side); };
+  add(0.25, 0.03);   // 0: a bottle's shoulder, 25 cm above its foot: in
+  add(0.02, 0.075);  // 1: a bowl's rim 7.5 cm from its centre, 2 cm up: in
+  add(0.10, 0.0);    // 2: the middle of the object: in
+  add(0.003, 0.02);  // 3: on the table (within its threshold): out
+  add(-0.05, 0.0);   // 4: below the table: out
+  add(0.10, 0.12);   // 5: a neighbour 12 cm to the side: out
+  add(0.50, 0.0);    // 6: 50 cm above the table (over the height): out
+  const std::vector<int> near = PointsAtFixation(cloud, foot, table, 0.01, 0.08, 0.35);
+  EXPECT_EQ(near, (std::vector<int>{0, 1, 2}));
+  // Without a table: the sphere around the point (only the middle and the points near the foot).
+  const std::vector<int> ball = PointsAtFixation(cloud, foot, std::nullopt, 0.01, 0.08, 0.35);
+  EXPECT_EQ(ball, (std::vector<int>{1, 3, 4}));
 }
 
 }  // namespace
