@@ -282,8 +282,8 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
       std::vector<std::array<ExperimentTrial, kNumRepresentations>> steps(static_cast<size_t>(options.test_pushes) + 1);
       for (size_t k = 0; k < steps.size(); ++k)
         for (int r = 0; r < kNumRepresentations; ++r)
-          steps[k][static_cast<size_t>(r)] = {truth, static_cast<int>(k), static_cast<Representation>(r), "none", 0, 0,
-                                              false, false, ""};
+          steps[k][static_cast<size_t>(r)] = {
+              truth, static_cast<int>(k), static_cast<Representation>(r), "none", 0, 0, false, false, ""};
       std::string error;
       bool shown = false;
       Teach(head, base, scene, renderer, i, options.seed * 100000 + 50000 + set * 100 + i, lo, test_timing, &error,

@@ -108,7 +108,9 @@ TEST(PointsAtFixation, AreThoseOfWhatStandsOnTheTableAtTheFixationPoint) {
   const Eigen::Vector3d up = table.normal;
   const Eigen::Vector3d side = up.cross(Eigen::Vector3d::UnitX()).normalized();
   FeatureCloud cloud;
-  auto add = [&](double along_up, double along_side) { cloud.world.push_back(foot + along_up * up + along_side * side); };
+  auto add = [&](double along_up, double along_side) {
+    cloud.world.push_back(foot + along_up * up + along_side * side);
+  };
   add(0.25, 0.03);   // 0: a bottle's shoulder, 25 cm above its foot: in
   add(0.02, 0.075);  // 1: a bowl's rim 7.5 cm from its centre, 2 cm up: in
   add(0.10, 0.0);    // 2: the middle of the object: in
