@@ -120,7 +120,8 @@ TEST(PointsAtFixation, AreThoseOfWhatStandsOnTheTableAtTheFixationPoint) {
   add(0.50, 0.0);    // 6: 50 cm above the table (over the height): out
   const std::vector<int> near = PointsAtFixation(cloud, foot, table, 0.01, 0.08, 0.35);
   EXPECT_EQ(near, (std::vector<int>{0, 1, 2}));
-  // Without a table: the sphere around the point (only the middle and the points near the foot).
+  // Without a table: the ball around the point (the rim and the two points near the foot; the
+  // middle, 10 cm up, is outside it).
   const std::vector<int> ball = PointsAtFixation(cloud, foot, std::nullopt, 0.01, 0.08, 0.35);
   EXPECT_EQ(ball, (std::vector<int>{1, 3, 4}));
 }
