@@ -11,10 +11,12 @@
 
 #include "engine/features/stereo_matcher.h"
 #include "engine/hypotheses/change.h"
+#include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/util/data_dir.h"
 #ifdef SACCADE_HAVE_SIM
 #include "devices/sim/renderer.h"
+#include "tests/support/aim.h"
 #endif
 
 namespace saccade {
@@ -117,6 +119,10 @@ BENCHMARK(BM_PeripheralStageOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2
 struct SimPair {
   cv::Mat left, right, moved_left;
   StereoGeometry geometry;
+  // The foveal pair looking at the first object (the cracker box), for the parallax segment.
+  cv::Mat foveal_left, foveal_right;
+  StereoGeometry foveal;
+  Eigen::Vector3d fixation = Eigen::Vector3d::Zero();
   std::string error;
   SimPair() {
     if (!sim::HaveDisplay() || !FindData("ycb")) {
@@ -136,6 +142,13 @@ struct SimPair {
     moved_left = renderer.Render(scene.scene.joints, false).cameras[Index(CameraId::kPeripheralLeft)].color;
     head.world_from_base = scene.scene.WorldFromHeadBase();
     geometry = HeadStereo(head, scene.scene.joints, false);
+    renderer.UpdateObjectPoses(scene);
+    fixation = {scene.scene.objects[0].x, scene.scene.objects[0].y, 0.1};
+    const JointState q = test::AimFovealAt(head, scene.scene.joints, fixation);
+    const sim::RenderedFrames fov = renderer.Render(q, false);
+    foveal_left = fov.cameras[Index(CameraId::kFovealLeft)].color;
+    foveal_right = fov.cameras[Index(CameraId::kFovealRight)].color;
+    foveal = HeadStereo(head, q, true);
   }
 };
 
@@ -202,6 +215,23 @@ void BM_ChangedRegionOnTheSimulatedPeripheralView(benchmark::State& state) {
   state.counters["region_px"] = area;
 }
 
+// The object where the head looks, by plane plus parallax against the table (the foveal pair).
+void BM_ParallaxSegmentOnTheSimulatedFovealPair(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const PlaneModel table;
+  int area = 0;
+  for (auto _ : state) {
+    const ParallaxSegment segment = SegmentAbovePlane(p.foveal_left, p.foveal_right, p.foveal, table, p.fixation, {});
+    area = segment.area;
+  }
+  state.counters["segment_px"] = area;
+}
+
+BENCHMARK(BM_ParallaxSegmentOnTheSimulatedFovealPair)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_ChangedRegionOnTheSimulatedPeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_OpenCvSiftOnTheSimulatedPeripheralPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PeripheralStageWithHypothesesOnTheSimulatedPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);

@@ -14,6 +14,7 @@ add_library(saccade_engine STATIC
   hypotheses/xmeans.cpp
   hypotheses/hypotheses.cpp
   hypotheses/change.cpp
+  hypotheses/parallax.cpp
   hypotheses/perception.cpp
   recognition/recognition.cpp
   recognition/image_views.cpp

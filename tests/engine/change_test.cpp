@@ -1,6 +1,7 @@
 // What changed between two views in the same posture (engine/hypotheses/change.h): the region an
 // object left and went to, found among camera noise, and where it stands on the table.
 #include "engine/hypotheses/change.h"
+#include "engine/hypotheses/parallax.h"
 
 #include <gtest/gtest.h>
 
@@ -158,6 +159,30 @@ TEST(Change, PlacesTheRegionOnTheTable) {
   EXPECT_FALSE(RegionOnTable(region, g, table).has_value());
   region.found = false;
   EXPECT_FALSE(RegionOnTable(region, g, table).has_value());
+}
+
+TEST(SegmentAbovePlane, RejectsImagesThatDoNotFitTheCamerasAndBadOptions) {
+  CameraIntrinsics k;
+  k.width = 64;
+  k.height = 48;
+  k.fx = k.fy = 80;
+  k.cx = 31.5;
+  k.cy = 23.5;
+  StereoGeometry g;
+  g.left = g.right = PinholeCamera(k);
+  const cv::Mat image(48, 64, CV_8UC3, cv::Scalar(90, 90, 90));
+  const PlaneModel table;
+  const Eigen::Vector3d at(0, 0, 1);
+  EXPECT_THROW(SegmentAbovePlane(cv::Mat(), image, g, table, at, {}), std::invalid_argument);
+  EXPECT_THROW(SegmentAbovePlane(image, cv::Mat(40, 64, CV_8UC3), g, table, at, {}), std::invalid_argument);
+  EXPECT_THROW(SegmentAbovePlane(image, cv::Mat(48, 64, CV_16UC1), g, table, at, {}), std::invalid_argument);
+  ParallaxOptions bad;
+  bad.min_height = bad.table_tolerance;
+  EXPECT_THROW(SegmentAbovePlane(image, image, g, table, at, bad), std::invalid_argument);
+  // A uniform pair has no parallax anywhere: nothing is found, and the reason says so.
+  const ParallaxSegment none = SegmentAbovePlane(image, image, g, table, at, {});
+  EXPECT_FALSE(none.found);
+  EXPECT_FALSE(none.reason.empty());
 }
 
 }  // namespace

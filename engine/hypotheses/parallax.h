@@ -1,0 +1,60 @@
+#pragma once
+// The object where the head looks, segmented in the left foveal image by plane plus parallax: the
+// right image is warped onto the left through the table plane (each left pixel's ray meets the
+// table; that table point is looked up in the right image), so every pixel that shows the table
+// matches its warped counterpart and every pixel that shows something above the table does not
+// (its parallax relative to the plane grows with its height). This needs no texture on the object
+// and no colour difference from the table: it finds a plain banana, and a wooden block on a wooden
+// table, whose stereo points are too few for the feature filters.
+//
+// A pixel is taken for the table when its patch, brightness offset removed, matches the warped
+// right image's and has texture (a uniform patch matches itself anywhere and so says nothing).
+// Everything else in view is a candidate; an opening cuts thin bridges; the connected candidate
+// region at (or nearest to) the fixation pixel, its holes filled, is the object. A region that
+// covers too much of the image is not an object (an untextured table, or the plane is wrong).
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "engine/geometry/stereo.h"
+#include "engine/hypotheses/surfaces.h"
+
+namespace saccade {
+
+struct ParallaxOptions {
+  int downsample = 2;              ///< works on the images shrunk by this factor (1, 2 or 4)
+  int patch = 5;                   ///< pixels (working resolution): the side of the compared patches
+  double min_texture = 2.0;        ///< grey levels: mean absolute deviation of a patch with texture
+  double height_step = 0.005;      ///< metres between the swept planes parallel to the table
+  double max_height = 0.30;        ///< metres: the highest swept plane
+  double table_tolerance = 0.005;  ///< metres: planes this near the table count as the table
+  double min_height = 0.012;       ///< metres: the lowest plane that counts as above the table
+  double margin = 1.5;             ///< a plane above must explain a patch this many times better
+  double object_radius = 0.10;     ///< metres: the object lies within this of the fixation's vertical
+  double interior_reach = 60;      ///< pixels (full resolution): how far a plain inside reaches from parallax
+  double min_above = 0.03;         ///< of the region: at least this share surely off the table
+  int opening = 3;                 ///< pixels (working resolution): the opening's structuring element
+  double search_radius = 24;       ///< pixels (full resolution): how far from the fixation the object may start
+  int min_area = 400;              ///< pixels (full resolution): a smaller region is no object
+  double max_fraction = 0.45;      ///< of the image: a larger region is no object
+  void Check() const;
+};
+
+struct ParallaxSegment {
+  bool found = false;
+  std::string reason;             ///< when not found: why
+  cv::Mat mask;                   ///< CV_8U, the left image's size, 255 on the object
+  cv::Rect box;                   ///< of the mask
+  int area = 0;                   ///< pixels
+  double fraction_off_plane = 0;  ///< of the image's pixels in view of both cameras: not the table
+  cv::Mat off_plane;              ///< CV_8U, working resolution: 255 where the table does not explain the pair
+};
+
+/// The object at `fixation` (a world point: where the head looks) in a stereo pair whose geometry is `stereo`,
+/// standing on `table` (world frame). `left` and `right` are 8-bit BGR or grey images of the
+/// cameras' sizes. Throws std::invalid_argument for empty images or ones of another size or type.
+ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& stereo,
+                                  const PlaneModel& table, const Eigen::Vector3d& fixation,
+                                  const ParallaxOptions& options);
+
+}  // namespace saccade
