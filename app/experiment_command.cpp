@@ -169,6 +169,7 @@ void RunExperiment(const ExperimentArgs& a) {
          {"moves", l.moves},
          {"validated_moves", l.validated_moves},
          {"shown_by_a_move", l.shown},
+         {"messages", l.messages},
          {"features", {{"peripheral", l.features[0]}, {"foveal_rbmf", l.features[1]}, {"foveal_sff", l.features[2]}}},
          {"features_after_3",
           {{"peripheral", l.features_after_3[0]},

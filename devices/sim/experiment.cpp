@@ -182,6 +182,8 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
                   if (snap.moves <= 3 && (snap.step == LearningStep::kReady || snap.step == LearningStep::kDone))
                     after3 = snap.accumulated;
                   if (snap.message.find("not validated") != std::string::npos) last_failure = snap.message;
+                  if (snap.step == LearningStep::kReady || snap.step == LearningStep::kDone)
+                    learned.messages.push_back(snap.message);
                 });
       if (s) {
         learned.moves = s->moves;
@@ -192,7 +194,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
       learned.error = error;
       facing[options.objects[first + LibraryIndex(library, scene.scene.objects[i].mesh)]] =
           scene.scene.objects[i].yaw - bearing(scene.scene.objects[i]);
-      if (s && s->validated_moves > 0 && error.empty()) {
+      if (s && s->object && s->object->HasViews() && error.empty()) {
         t0 = Clock::now();
         SessionRecord record;
         record.kind = "simulated";
@@ -201,7 +203,7 @@ ExperimentResult RunExperiment(const Head& head, const Scene& base, const Experi
         store.AddObject(learned.object, SessionViewRecords(*s->object, store.AddSession(record)));
         result.stage_seconds["database"] += Seconds(t0);
       } else if (learned.error.empty()) {
-        learned.error = "no move was validated (the last: " + last_failure + ")";
+        learned.error = "no view was learned: no move was validated (the last: " + last_failure + ")";
       }
       char head_text[120];
       std::snprintf(head_text, sizeof head_text, "learn  set %zu/%zu  %-28s ", set + 1, sets, learned.object.c_str());

@@ -100,25 +100,60 @@ void AssignSiftOctaves(std::vector<cv::KeyPoint>& keypoints) {
   }
 }
 
-FeatureSet ExtractFeatures(const cv::Mat& image, const InterestPointOptions& options) {
+namespace {
+cv::Ptr<cv::SIFT>& Sift() {
+  static thread_local cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+  return sift;
+}
+
+// Grey (and colour) of an 8-bit grey or BGR image into `f`.
+void SetImages(const cv::Mat& image, FeatureSet& f) {
   if (image.empty()) throw std::invalid_argument("features: the image is empty");
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
     throw std::invalid_argument("features: expected an 8-bit grey or BGR image");
   }
-  FeatureSet f;
   if (image.channels() == 3) {
     f.color = image;
     cv::cvtColor(image, f.gray, cv::COLOR_BGR2GRAY);
   } else {
     f.gray = image;
   }
+}
+}  // namespace
+
+FeatureSet DescribeGrid(const cv::Mat& image, const cv::Mat& mask, int step, float size) {
+  FeatureSet f;
+  SetImages(image, f);
+  if (mask.size() != image.size() || mask.type() != CV_8U)
+    throw std::invalid_argument("features: the grid's mask must be 8-bit and of the image's size");
+  if (step < 1 || !(size > 1)) throw std::invalid_argument("features: the grid needs step >= 1 and size > 1");
+  const auto t0 = Clock::now();
+  cv::Mat inside;
+  const int r = static_cast<int>(std::ceil(0.5 * size));
+  cv::erode(mask, inside, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
+  for (int y = r; y < image.rows - r; y += step)
+    for (int x = r; x < image.cols - r; x += step)
+      if (inside.at<uint8_t>(y, x)) f.keypoints.emplace_back(cv::Point2f(x, y), size, -1.f, 0.f, 0, -1);
+  const auto t1 = Clock::now();
+  AssignSiftOctaves(f.keypoints);
+  if (!f.keypoints.empty())
+    Sift()->compute(f.gray, f.keypoints, f.descriptors);
+  else
+    f.descriptors = cv::Mat(0, 128, CV_32F);
+  f.detect_ms = Ms(t0, t1);
+  f.describe_ms = Ms(t1, Clock::now());
+  return f;
+}
+
+FeatureSet ExtractFeatures(const cv::Mat& image, const InterestPointOptions& options) {
+  FeatureSet f;
+  SetImages(image, f);
   const auto t0 = Clock::now();
   f.keypoints = DetectInterestPoints(f.gray, options);
   const auto t1 = Clock::now();
   AssignSiftOctaves(f.keypoints);
   if (!f.keypoints.empty()) {
-    static thread_local cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
-    sift->compute(f.gray, f.keypoints, f.descriptors);
+    Sift()->compute(f.gray, f.keypoints, f.descriptors);
   } else {
     f.descriptors = cv::Mat(0, 128, CV_32F);
   }

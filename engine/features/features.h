@@ -56,6 +56,12 @@ struct FeatureSet {
 /// Throws std::invalid_argument for an empty image or one of another type.
 FeatureSet ExtractFeatures(const cv::Mat& image, const InterestPointOptions& options);
 
+/// SIFT descriptors on a grid inside `mask` (CV_8U, the image's size, non-zero inside): the
+/// appearance of a plain surface, where interest points are too few. A point every `step`
+/// pixels whose `size`-pixel patch lies inside the mask (the mask eroded by half the patch).
+/// Throws std::invalid_argument for an empty image, a mask of another size, or step < 1.
+FeatureSet DescribeGrid(const cv::Mat& image, const cv::Mat& mask, int step, float size);
+
 /// Sets each keypoint's SIFT octave/layer from its size (see the comment above).
 void AssignSiftOctaves(std::vector<cv::KeyPoint>& keypoints);
 

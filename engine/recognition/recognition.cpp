@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "engine/util/hash.h"
@@ -150,42 +151,37 @@ std::vector<float> HueHistogram(const cv::Mat& bgr, const std::vector<cv::Point2
   return HueHistogram(bgr, EllipseOfPoints(points, options.ellipse_sigmas), options);
 }
 
-std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& e, const HueOptions& options) {
-  options.Check();
-  if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("hue histogram: image must be 8-bit BGR");
+namespace {
+// The saturation-weighted hue histogram of the pixels of `box` that `inside(x, y)` accepts.
+template <typename Inside>
+std::vector<float> HueInside(const cv::Mat& bgr, cv::Rect box, const HueOptions& options, Inside inside) {
   std::vector<double> h(options.bins, 0.0);
-  if (e.a > 0 && e.b > 0) {
-    const double r = std::max(e.a, e.b);
-    const int x0 = std::max(0, static_cast<int>(std::floor(e.center.x - r)));
-    const int x1 = std::min(bgr.cols - 1, static_cast<int>(std::ceil(e.center.x + r)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(e.center.y - r)));
-    const int y1 = std::min(bgr.rows - 1, static_cast<int>(std::ceil(e.center.y + r)));
-    const double bin_width = 360.0 / options.bins;
-    for (int y = y0; y <= y1; ++y) {
-      const auto* row = bgr.ptr<cv::Vec3b>(y);
-      for (int x = x0; x <= x1; ++x) {
-        if (!e.Contains(x, y)) continue;
-        const int b = row[x][0], g = row[x][1], rr = row[x][2];
-        const int mx = std::max({rr, g, b}), mn = std::min({rr, g, b});
-        const double chroma = (mx - mn) / 255.0;
-        if (chroma <= options.min_saturation) continue;
-        double hue;  // degrees
-        const double c = mx - mn;
-        if (mx == rr)
-          hue = 60.0 * std::fmod((g - b) / c + 6.0, 6.0);
-        else if (mx == g)
-          hue = 60.0 * ((b - rr) / c + 2.0);
-        else
-          hue = 60.0 * ((rr - g) / c + 4.0);
-        // Linear share between the two nearest bin centres (circular).
-        const double pos = hue / bin_width - 0.5;
-        const double lo = std::floor(pos);
-        const double frac = pos - lo;
-        const int i0 = (static_cast<int>(lo) + options.bins) % options.bins;
-        const int i1 = (i0 + 1) % options.bins;
-        h[i0] += chroma * (1 - frac);
-        h[i1] += chroma * frac;
-      }
+  box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const double bin_width = 360.0 / options.bins;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const auto* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (!inside(x, y)) continue;
+      const int b = row[x][0], g = row[x][1], rr = row[x][2];
+      const int mx = std::max({rr, g, b}), mn = std::min({rr, g, b});
+      const double chroma = (mx - mn) / 255.0;
+      if (chroma <= options.min_saturation) continue;
+      double hue;  // degrees
+      const double c = mx - mn;
+      if (mx == rr)
+        hue = 60.0 * std::fmod((g - b) / c + 6.0, 6.0);
+      else if (mx == g)
+        hue = 60.0 * ((b - rr) / c + 2.0);
+      else
+        hue = 60.0 * ((rr - g) / c + 4.0);
+      // Linear share between the two nearest bin centres (circular).
+      const double pos = hue / bin_width - 0.5;
+      const double lo = std::floor(pos);
+      const double frac = pos - lo;
+      const int i0 = (static_cast<int>(lo) + options.bins) % options.bins;
+      const int i1 = (i0 + 1) % options.bins;
+      h[i0] += chroma * (1 - frac);
+      h[i1] += chroma * frac;
     }
   }
   const double total = std::accumulate(h.begin(), h.end(), 0.0);
@@ -193,6 +189,26 @@ std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& e, con
   if (total > 0)
     for (int i = 0; i < options.bins; ++i) out[i] = static_cast<float>(h[i] / total);
   return out;
+}
+}  // namespace
+
+std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& e, const HueOptions& options) {
+  options.Check();
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("hue histogram: image must be 8-bit BGR");
+  if (!(e.a > 0 && e.b > 0)) return std::vector<float>(options.bins, 0.0f);
+  const double r = std::max(e.a, e.b);
+  const int x0 = static_cast<int>(std::floor(e.center.x - r)), x1 = static_cast<int>(std::ceil(e.center.x + r));
+  const int y0 = static_cast<int>(std::floor(e.center.y - r)), y1 = static_cast<int>(std::ceil(e.center.y + r));
+  return HueInside(bgr, cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1), options,
+                   [&](int x, int y) { return e.Contains(x, y); });
+}
+
+std::vector<float> HueHistogram(const cv::Mat& bgr, const cv::Mat& mask, const HueOptions& options) {
+  options.Check();
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("hue histogram: image must be 8-bit BGR");
+  if (mask.size() != bgr.size() || mask.type() != CV_8U)
+    throw std::invalid_argument("hue histogram: the mask must be 8-bit and of the image's size");
+  return HueInside(bgr, cv::boundingRect(mask), options, [&](int x, int y) { return mask.at<uint8_t>(y, x) != 0; });
 }
 
 double ChiSquare(const std::vector<float>& a, const std::vector<float>& b) {

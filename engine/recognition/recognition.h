@@ -81,6 +81,8 @@ FeatureEllipse EllipseOfPoints(const std::vector<cv::Point2f>& points, double si
 /// (L1-normalised; all zero when nothing in it has colour).
 std::vector<float> HueHistogram(const cv::Mat& bgr, const std::vector<cv::Point2f>& points, const HueOptions& options);
 std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& ellipse, const HueOptions& options);
+/// The same inside `mask` (CV_8U, the image's size, non-zero inside: a segmented object).
+std::vector<float> HueHistogram(const cv::Mat& bgr, const cv::Mat& mask, const HueOptions& options);
 
 /// The appearance of an object in one view, or accumulated over views.
 struct Appearance {

@@ -25,6 +25,17 @@ LearnedView AccumulatedView(const LearnedObject& object, Representation r) {
     const auto it = colour.find(static_cast<int>(id));
     out.colour.push_back(it == colour.end() ? cv::Vec3b() : it->second);
   }
+  // A plain object's segment views have no confirmed features: their grids are its appearance.
+  for (const auto& v : views) {
+    if (!v.segment) continue;
+    out.descriptors.push_back(v.descriptors);
+    for (size_t i = 0; i < v.image.size(); ++i) {
+      out.feature_ids.push_back(-1);
+      out.image.push_back(v.image[i]);
+      out.in_object.push_back(v.in_object[i]);
+      out.colour.push_back(v.colour[i]);
+    }
+  }
   // The mean of the views' (normalised) hue histograms.
   for (const auto& v : views) {
     if (v.hue.empty()) continue;

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "engine/geometry/stereo.h"
+#include "engine/features/features.h"
 #include "engine/hypotheses/change.h"
 #include "engine/recognition/image_views.h"
 
@@ -222,6 +223,11 @@ void LearningOptions::Check() const {
   if (min_moved_points < 1) throw std::invalid_argument("learning: min_moved_points must be >= 1");
   if (!(max_posture_change >= 0)) throw std::invalid_argument("learning: max_posture_change must be >= 0");
   if (!(lost_change_margin >= 0)) throw std::invalid_argument("learning: lost_change_margin must be >= 0");
+  segment.Check();
+  if (segment_grid < 1 || !(segment_patch > 1) || segment_max_points < 1)
+    throw std::invalid_argument("learning: need segment_grid >= 1, segment_patch > 1 and segment_max_points >= 1");
+  if (!(segment_max_hue_distance >= 0 && segment_max_hue_distance <= 1))
+    throw std::invalid_argument("learning: segment_max_hue_distance in [0, 1]");
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -566,6 +572,62 @@ std::vector<int> LearningSession::FixationPoints(const FeatureCloud& cloud, cons
                           options_.recognition_fixation_radius, options_.recognition_fixation_height);
 }
 
+std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
+                                                       const Isometry3d& object_from_world,
+                                                       LearningSnapshot& s) const {
+  if (!options_.segment_plain) return std::nullopt;
+  if (!table_) {
+    s.segment_reason = "no table seen: the plain object is not segmented";
+    return std::nullopt;
+  }
+  const cv::Mat& left = frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
+  const cv::Mat& right = frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  if (left.empty() || right.empty() || left.type() != CV_8UC3 || right.type() != CV_8UC3) {
+    s.segment_reason = "the foveal images are not colour images";
+    return std::nullopt;
+  }
+  const auto t0 = Clock::now();
+  const StereoGeometry g = HeadStereo(head_, frames.joints, true);
+  const ParallaxSegment segment = SegmentAbovePlane(left, right, g, *table_, at, options_.segment);
+  std::optional<LearnedView> out;
+  if (!segment.found) {
+    s.segment_reason = segment.reason;
+  } else {
+    s.segment = segment.mask;
+    s.segment_reason.clear();
+    // A large segment gets a sparser grid: at most about `segment_max_points` points.
+    const int step = std::max(options_.segment_grid, static_cast<int>(std::ceil(std::sqrt(
+                                                         static_cast<double>(segment.area) / options_.segment_max_points))));
+    const FeatureSet grid = DescribeGrid(left, segment.mask, step, options_.segment_patch);
+    LearnedView v;
+    v.step = moves_;
+    v.segment = true;
+    v.descriptors = grid.descriptors;
+    // Where a grid point is in the object's frame: on the upright plane through the fixation
+    // that faces the camera (the segment has no depth of its own).
+    const Eigen::Vector3d up = table_->normal, origin = g.world_from_left.translation();
+    Eigen::Vector3d facing = origin - at;
+    facing -= up.dot(facing) * up;
+    if (facing.norm() < 1e-9) facing = g.world_from_left.linear() * Eigen::Vector3d(0, 0, -1);
+    facing.normalize();
+    for (const cv::KeyPoint& k : grid.keypoints) {
+      const Eigen::Vector3d ray = g.world_from_left.linear() * g.left.PixelToRay({k.pt.x, k.pt.y});
+      const double along = facing.dot(ray);
+      const double t = std::abs(along) > 1e-9 ? facing.dot(at - origin) / along : -1;
+      const Eigen::Vector3d x = t > 0 ? Eigen::Vector3d(origin + t * ray) : at;
+      v.feature_ids.push_back(-1);
+      v.image.push_back(k.pt);
+      v.in_object.push_back((object_from_world * x).cast<float>());
+      v.colour.push_back(ColourAt(left, k.pt));
+    }
+    v.hue = HueHistogram(left, segment.mask, options_.hue);
+    if (v.image.size() >= 3) v.thumbnail = Thumbnail(left, v.image, options_.hue.ellipse_sigmas);
+    out = std::move(v);
+  }
+  s.timings.push_back({"foveal segment", Ms(t0), false});
+  return out;
+}
+
 void LearningSession::StepLook(LearningSnapshot& s) {
   const Hypothesis* chosen = nullptr;
   for (const auto& h : hypotheses_) chosen = h.id == chosen_ ? &h : chosen;
@@ -588,15 +650,23 @@ void LearningSession::StepLook(LearningSnapshot& s) {
                                       options_.transfer_radius);
   s.timings.push_back({"hypothesis transfer", Ms(t0), false});
   world_from_fovea_before_ = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  std::optional<LearnedView> plain;  // the plain object's segment, when its points are few
   {
     // The initial hypothesis in the foveal view, the one recognised.
     std::vector<int> near = NearPoints(foveal_before_, peripheral_before_, peripheral_hypothesis_,
                                        Isometry3d::Identity(), options_.recognition_radius);
+    segment_hue_.clear();
     if (static_cast<int>(near.size()) < options_.min_tracked_features) {
       // Too few points near the peripheral hypothesis (a plain or small object, or one found by
-      // what changed): the points around where the head looks, where the object is, that are not
-      // on the table; the whole view (other objects too) only when that is too few as well.
+      // what changed): the object segmented where the head looks; else the points around where
+      // the head looks, where the object is, that are not on the table; the whole view (other
+      // objects too) only when that is too few as well.
       near = FixationPoints(foveal_before_, target_);
+      if (static_cast<int>(near.size()) < options_.min_tracked_features) {
+        plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
+        if (plain) segment_hue_ = plain->hue;
+        if (plain && plain->descriptors.rows < options_.recognition_min_points) plain.reset();
+      }
       if (static_cast<int>(near.size()) < options_.recognition_min_points) near = foveal_hypothesis_;
     }
     s.recognised = std::move(near);
@@ -605,8 +675,10 @@ void LearningSession::StepLook(LearningSnapshot& s) {
     const auto t1 = Clock::now();
     const Recogniser& rec = *options_.recogniser;
     const std::vector<int>& near = s.recognised;
-    const Appearance foveal = DescribePoints(
-        rec, foveal_before_, near, frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
+    const Appearance foveal =
+        plain ? Describe(rec.vocabulary, plain->descriptors, plain->hue)
+              : DescribePoints(rec, foveal_before_, near,
+                               frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
     const Appearance peripheral =
         DescribePoints(rec, peripheral_before_, peripheral_hypothesis_,
                        frames_.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))], options_.hue);
@@ -695,10 +767,17 @@ void LearningSession::StepMove(LearningSnapshot& s) {
       // The object was not followed: what the head still looks at, where it stood, is recognised
       // as the initial hypothesis was.
       const std::vector<int> near = FixationPoints(foveal_same, target_);
-      if (static_cast<int>(near.size()) >= options_.recognition_min_points) {
+      std::optional<LearnedView> plain;
+      if (static_cast<int>(near.size()) < options_.min_tracked_features) {
+        plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
+        if (plain && plain->descriptors.rows < options_.recognition_min_points) plain.reset();
+      }
+      if (plain || static_cast<int>(near.size()) >= options_.recognition_min_points) {
         const Recogniser& rec = *options_.recogniser;
-        const Appearance a = DescribePoints(
-            rec, foveal_same, near, frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
+        const Appearance a =
+            plain ? Describe(rec.vocabulary, plain->descriptors, plain->hue)
+                  : DescribePoints(rec, foveal_same, near,
+                                   frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))], options_.hue);
         for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
           s.recognition[static_cast<size_t>(r)] = rec.Recognise(RepresentationName(r), a);
           s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
@@ -825,6 +904,17 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     return *carried;
   };
   const cv::Mat& foveal_image = frames_.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
+  // A plain object (few features in the view): its segment where the head looks, made once.
+  std::optional<std::optional<LearnedView>> plain;
+  auto Plain = [&]() -> const std::optional<LearnedView>& {
+    if (!plain) {
+      plain = SegmentView(frames_, target, object_from_world_after, s);
+      if (*plain && (*plain)->descriptors.rows < options_.recognition_min_points) plain->reset();
+    }
+    return *plain;
+  };
+  double hue_change = -1;  // the segment's hue histogram against the one before the move
+  bool segment_learned = false;
   for (const auto& [report, r] : {std::pair{&rbmf, Representation::kFovealRbmf}, {&sff, Representation::kFovealSff}}) {
     if (!*report) continue;
     AccumulatedObject& rep = object_.representations[static_cast<size_t>(r)];
@@ -835,18 +925,37 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
       rep.Reindex(Carried());
     }
     LearnedView view = MakeLearnedView(rep, foveal_after, foveal_image, object_from_world_after, moves_, options_.hue);
+    // A plain object (too few of its features in the view, the move not validated): its segment
+    // is the view, learned when it shows the object seen before the move (its hue).
+    const bool few = view.descriptors.rows < options_.min_tracked_features;
+    if (few && !(*report)->validated && Plain()) {
+      const LearnedView& seg = *Plain();
+      if (!segment_hue_.empty() && segment_hue_.size() == seg.hue.size()) hue_change = ChiSquare(segment_hue_, seg.hue);
+      if (hue_change >= 0 && hue_change <= options_.segment_max_hue_distance) {
+        object_.views[static_cast<size_t>(r)].push_back(seg);
+        segment_learned = true;
+      }
+    }
     if (options_.recogniser) {
       const Recogniser& rec = *options_.recogniser;
       if (view.descriptors.rows >= options_.recognition_min_points) {
         s.recognition[static_cast<size_t>(r)] =
             rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
-      } else if (const std::vector<int> near = FixationPoints(foveal_after, target);
-                 options_.recognise_unconfirmed && static_cast<int>(near.size()) >= options_.recognition_min_points) {
+      } else if (options_.recognise_unconfirmed) {
         // Nothing of the object is confirmed yet (its moves were not validated): what the head
-        // looks at, where the object went, is recognised as the initial hypothesis was.
-        s.recognition[static_cast<size_t>(r)] =
-            rec.Recognise(RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
-        s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+        // looks at, where the object went, is recognised as the initial hypothesis was: its
+        // points there, or the plain object's segment when they are few.
+        const std::vector<int> near = FixationPoints(foveal_after, target);
+        const bool points = static_cast<int>(near.size()) >= options_.min_tracked_features;
+        if (!points && Plain()) {
+          s.recognition[static_cast<size_t>(r)] =
+              rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, Plain()->descriptors, Plain()->hue));
+          s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+        } else if (static_cast<int>(near.size()) >= options_.recognition_min_points) {
+          s.recognition[static_cast<size_t>(r)] = rec.Recognise(
+              RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
+          s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+        }
       }
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
@@ -864,6 +973,8 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   }
   s.timings.push_back({"foveal accumulation", Ms(t0), false});
   const bool validated = (!rbmf || rbmf->validated) && (!sff || sff->validated);
+  // The next move's segment is compared with this one (none: the object is not plain here).
+  segment_hue_ = plain && *plain ? (*plain)->hue : std::vector<float>{};
 
   // The foveal result is in. The peripheral representation is updated after it: the peripheral
   // RBMF of the move (in the posture of the move), and the object's features carried into the
@@ -936,6 +1047,17 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   if (rbmf) what += "; RBMF " + std::to_string(rbmf->confirmed.size()) + " confirmed";
   if (sff) what += "; SFF " + std::to_string(sff->confirmed.size()) + " confirmed";
   what += "; peripheral " + std::to_string(peripheral.confirmed.size());
+  if (plain) {
+    char text[160];
+    if (!*plain)
+      std::snprintf(text, sizeof text, "; no segment (%s)", s.segment_reason.c_str());
+    else if (hue_change < 0)
+      std::snprintf(text, sizeof text, "; segment %s", segment_learned ? "learned" : "not learned (none before)");
+    else
+      std::snprintf(text, sizeof text, "; segment %s (hue %.2f from before)",
+                    segment_learned ? "learned" : "not learned", hue_change);
+    what += text;
+  }
   s.message = what + (step_ == LearningStep::kDone ? "; done" : std::string(". ") + kPrompt);
 }
 

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "engine/hypotheses/change.h"
+#include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/recognition/recognition.h"
 #include "engine/session/look.h"
@@ -122,6 +123,20 @@ struct LearningOptions {
   double recognition_fixation_radius = 0.08;
   double recognition_fixation_height = 0.35;
   int recognition_min_points = 3;
+  /// A plain object (fewer than `min_tracked_features` of its features in a foveal view): its view
+  /// is the object segmented where the head looks by plane plus parallax against the table
+  /// (engine/hypotheses/parallax.h): SIFT on a grid inside the segment (every `segment_grid`
+  /// pixels, `segment_patch` wide) and the segment's hue histogram. Such a view is learned after a
+  /// move whose motion was found but not validated when the segment's hue histogram is within
+  /// `segment_max_hue_distance` (chi-square) of the one before the move (the same object); it is
+  /// what is recognised when fewer than `min_tracked_features` points stand where the head looks
+  /// (and fewer than `recognition_min_points` are confirmed). False: the features alone.
+  bool segment_plain = true;
+  ParallaxOptions segment;
+  int segment_grid = 10;
+  float segment_patch = 16.0f;
+  int segment_max_points = 150;  ///< a larger segment's grid is sparser (the vocabulary is shared)
+  double segment_max_hue_distance = 0.35;
   /// Recognises the initial hypothesis and the object after every move (an answer per
   /// representation in the snapshot); none: no recognition.
   std::shared_ptr<const Recogniser> recogniser;
@@ -156,6 +171,9 @@ struct LearnedView {
   std::vector<cv::Vec3b> colour;           ///< BGR
   std::vector<float> hue;                  ///< hue histogram inside the features' ellipse
   cv::Mat thumbnail;                       ///< BGR
+  /// A plain object's view: the grid of a segment (LearningOptions::segment_plain), not confirmed
+  /// features (feature_ids are -1; in_object lies on the upright plane through the fixation).
+  bool segment = false;
 };
 
 /// The result of a whole session, for each representation.
@@ -166,6 +184,12 @@ struct LearnedObject {
   std::vector<bool> validated;
   Isometry3d world_from_object = Isometry3d::Identity();  ///< the object's pose now
   const AccumulatedObject& Get(Representation r) const { return representations[static_cast<size_t>(r)]; }
+  /// Whether any representation has a view (a validated move, or a plain object's segment).
+  bool HasViews() const {
+    for (const auto& v : views)
+      if (!v.empty()) return true;
+    return false;
+  }
 };
 
 /// Everything a front end shows after a step. Immutable once published.
@@ -196,6 +220,10 @@ struct LearningSnapshot {
   /// After the saccade (kReady, no move yet): the foveal points (indices into `foveal`) whose
   /// appearance is the initial hypothesis that is recognised.
   std::vector<int> recognised;
+  /// The plain object's segment in the left foveal image when the step made one (its mask), and
+  /// why not when it found none.
+  cv::Mat segment;
+  std::string segment_reason;
   std::vector<StageTime> timings;  ///< of the last step
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };
@@ -256,6 +284,10 @@ class LearningSession {
   /// A saccade to `target` and the grab after it, timed (the gaze solution and the wall time).
   LookReport Look(const Eigen::Vector3d& target, LearningSnapshot& s);
   ValidationOptions PeripheralValidation() const;
+  /// The plain object's view where the head looks at `at` in `frames` (segment_plain), timed;
+  /// nothing when there is no table or no segment (the reason in the snapshot).
+  std::optional<LearnedView> SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
+                                         const Isometry3d& object_from_world, LearningSnapshot& s) const;
 
   const Head& head_;
   HeadActuator& actuator_;
@@ -286,6 +318,7 @@ class LearningSession {
   std::optional<ValidationReport> peripheral_report_, tracking_report_;
   std::string motion_source_;
   std::optional<PlaneModel> table_;  // the table seen in the last peripheral perception (world)
+  std::vector<float> segment_hue_;   // the plain object's segment before the move (empty: none)
 
   mutable std::mutex mutex_;
   std::shared_ptr<const LearningSnapshot> snapshot_;
