@@ -171,8 +171,22 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
   out.fraction_off_plane = in_view > 0 ? static_cast<double>(cv::countNonZero(above)) / in_view : 0;
   out.off_plane = above;
   cv::Mat labels;
-  const int n = cv::connectedComponents(candidate, labels, 8, CV_32S);
-  // The region at the fixation, else the nearest within the search radius.
+  cv::Mat stats, centroids;
+  const int n = cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S);
+  // Per region: its pixels surely off the table.
+  std::vector<int> surely(static_cast<size_t>(n), 0);
+  for (int v = 0; v < work.height; ++v) {
+    const int* lab = labels.ptr<int>(v);
+    const uint8_t* ab = above.ptr<uint8_t>(v);
+    for (int u = 0; u < work.width; ++u)
+      if (lab[u] > 0 && ab[u]) ++surely[static_cast<size_t>(lab[u])];
+  }
+  auto object_like = [&](int label) {
+    const int area = stats.at<int>(label, cv::CC_STAT_AREA);
+    return area * f * f >= options.min_area && surely[static_cast<size_t>(label)] >= options.min_above * area;
+  };
+  // The region at the fixation, else the nearest within the search radius that has parallax and
+  // the size of an object (a speck of table texture nearer is passed over).
   const auto fixation_px = stereo.left.Project(stereo.world_from_left.inverse() * fixation);
   if (!fixation_px) {
     out.reason = "the fixation point is behind the left camera";
@@ -181,8 +195,8 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
   const cv::Point2f at(static_cast<float>((fixation_px->x() - half) / f),
                        static_cast<float>((fixation_px->y() - half) / f));
   const double radius = options.search_radius / f;
-  int best = 0;
-  double best_d2 = radius * radius;
+  int best = 0, any = 0;
+  double best_d2 = radius * radius, any_d2 = radius * radius;
   const int r = static_cast<int>(std::ceil(radius));
   for (int v = std::max(0, static_cast<int>(at.y) - r); v <= std::min(work.height - 1, static_cast<int>(at.y) + r);
        ++v) {
@@ -191,24 +205,30 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
          ++u) {
       if (lab[u] == 0) continue;
       const double d2 = (u - at.x) * (u - at.x) + (v - at.y) * (v - at.y);
-      if (d2 <= best_d2) {
+      if (d2 <= any_d2) {
+        any_d2 = d2;
+        any = lab[u];
+      }
+      if (d2 <= best_d2 && object_like(lab[u])) {
         best_d2 = d2;
         best = lab[u];
       }
     }
   }
-  (void)n;
   if (best == 0) {
-    out.reason = "nothing above the table near where the head looks";
+    if (any == 0) {
+      out.reason = "nothing above the table near where the head looks";
+    } else {
+      const int area = stats.at<int>(any, cv::CC_STAT_AREA);
+      out.reason =
+          "no region near where the head looks has parallax against the table and an object's size "
+          "(the nearest: " +
+          std::to_string(area * f * f) + " px, " + std::to_string(surely[static_cast<size_t>(any)] * f * f) +
+          " of them surely off the table)";
+    }
     return out;
   }
   cv::Mat region = labels == best;
-  const int surely = cv::countNonZero(region & above);
-  if (surely < options.min_above * cv::countNonZero(region)) {
-    out.reason = "the region where the head looks has no parallax against the table (" + std::to_string(surely) +
-                 " of " + std::to_string(cv::countNonZero(region)) + " px: a plain part of the table?)";
-    return out;
-  }
   // Unknown pixels far from any that is surely off the table are not the object (a plain wall
   // behind it, a table strip that the object hides from the right camera).
   {

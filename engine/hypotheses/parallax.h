@@ -34,9 +34,9 @@ struct ParallaxOptions {
   double interior_reach = 60;      ///< pixels (full resolution): how far a plain inside reaches from parallax
   double min_above = 0.03;         ///< of the region: at least this share surely off the table
   int opening = 3;                 ///< pixels (working resolution): the opening's structuring element
-  double search_radius = 24;       ///< pixels (full resolution): how far from the fixation the object may start
+  double search_radius = 80;       ///< pixels (full resolution): how far from the fixation the object may start
   int min_area = 400;              ///< pixels (full resolution): a smaller region is no object
-  double max_fraction = 0.45;      ///< of the image: a larger region is no object
+  double max_fraction = 0.7;       ///< of the image: a larger region is no object
   void Check() const;
 };
 

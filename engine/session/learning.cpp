@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "engine/geometry/stereo.h"
 #include "engine/features/features.h"
+#include "engine/geometry/stereo.h"
 #include "engine/hypotheses/change.h"
 #include "engine/recognition/image_views.h"
 
@@ -573,8 +573,8 @@ std::vector<int> LearningSession::FixationPoints(const FeatureCloud& cloud, cons
 }
 
 std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
-                                                       const Isometry3d& object_from_world,
-                                                       LearningSnapshot& s) const {
+                                                        const Isometry3d& object_from_world,
+                                                        LearningSnapshot& s) const {
   if (!options_.segment_plain) return std::nullopt;
   if (!table_) {
     s.segment_reason = "no table seen: the plain object is not segmented";
@@ -596,8 +596,9 @@ std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& fram
     s.segment = segment.mask;
     s.segment_reason.clear();
     // A large segment gets a sparser grid: at most about `segment_max_points` points.
-    const int step = std::max(options_.segment_grid, static_cast<int>(std::ceil(std::sqrt(
-                                                         static_cast<double>(segment.area) / options_.segment_max_points))));
+    const int step = std::max(
+        options_.segment_grid,
+        static_cast<int>(std::ceil(std::sqrt(static_cast<double>(segment.area) / options_.segment_max_points))));
     const FeatureSet grid = DescribeGrid(left, segment.mask, step, options_.segment_patch);
     LearnedView v;
     v.step = moves_;
@@ -662,11 +663,11 @@ void LearningSession::StepLook(LearningSnapshot& s) {
       // the head looks, where the object is, that are not on the table; the whole view (other
       // objects too) only when that is too few as well.
       near = FixationPoints(foveal_before_, target_);
-      if (static_cast<int>(near.size()) < options_.min_tracked_features) {
-        plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
-        if (plain) segment_hue_ = plain->hue;
-        if (plain && plain->descriptors.rows < options_.recognition_min_points) plain.reset();
-      }
+      plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
+      if (plain) segment_hue_ = plain->hue;  // what the moves' segments are compared with
+      if (plain && (plain->descriptors.rows < options_.recognition_min_points ||
+                    static_cast<int>(near.size()) >= options_.min_tracked_features))
+        plain.reset();
       if (static_cast<int>(near.size()) < options_.recognition_min_points) near = foveal_hypothesis_;
     }
     s.recognised = std::move(near);
@@ -952,8 +953,8 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
               rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, Plain()->descriptors, Plain()->hue));
           s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
         } else if (static_cast<int>(near.size()) >= options_.recognition_min_points) {
-          s.recognition[static_cast<size_t>(r)] = rec.Recognise(
-              RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
+          s.recognition[static_cast<size_t>(r)] =
+              rec.Recognise(RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
           s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
         }
       }
@@ -973,8 +974,8 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   }
   s.timings.push_back({"foveal accumulation", Ms(t0), false});
   const bool validated = (!rbmf || rbmf->validated) && (!sff || sff->validated);
-  // The next move's segment is compared with this one (none: the object is not plain here).
-  segment_hue_ = plain && *plain ? (*plain)->hue : std::vector<float>{};
+  // The next move's segment is compared with this one (or the last one found before it).
+  if (plain && *plain) segment_hue_ = (*plain)->hue;
 
   // The foveal result is in. The peripheral representation is updated after it: the peripheral
   // RBMF of the move (in the posture of the move), and the object's features carried into the

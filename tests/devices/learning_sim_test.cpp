@@ -484,5 +484,56 @@ TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {
   std::filesystem::remove_all(dir);
 }
 
+// Plain objects (a banana, a pear, a sponge, a wood block on the wooden table) give the feature
+// filters too few points; the teacher shows each with a move, and the session learns its views
+// from the object segmented where the head looks. Scored against the id pass: the views' grid
+// points lie on the object.
+TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const std::vector<std::string> names = {"011_banana", "016_pear", "026_sponge", "036_wood_block"};
+  std::vector<std::string> refs;
+  for (const auto& n : names) refs.push_back("data:ycb/" + n);
+  const MeshLibrary library(refs);
+  RandomSceneOptions placement;
+  placement.objects = static_cast<int>(refs.size());
+  const LoadedScene base_scene = RandomScene(setup.base, library, 5, placement);
+  int learned = 0, on = 0, points = 0;
+  for (size_t i = 0; i < base_scene.scene.objects.size(); ++i) {
+    LoadedScene scene = base_scene;
+    SceneRenderer renderer(scene, setup.head);
+    SimHead actuator(setup.head.model, setup.base.joints);
+    SimCameras cameras(renderer, actuator);
+    SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, 30 + i);
+    LearningOptions options;
+    options.pushes = 4;
+    LearningSession session(setup.head, actuator, cameras, teacher, options);
+    auto s = session.Step();
+    ASSERT_EQ(s->step, LearningStep::kHypotheses) << s->error;
+    if (!session.FindByMotion()) continue;
+    size_t views = 0;
+    bool any = false;
+    const auto id = static_cast<uint16_t>(i + 2);
+    while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
+      s = session.Step();
+      const auto& v = s->object->views[static_cast<size_t>(Representation::kFovealSff)];
+      if (v.size() > views && v.back().segment) {
+        any = true;
+        const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
+        for (const cv::Point2f& p : v.back().image) on += test::IdAt(ids, p) == id;
+        points += static_cast<int>(v.back().image.size());
+      }
+      views = v.size();
+    }
+    EXPECT_NE(s->step, LearningStep::kFailed) << s->error;
+    learned += any;
+  }
+  std::printf("learned %d, %d of %d grid points on the object\n", learned, on, points);
+  EXPECT_GE(learned, 3) << "plain objects learned from segments, of 4";
+  ASSERT_GT(points, 0);
+  EXPECT_GE(static_cast<double>(on) / points, 0.85) << on << " of " << points << " grid points on the object";
+}
+
 }  // namespace
 }  // namespace saccade::sim
