@@ -54,7 +54,7 @@ struct ExperimentTrial {
 struct ExperimentLearned {
   std::string object;
   int moves = 0, validated_moves = 0;
-  std::vector<std::string> messages;  ///< per move: what the session said after it
+  std::vector<std::string> messages;                        ///< per move: what the session said after it
   std::array<int, kNumRepresentations> features{};          ///< after the last move
   std::array<int, kNumRepresentations> features_after_3{};  ///< after move 3 (or the last before it)
   std::string error;                                        ///< why it was not learned (empty: learned)
