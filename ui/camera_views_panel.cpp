@@ -6,6 +6,9 @@
 #include "ui/overlay.h"
 
 namespace saccade::ui {
+namespace {
+constexpr ImU32 kSegmentColour = IM_COL32(40, 220, 255, 255);
+}  // namespace
 
 void CameraViewsPanel::Draw(PanelContext& c) {
   const LearningSnapshot* snap = c.state.snapshot.get();
@@ -74,6 +77,12 @@ void CameraViewsPanel::Draw(PanelContext& c) {
         }
       }
       if (snap && cam == CameraId::kFovealLeft) {
+        if (snap->segment_outline.size() >= 3) {
+          // The plain object's segment (plane plus parallax against the table).
+          std::vector<ImVec2> outline;
+          for (const cv::Point2f& p : snap->segment_outline) outline.push_back(at.ToScreen(p));
+          draw->AddPolyline(outline.data(), static_cast<int>(outline.size()), kSegmentColour, ImDrawFlags_Closed, 2.0f);
+        }
         DrawFeatures(draw, at, snap->foveal);
         for (int i : snap->recognised)
           if (i >= 0 && static_cast<size_t>(i) < snap->foveal.left_px.size())
@@ -103,6 +112,7 @@ void CameraViewsPanel::Draw(PanelContext& c) {
   dot(StateColour(FeatureState::kHypothesis), "hypothesis");
   dot(StateColour(FeatureState::kOther), "other");
   dot(IM_COL32(255, 0, 255, 255), "recognised");
+  dot(kSegmentColour, "segment (plain object)");
   ImGui::NewLine();
   ImGui::End();
 }

@@ -154,6 +154,30 @@ void EditAll(LearningOptions& o) {
     FIELD(o, recognition_fixation_height);
     FIELD(o, recognition_min_points);
     FIELD(o, recognise_unconfirmed);
+    FIELD(o, segment_plain);
+    FIELD(o, segment_grid);
+    FIELD(o, segment_patch);
+    FIELD(o, segment_max_points);
+    FIELD(o, segment_max_hue_distance);
+    ImGui::TreePop();
+  }
+  if (ImGui::TreeNode("plain objects' segment (ParallaxOptions)")) {
+    ParallaxOptions& p = o.segment;
+    FIELD(p, downsample);
+    FIELD(p, patch);
+    FIELD(p, min_texture);
+    FIELD(p, height_step);
+    FIELD(p, max_height);
+    FIELD(p, table_tolerance);
+    FIELD(p, min_height);
+    FIELD(p, margin);
+    FIELD(p, opening);
+    FIELD(p, search_radius);
+    FIELD(p, object_radius);
+    FIELD(p, interior_reach);
+    FIELD(p, min_above);
+    FIELD(p, min_area);
+    FIELD(p, max_fraction);
     ImGui::TreePop();
   }
 }
@@ -173,6 +197,7 @@ void ParametersPanel::Draw(PanelContext& c) {
   ImGui::SameLine();
   ImGui::Checkbox("foveal SFF", &o.foveal_sff);
   ImGui::Checkbox("follow an untracked move by the change", &o.find_lost_by_change);
+  ImGui::Checkbox("segment plain objects", &o.segment_plain);
   ImGui::InputInt("min tracked features", &o.min_tracked_features);
   ImGui::NextColumn();
   ImGui::TextDisabled("validation");

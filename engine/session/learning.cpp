@@ -6,6 +6,7 @@
 #include <future>
 #include <limits>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -595,6 +596,20 @@ std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& fram
   } else {
     s.segment = segment.mask;
     s.segment_reason.clear();
+    {
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(segment.mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+      const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+        return cv::contourArea(a) < cv::contourArea(b);
+      });
+      s.segment_outline.clear();
+      if (largest != contours.end()) {
+        std::vector<cv::Point> simple;
+        cv::approxPolyDP(*largest, simple, 1.5, true);
+        for (const cv::Point& p : simple)
+          s.segment_outline.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+      }
+    }
     // A large segment gets a sparser grid: at most about `segment_max_points` points.
     const int step = std::max(
         options_.segment_grid,

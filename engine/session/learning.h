@@ -223,6 +223,7 @@ struct LearningSnapshot {
   /// The plain object's segment in the left foveal image when the step made one (its mask), and
   /// why not when it found none.
   cv::Mat segment;
+  std::vector<cv::Point2f> segment_outline;  ///< its outer contour (left foveal pixels)
   std::string segment_reason;
   std::vector<StageTime> timings;  ///< of the last step
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
