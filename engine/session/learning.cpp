@@ -594,7 +594,6 @@ std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& fram
   if (!segment.found) {
     s.segment_reason = segment.reason;
   } else {
-    s.segment = segment.mask;
     s.segment_reason.clear();
     {
       std::vector<std::vector<cv::Point>> contours;

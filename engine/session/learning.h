@@ -220,10 +220,9 @@ struct LearningSnapshot {
   /// After the saccade (kReady, no move yet): the foveal points (indices into `foveal`) whose
   /// appearance is the initial hypothesis that is recognised.
   std::vector<int> recognised;
-  /// The plain object's segment in the left foveal image when the step made one (its mask), and
-  /// why not when it found none.
-  cv::Mat segment;
-  std::vector<cv::Point2f> segment_outline;  ///< its outer contour (left foveal pixels)
+  /// The outer contour (left foveal pixels) of the plain object's segment when the step made one,
+  /// and why not when it found none.
+  std::vector<cv::Point2f> segment_outline;
   std::string segment_reason;
   std::vector<StageTime> timings;  ///< of the last step
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)

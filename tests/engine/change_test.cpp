@@ -11,6 +11,17 @@
 namespace saccade {
 namespace {
 
+// A camera of `width` x `height` pixels, focal length `f`, centred, without distortion.
+CameraIntrinsics Intrinsics(int width, int height, double f) {
+  CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = f;
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  return k;
+}
+
 cv::Mat Noise(cv::Size size, unsigned seed, int low, int high) {
   cv::RNG rng(seed);
   cv::Mat small(size.height / 8, size.width / 8, CV_8UC3);
@@ -126,14 +137,8 @@ TEST(Change, RefusesImagesThatCannotBeCompared) {
 
 TEST(Change, PlacesTheRegionOnTheTable) {
   // A camera 0.5 m above the table, looking forward and 10 degrees down.
-  CameraIntrinsics k;
-  k.width = 640;
-  k.height = 480;
-  k.fx = k.fy = 500;
-  k.cx = 319.5;
-  k.cy = 239.5;
   StereoGeometry g;
-  g.left = PinholeCamera(k);
+  g.left = PinholeCamera(Intrinsics(640, 480, 500));
   const double a = 10 * M_PI / 180;
   const Eigen::Vector3d z(std::cos(a), 0, -std::sin(a)), x(0, -1, 0);
   Eigen::Matrix3d r;
@@ -162,14 +167,8 @@ TEST(Change, PlacesTheRegionOnTheTable) {
 }
 
 TEST(SegmentAbovePlane, RejectsImagesThatDoNotFitTheCamerasAndBadOptions) {
-  CameraIntrinsics k;
-  k.width = 64;
-  k.height = 48;
-  k.fx = k.fy = 80;
-  k.cx = 31.5;
-  k.cy = 23.5;
   StereoGeometry g;
-  g.left = g.right = PinholeCamera(k);
+  g.left = g.right = PinholeCamera(Intrinsics(64, 48, 80));
   const cv::Mat image(48, 64, CV_8UC3, cv::Scalar(90, 90, 90));
   const PlaneModel table;
   const Eigen::Vector3d at(0, 0, 1);
