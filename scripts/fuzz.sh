@@ -50,7 +50,10 @@ for name in "${names[@]}"; do
     echo "fuzz $name: stopped by a known hang of OpenCV's YAML parser (cv::FileStorage::open), input in $findings/"
   else
     echo "fuzz $name: FAILED, input saved in $findings/" >&2
-    grep -E "ERROR|SUMMARY|fuzz: |runtime error|deadly signal" "$build/fuzz_$name.log" | head -20 >&2
+    # Not OpenCV's own log lines ("[ERROR:0@...] ... OpenJPEG2000: Stream too short"), which a
+    # target that decodes images prints by the hundred and which hid the finding at stop 21.
+    grep -vE '^\[(ERROR|WARN|INFO):[0-9]' "$build/fuzz_$name.log" |
+      grep -E "ERROR|SUMMARY|fuzz: |runtime error|deadly signal" | head -20 >&2 || true
     status=1
   fi
   if [[ $merge -eq 1 ]]; then

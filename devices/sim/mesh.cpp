@@ -125,6 +125,19 @@ std::string ReadAll(const std::string& path, const char* what) {
   return ss.str();
 }
 
+/// A file that the OBJ or MTL names (its material library, its texture) must be a relative path,
+/// as the YCB and other scanned-object folders give them, so that a mesh folder can be moved;
+/// and a name with control characters (a NUL would cut the name short) is no file name.
+void CheckReferencedName(std::string_view name, const std::string& file, size_t line, const char* what) {
+  if (name.empty()) FailAt(file, line, std::string(what) + " without a file name");
+  for (const char ch : name) {
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
+      FailAt(file, line, std::string(what) + " name has a control character");
+  }
+  if (fs::path(name).has_root_path())
+    FailAt(file, line, std::string(what) + " '" + std::string(name) + "' is not a path relative to the file");
+}
+
 template <typename Fn>
 void ForEachLine(const std::string& text, Fn&& fn) {
   size_t line = 0, pos = 0;
@@ -143,7 +156,7 @@ void ForEachLine(const std::string& text, Fn&& fn) {
 std::string TextureFromMtl(const std::string& mtl_path) {
   const std::string text = ReadAll(mtl_path, "material library");
   std::string texture;
-  ForEachLine(text, [&](std::string_view l, size_t) {
+  ForEachLine(text, [&](std::string_view l, size_t line) {
     Cursor c{l};
     if (texture.empty() && c.Word() == "map_Kd") {
       // Options such as -s or -o may precede the file name; the name is the last word. The YCB
@@ -151,6 +164,7 @@ std::string TextureFromMtl(const std::string& mtl_path) {
       std::string_view rest = c.Rest();
       const size_t space = rest.find_last_of(" \t");
       texture = std::string(space == std::string_view::npos ? rest : rest.substr(space + 1));
+      CheckReferencedName(texture, mtl_path, line, "diffuse texture (map_Kd)");
     }
   });
   if (texture.empty()) throw MeshError(mtl_path + ": no diffuse texture (map_Kd) in the material library");
@@ -278,7 +292,10 @@ TexturedMesh LoadObj(const std::string& obj_path, const MeshLoadOptions& options
       if (face.size() < 3) FailAt(obj_path, line, "face with fewer than 3 vertices");
       for (size_t i = 1; i + 1 < face.size(); ++i) mesh.triangles.push_back({face[0], face[i], face[i + 1]});
     } else if (tag == "mtllib") {
-      if (mtllib.empty()) mtllib = std::string(c.Rest());
+      if (mtllib.empty()) {
+        mtllib = std::string(c.Rest());
+        CheckReferencedName(mtllib, obj_path, line, "material library (mtllib)");
+      }
     }
   });
   if (mesh.triangles.empty()) throw MeshError(obj_path + ": mesh has no faces");

@@ -70,8 +70,9 @@ TEST(ObjLoader, MissingTextureIsAnErrorNamingIt) {
   }
 }
 
-// Found by tests/fuzz/fuzz_obj: "map_Kd tex.png //" names the root directory as the texture; the
-// message named only "//", not the material library that names it.
+// Found by tests/fuzz/fuzz_obj: "map_Kd tex.png //" named the root directory as the texture; the
+// message named only "//", not the material library that names it (now an absolute name is
+// refused, ReferencedFilesAreRelativeNamesWithoutControlCharacters; "." is a directory too).
 TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
   const fs::path dir = WriteSquare("texture_is_a_directory");
   const std::string mtl = (dir / "textured.mtl").string();
@@ -85,7 +86,7 @@ TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
     }
     return "";
   };
-  std::string m = load_error("tex.png //");
+  std::string m = load_error("tex.png .");
   ASSERT_FALSE(m.empty()) << "a directory was accepted as a texture";
   EXPECT_EQ(m.rfind(mtl + ": texture '", 0), 0u) << m;
   EXPECT_NE(m.find("is not a file"), std::string::npos) << m;
@@ -93,6 +94,40 @@ TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
   ASSERT_FALSE(m.empty()) << "an OBJ was accepted as a texture";
   EXPECT_EQ(m.rfind(mtl + ": texture '", 0), 0u) << m;
   EXPECT_NE(m.find("cannot be decoded as an image"), std::string::npos) << m;
+}
+
+// Found by tests/fuzz/fuzz_obj (CI, stop 21): "mtllib /\0\0\0\x80/ed.mtl" named "/" to the file
+// system (the NUL ends the name there), and the message, cut at the NUL too, named only "/".
+TEST(ObjLoader, ReferencedFilesAreRelativeNamesWithoutControlCharacters) {
+  const fs::path dir = WriteSquare("referenced_names");
+  const std::string obj = (dir / "textured.obj").string(), mtl = (dir / "textured.mtl").string();
+  const std::string body = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n";
+  // The message of loading the folder with these files; empty when it loaded.
+  const auto load_error = [&](const std::string& obj_text, const std::string& mtl_text) -> std::string {
+    std::ofstream(obj, std::ios::binary) << obj_text;
+    std::ofstream(mtl, std::ios::binary) << mtl_text;
+    try {
+      LoadObjectFolder(dir.string());
+    } catch (const MeshError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string good_mtl = "newmtl m\nmap_Kd tex.png\n";
+  ASSERT_EQ(load_error("mtllib textured.mtl\n" + body, good_mtl), "");
+  static const char kNulName[] = "mtllib /\0\0\0\x80/ed.mtl\n";
+  const std::string nul_name(kNulName, sizeof kNulName - 1);
+  std::string m = load_error(nul_name + body, good_mtl);
+  EXPECT_EQ(m.rfind(obj + ":1: material library (mtllib) name has a control character", 0), 0u) << m;
+  EXPECT_EQ(m.find('\0'), std::string::npos);
+  m = load_error("mtllib /etc/textured.mtl\n" + body, good_mtl);
+  EXPECT_EQ(m.rfind(obj + ":1: material library (mtllib) '/etc/textured.mtl' is not a path relative", 0), 0u) << m;
+  m = load_error("mtllib \n" + body, good_mtl);
+  EXPECT_EQ(m.rfind(obj + ":1: material library (mtllib) without a file name", 0), 0u) << m;
+  m = load_error("mtllib textured.mtl\n" + body, "newmtl m\n\nmap_Kd -s 1 1 1 /tmp/tex.png\n");
+  EXPECT_EQ(m.rfind(mtl + ":3: diffuse texture (map_Kd) '/tmp/tex.png' is not a path relative", 0), 0u) << m;
+  m = load_error("mtllib textured.mtl\n" + body, "newmtl m\nmap_Kd te\x01x.png\n");
+  EXPECT_EQ(m.rfind(mtl + ":2: diffuse texture (map_Kd) name has a control character", 0), 0u) << m;
 }
 
 TEST(ObjLoader, BadFaceIndexNamesTheLine) {
