@@ -30,7 +30,7 @@ run_suite() {
     # the driver's allocations show as "<unknown module>" and cannot be suppressed by name; these
     # tests run with ASan and UBSan but without leak detection. All others keep it.
     (cd "$SACCADE_ROOT/build/$name" && ctest -j 2 --timeout 600 -LE display)
-    # Not the learning test that teaches five objects over many moves (334 of the 1,917
+    # Not the learning test that teaches every YCB object (up to 50 sessions of 3 moves; 334 of 1,917
     # test-seconds of these tests under ASan, clean-clone run at a302937): the same session code
     # runs under ASan in the other learning tests, cli.experiment and the GUI tests, and that
     # test runs in the release build. With it, CI's whole run took 5,010 of its 5,400 s (stop 21).
