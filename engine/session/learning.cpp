@@ -768,6 +768,13 @@ void LearningSession::StepMove(LearningSnapshot& s) {
       motion_source_ = "change";
     }
   }
+  if (motion_source_.empty() && options_.guess_from_weak_tracking && WeakTracking(tracking)) {
+    // The foveal tracking found a motion that too few features follow to validate it (a small
+    // object's few features): only where it puts the object is used; the foveal validation after
+    // the saccade finds the motion, as after a change.
+    motion_ = Isometry3d(Eigen::Translation3d(tracking.motion * target_ - target_));
+    motion_source_ = "weak tracking";
+  }
   if (motion_source_.empty()) {
     // Nothing moved, or the object was lost: not validated; the clouds before the move stay the
     // reference for the next one.
@@ -809,10 +816,21 @@ void LearningSession::StepMove(LearningSnapshot& s) {
     std::snprintf(text, sizeof(text),
                   "move %d: the object was not tracked; the image changed %.1f cm from where it stood; looking there",
                   moves_, 100 * (motion_ * target_ - target_).norm());
+  else if (motion_source_ == "weak tracking")
+    std::snprintf(text, sizeof(text),
+                  "move %d: %d features followed the object %.1f cm, too few to validate it; looking there", moves_,
+                  tracking.support, 100 * (motion_ * target_ - target_).norm());
   else
     std::snprintf(text, sizeof(text), "move %d: the object moved %.1f cm (found in the %s view); looking at it again",
                   moves_, 100 * (motion_ * target_ - target_).norm(), motion_source_.c_str());
   s.message = text;
+}
+
+bool LearningSession::WeakTracking(const ValidationReport& tracking) const {
+  const ValidationOptions& v = options_.validation;
+  if (tracking.validated || tracking.support < v.min_hypothesis_support) return false;
+  const double shift = (tracking.motion * target_ - target_).norm();
+  return shift >= v.rigid.min_motion && shift <= v.max_motion;
 }
 
 std::optional<Eigen::Vector3d> LearningSession::WhereItWent(const cv::Mat& before_left, const JointState& before_joints,
@@ -883,7 +901,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   Isometry3d motion = motion_;
   // After a move that was not tracked, motion_ only says where the object went (see StepMove):
   // unless the foveal RBMF finds the motion, nothing is carried by it.
-  bool guessed = motion_source_ == "change";
+  bool guessed = motion_source_ == "change" || motion_source_ == "weak tracking";
   std::optional<ValidationReport> rbmf, sff;
   // Both filters match all the features before the move to those after it: once.
   auto t1 = Clock::now();

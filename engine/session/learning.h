@@ -102,6 +102,10 @@ struct LearningOptions {
   /// looked for where the left peripheral image changed (a region that reaches within this many
   /// pixels of where the object stood); false: the move is not validated and the head stays.
   bool find_lost_by_change = true;
+  /// A move that neither view tracked nor the change placed, but whose foveal tracking found a
+  /// motion that too few features follow to validate it: the head looks where that motion puts the
+  /// object, and the foveal validation there decides (as after a change); false: not validated.
+  bool guess_from_weak_tracking = true;
   double lost_change_margin = 20;
   HueOptions hue;  ///< the learned views' hue histograms
   /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
@@ -207,7 +211,7 @@ struct LearningSnapshot {
   int chosen = -1;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< where the head looks (world)
   std::optional<ValidationReport> peripheral_validation, tracking, foveal_rbmf, foveal_sff;
-  std::string motion_source;  ///< "foveal" or "peripheral": which view found the object's motion
+  std::string motion_source;  ///< "foveal", "peripheral", "change" or "weak tracking": what found where the object went
   std::array<int, kNumRepresentations> accumulated{};  ///< features per representation
   /// The accumulated object as it was after the step (a copy: safe to read while the next runs).
   std::shared_ptr<const LearnedObject> object;
@@ -271,6 +275,9 @@ class LearningSession {
   void StepMove(LearningSnapshot& s);
   void StepValidate(LearningSnapshot& s);
   bool StepFindByMotion(LearningSnapshot& s);
+  /// A foveal tracking that found a motion (at least `min_hypothesis_support` features follow it,
+  /// moving the fixation point by `min_motion` to `max_motion`) but was not validated.
+  bool WeakTracking(const ValidationReport& tracking) const;
   std::optional<Eigen::Vector3d> WhereItWent(const cv::Mat& before_left, const JointState& before_joints,
                                              std::string* why) const;
   void Publish(LearningSnapshot s);

@@ -109,6 +109,7 @@ void ConfirmUnderMotion(const FeatureCloud& before, const std::vector<char>& in_
     m = refined;
   }
   report->motion = m;
+  report->support = static_cast<int>(report->confirmed.size());
   report->validated = static_cast<int>(report->confirmed.size()) >= options.min_hypothesis_support &&
                       static_cast<int>(report->confirmed.size() + report->candidates.size()) >= options.min_confirmed;
   if (!report->validated) {

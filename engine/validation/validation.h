@@ -148,6 +148,9 @@ struct ValidationReport {
   std::vector<FeatureMatch> confirmed;         ///< hypothesis features that moved with the object
   std::vector<FeatureMatch> candidates;        ///< RBMF: other features that moved the same way
   bool under_known_motion = false;             ///< by ValidateUnderMotion (the motion came from elsewhere)
+  /// RBMF: features of the hypothesis that followed `motion`, also when too few to validate it
+  /// (`confirmed` is empty then); 0 when no motion was found.
+  int support = 0;
   double match_ms = 0, filter_ms = 0;
 };
 

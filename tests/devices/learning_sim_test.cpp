@@ -242,6 +242,64 @@ TEST(LearningOnSimulatedYcbScenes, AMoveInWhichNothingMovedIsNotValidated) {
   }
 }
 
+TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLook) {
+  // With `min_confirmed` out of reach no tracking validates, as for a small object of a few
+  // features (the Rubik's cube of the experiment's seed 2: 5 followed its move, 6 are needed).
+  // The motion the foveal tracking found is still where the head looks, and the foveal
+  // validation there decides; without it the move is not tracked and the head stays.
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  int moves = 0, guessed = 0, tracked_without = 0;
+  double worst = 0;
+  for (uint64_t seed = 430; seed < 436; ++seed) {
+    for (const bool guess : {true, false}) {
+      SceneSession sim(setup, seed);
+      SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", seed);
+      LearningOptions options;
+      options.pushes = 1;
+      options.validation.min_confirmed = 1000;
+      options.find_lost_by_change = false;
+      options.guess_from_weak_tracking = guess;
+      LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
+      auto s = session.Step();
+      const auto [chosen, object] = sim.ObjectHypothesis(*s);
+      if (chosen < 0) break;
+      teacher.SetObject(sim.scene.scene.objects[object - 2].name);
+      ASSERT_TRUE(session.Choose(chosen));
+      s = session.Step();
+      if (s->step != LearningStep::kReady) break;
+      const Eigen::Vector3d target = s->target;
+      s = session.Step();  // the move
+      if (teacher.Moves().empty()) break;
+      if (!guess) {
+        tracked_without += s->step == LearningStep::kTracked;
+        continue;
+      }
+      ++moves;
+      if (s->step != LearningStep::kTracked) continue;
+      EXPECT_EQ(s->motion_source, "weak tracking") << s->message;
+      ++guessed;
+      const TeacherMove& move = teacher.Moves().back();
+      const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
+      s = session.Step();  // the saccade there, and the foveal validation (which cannot validate)
+      EXPECT_EQ(s->validated_moves, 0);
+      const double error = ((s->target - target).head<2>() - truth).norm();
+      worst = std::max(worst, error);
+      std::printf("[ weak tracking ] scene %d: moved %.1f cm, looked %.1f cm off\n", static_cast<int>(seed),
+                  100 * move.Shift(), 100 * error);
+    }
+  }
+  std::printf(
+      "[ measured ] %d moves: %d looked for where the unvalidated foveal motion put the object; worst %.1f cm "
+      "off; tracked without that: %d\n",
+      moves, guessed, 100 * worst, tracked_without);
+  EXPECT_GE(moves, 4);
+  EXPECT_GE(guessed, moves - 1);
+  EXPECT_EQ(tracked_without, 0);
+  EXPECT_LT(worst, 0.03) << "metres: where the weak tracking put the object against where the teacher did";
+}
+
 TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePeripheralViewOrByTheChange) {
   // Moves of 25-30 cm take the object out of the foveal images (about 40 cm wide at 1 m): its
   // motion can only come from the peripheral view, and the head must find it there again. Where
