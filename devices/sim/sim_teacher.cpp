@@ -6,6 +6,10 @@
 
 namespace saccade::sim {
 
+namespace {
+constexpr double kAway = 100;  // metres: where the other objects go while one is rendered alone
+}  // namespace
+
 int NearestObject(const LoadedScene& scene, const Eigen::Vector3d& point) {
   int best = -1;
   double best_d = 0;
@@ -57,8 +61,22 @@ TeacherReply SimTeacher::Move(const TeacherRequest& request) {
     const uint16_t id = ObjectId(static_cast<size_t>(move.object));
     auto visible = [&]() { return cv::countNonZero(renderer_.RenderIds(q, CameraId::kPeripheralLeft) == id); };
     const int before = visible();
+    // Half hidden: the pixels the camera would see of it with the other objects out of the way.
+    bool hidden = false;
+    double shown_target = 0;
+    if (options_.min_visible_shown > 0) {
+      const std::vector<SceneObject> objects = scene_.scene.objects;
+      for (size_t j = 0; j < objects.size(); ++j)
+        if (static_cast<int>(j) != move.object) scene_.scene.objects[j].x -= kAway;
+      renderer_.UpdateObjectPoses(scene_);
+      const int alone = visible();
+      scene_.scene.objects = objects;
+      renderer_.UpdateObjectPoses(scene_);
+      hidden = before < options_.min_visible_shown * alone;
+      shown_target = options_.min_visible_shown * alone;
+    }
     TeacherMove best = move;
-    double best_kept = -1;
+    double best_score = -1;
     for (int attempt = 0; attempt < options_.visibility_attempts; ++attempt) {
       TeacherMove m = attempt == 0 ? move
                                    : PlanTeacherMove(scene_, name, stream + 1000003ull * static_cast<uint64_t>(attempt),
@@ -66,13 +84,16 @@ TeacherReply SimTeacher::Move(const TeacherRequest& request) {
       if (!m.ok) continue;
       ApplyTeacherMove(scene_, m);
       renderer_.UpdateObjectPoses(scene_);
-      const double kept = before > 0 ? static_cast<double>(visible()) / before : 1.0;
+      const int after = visible();
       scene_.scene.objects[static_cast<size_t>(m.object)] = m.before;
-      if (kept > best_kept) {
+      const double kept = before > 0 ? static_cast<double>(after) / before : 1.0;
+      // Hidden in part: the move that shows most of it; else the one that hides least.
+      const double score = hidden ? after : kept;
+      if (score > best_score) {
         best = m;
-        best_kept = kept;
+        best_score = score;
       }
-      if (kept >= options_.min_visible_kept) break;
+      if (hidden ? after >= shown_target : kept >= options_.min_visible_kept) break;
     }
     move = best;
   }

@@ -19,6 +19,8 @@ void TeacherOptions::Check() const {
   if (max_attempts < 1) throw std::invalid_argument("teacher: max_attempts must be >= 1");
   if (!(min_visible_kept >= 0 && min_visible_kept <= 1))
     throw std::invalid_argument("teacher: min_visible_kept must be in [0, 1]");
+  if (!(min_visible_shown >= 0 && min_visible_shown <= 1))
+    throw std::invalid_argument("teacher: min_visible_shown must be in [0, 1]");
   if (visibility_attempts < 1) throw std::invalid_argument("teacher: visibility_attempts must be >= 1");
 }
 

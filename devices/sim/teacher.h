@@ -25,6 +25,12 @@ struct TeacherOptions {
   /// moves; of those, the one that hides least is made.
   double min_visible_kept = 0.7;
   int visibility_attempts = 20;
+  /// And it shows a half-hidden object in full, as the paper's teacher did ("there were some
+  /// occlusions present at times, but eventually each object was shown in full extent"): when the
+  /// camera sees less than this fraction of the object's pixels (those it would see with the
+  /// other objects away), of the `visibility_attempts` moves the one after which it sees most of
+  /// the object is made (the first that shows this fraction of it); 0: no check.
+  double min_visible_shown = 0.85;
   void Check() const;
 };
 

@@ -43,6 +43,7 @@ TEST(ShowingObjects, TheSimulatedTeacherKeepsTheObjectInView) {
       SimHead actuator(setup.head.model, setup.base.joints);
       TeacherOptions options;
       options.min_visible_kept = keep;
+      options.min_visible_shown = 0;  // the keeping check alone
       for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
         SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i, options);
         for (int push = 1; push <= 3; ++push) {
@@ -60,6 +61,56 @@ TEST(ShowingObjects, TheSimulatedTeacherKeepsTheObjectInView) {
               hidden_without, moves, hidden_with);
   EXPECT_GE(hidden_without, 3) << "the scenes must give the check something to do";
   EXPECT_LE(hidden_with, hidden_without / 4);
+}
+
+// The pixels of `object` the left peripheral camera would see with the other objects away.
+int VisibleAlone(LoadedScene& scene, SceneRenderer& renderer, const JointState& q, size_t object) {
+  const std::vector<SceneObject> objects = scene.scene.objects;
+  for (size_t j = 0; j < objects.size(); ++j)
+    if (j != object) scene.scene.objects[j].x -= 100;
+  renderer.UpdateObjectPoses(scene);
+  const int alone = Visible(renderer, q, object);
+  scene.scene.objects = objects;
+  renderer.UpdateObjectPoses(scene);
+  return alone;
+}
+
+TEST(ShowingObjects, TheSimulatedTeacherShowsAHalfHiddenObjectInFull) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  RandomSceneOptions crowded;
+  crowded.clearance = 0.01;
+  crowded.region_min = {0.80, -0.18};
+  crowded.region_max = {1.00, 0.18};
+  const JointState& q = setup.base.joints;
+  int hidden = 0, shown_without = 0, shown_with = 0;
+  for (const double show : {0.0, 0.85}) {
+    for (uint64_t seed = 600; seed < 606; ++seed) {
+      LoadedScene scene = RandomScene(setup.base, setup.library, seed, crowded);
+      SceneRenderer renderer(scene, setup.head);
+      SimHead actuator(setup.head.model, q);
+      TeacherOptions options;
+      options.min_visible_shown = show;
+      for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
+        const int alone = VisibleAlone(scene, renderer, q, i);
+        if (Visible(renderer, q, i) >= 0.85 * alone) continue;  // in full view already
+        hidden += show > 0;
+        SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i, options);
+        ASSERT_TRUE(teacher.Move({1, Eigen::Vector3d::Zero(), ""}).ok);
+        const bool full = Visible(renderer, q, i) >= 0.85 * VisibleAlone(scene, renderer, q, i);
+        (show > 0 ? shown_with : shown_without) += full;
+        scene.scene.objects[i] = teacher.Moves().back().before;  // each object from the same scene
+        renderer.UpdateObjectPoses(scene);
+      }
+    }
+  }
+  std::printf(
+      "[ measured ] half-hidden objects: %d; seen in full (85 %%) after one move: %d without the check, %d "
+      "with it\n",
+      hidden, shown_without, shown_with);
+  EXPECT_GE(hidden, 5) << "the scenes must give the check something to do";
+  EXPECT_GE(shown_with, shown_without + hidden / 3);
 }
 
 TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
