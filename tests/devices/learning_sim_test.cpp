@@ -6,7 +6,9 @@
 
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
+#include <tuple>
 
 #include "devices/camera/replay.h"
 #include "devices/sim/random_scene.h"
@@ -222,6 +224,28 @@ struct SceneSession {
   std::pair<int, uint16_t> ObjectHypothesis(const LearningSnapshot& s) const {
     return test::HypothesisOnNewObject(cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids, s);
   }
+  /// Runs `session` (teacher: `teacher`, on this scene) through its hypotheses, the saccade to the
+  /// object's one and the teacher's first move; `*s` is the snapshot after the move, `*object` the
+  /// object's id. Returns where the head looked before the move, or nothing when there is no
+  /// object hypothesis, the object cannot be reached or the teacher found no room to move it.
+  std::optional<Eigen::Vector3d> UpToTheMove(SimTeacher& teacher, LearningSession& session,
+                                             std::shared_ptr<const LearningSnapshot>* s, uint16_t* object) const {
+    *s = session.Step();
+    int chosen = -1;
+    std::tie(chosen, *object) = ObjectHypothesis(**s);
+    if (chosen < 0) return std::nullopt;
+    teacher.SetObject(scene.scene.objects[*object - 2].name);
+    if (!session.Choose(chosen)) {
+      ADD_FAILURE() << "the session refused its own hypothesis " << chosen;
+      return std::nullopt;
+    }
+    *s = session.Step();
+    if ((*s)->step != LearningStep::kReady) return std::nullopt;
+    const Eigen::Vector3d target = (*s)->target;
+    *s = session.Step();
+    if (teacher.Moves().empty()) return std::nullopt;
+    return target;
+  }
 };
 
 TEST(LearningOnSimulatedYcbScenes, AMoveInWhichNothingMovedIsNotValidated) {
@@ -262,16 +286,10 @@ TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLo
       options.find_lost_by_change = false;
       options.guess_from_weak_tracking = guess;
       LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
-      auto s = session.Step();
-      const auto [chosen, object] = sim.ObjectHypothesis(*s);
-      if (chosen < 0) break;
-      teacher.SetObject(sim.scene.scene.objects[object - 2].name);
-      ASSERT_TRUE(session.Choose(chosen));
-      s = session.Step();
-      if (s->step != LearningStep::kReady) break;
-      const Eigen::Vector3d target = s->target;
-      s = session.Step();  // the move
-      if (teacher.Moves().empty()) break;
+      std::shared_ptr<const LearningSnapshot> s;
+      uint16_t object = 0;
+      const std::optional<Eigen::Vector3d> target = sim.UpToTheMove(teacher, session, &s, &object);
+      if (!target) break;
       if (!guess) {
         tracked_without += s->step == LearningStep::kTracked;
         continue;
@@ -284,7 +302,7 @@ TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLo
       const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
       s = session.Step();  // the saccade there, and the foveal validation (which cannot validate)
       EXPECT_EQ(s->validated_moves, 0);
-      const double error = ((s->target - target).head<2>() - truth).norm();
+      const double error = ((s->target - *target).head<2>() - truth).norm();
       worst = std::max(worst, error);
       std::printf("[ weak tracking ] scene %d: moved %.1f cm, looked %.1f cm off\n", static_cast<int>(seed),
                   100 * move.Shift(), 100 * error);
@@ -327,16 +345,10 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
       options.validation.max_motion = 0.4;
       options.find_lost_by_change = find_lost;
       LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
-      auto s = session.Step();
-      const auto [chosen, object] = sim.ObjectHypothesis(*s);
-      if (chosen < 0) break;
-      teacher.SetObject(sim.scene.scene.objects[object - 2].name);
-      ASSERT_TRUE(session.Choose(chosen));
-      s = session.Step();
-      if (s->step != LearningStep::kReady) break;  // not reachable
-      const Eigen::Vector3d target = s->target;
-      s = session.Step();                  // the move
-      if (teacher.Moves().empty()) break;  // no room for such a move
+      std::shared_ptr<const LearningSnapshot> s;
+      uint16_t object = 0;
+      const std::optional<Eigen::Vector3d> target = sim.UpToTheMove(teacher, session, &s, &object);
+      if (!target) break;
       if (!find_lost) {
         // The same move without the change: tracked exactly when a view tracked it before.
         EXPECT_EQ(s->step == LearningStep::kTracked, source == "foveal" || source == "peripheral")
@@ -353,7 +365,7 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
       const TeacherMove& move = teacher.Moves().back();
       const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
       s = session.Step();  // the saccade to it, and the foveal validation
-      const double error = ((s->target - target).head<2>() - truth).norm();
+      const double error = ((s->target - *target).head<2>() - truth).norm();
       double& worst = source == "change" ? worst_change_error : worst_error;
       worst = std::max(worst, error);
       const cv::Mat& ids = sim.cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;

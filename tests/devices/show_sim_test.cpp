@@ -22,6 +22,15 @@ namespace {
 const std::vector<std::string> kPlain = {"data:ycb/016_pear", "data:ycb/011_banana", "data:ycb/026_sponge",
                                          "data:ycb/025_mug", "data:ycb/036_wood_block"};
 
+// Crowded scenes (small clearance), where moves behind a neighbour are easy to draw.
+RandomSceneOptions Crowded() {
+  RandomSceneOptions crowded;
+  crowded.clearance = 0.01;
+  crowded.region_min = {0.80, -0.18};
+  crowded.region_max = {1.00, 0.18};
+  return crowded;
+}
+
 int Visible(SceneRenderer& renderer, const JointState& q, size_t object) {
   return cv::countNonZero(renderer.RenderIds(q, CameraId::kPeripheralLeft) == ObjectId(object));
 }
@@ -30,11 +39,7 @@ TEST(ShowingObjects, TheSimulatedTeacherKeepsTheObjectInView) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
-  // Crowded scenes (small clearance), where moves behind a neighbour are easy to draw.
-  RandomSceneOptions crowded;
-  crowded.clearance = 0.01;
-  crowded.region_min = {0.80, -0.18};
-  crowded.region_max = {1.00, 0.18};
+  const RandomSceneOptions crowded = Crowded();
   int moves = 0, hidden_without = 0, hidden_with = 0;
   for (const double keep : {0.0, 0.7}) {
     for (uint64_t seed = 600; seed < 606; ++seed) {
@@ -79,10 +84,7 @@ TEST(ShowingObjects, TheSimulatedTeacherShowsAHalfHiddenObjectInFull) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
-  RandomSceneOptions crowded;
-  crowded.clearance = 0.01;
-  crowded.region_min = {0.80, -0.18};
-  crowded.region_max = {1.00, 0.18};
+  const RandomSceneOptions crowded = Crowded();
   const JointState& q = setup.base.joints;
   int hidden = 0, shown_without = 0, shown_with = 0;
   for (const double show : {0.0, 0.85}) {
