@@ -56,25 +56,24 @@ TeacherReply SimTeacher::Move(const TeacherRequest& request) {
     reply.error = move.error;
     return reply;
   }
-  if (options_.min_visible_kept > 0) {
+  if (options_.min_visible_kept > 0 || options_.min_visible_shown > 0) {
     // Keep the object in view: the pixels of it the left peripheral camera sees, before and after.
     const uint16_t id = ObjectId(static_cast<size_t>(move.object));
     auto visible = [&]() { return cv::countNonZero(renderer_.RenderIds(q, CameraId::kPeripheralLeft) == id); };
     const int before = visible();
-    // Half hidden: the pixels the camera would see of it with the other objects out of the way.
-    bool hidden = false;
+    // Half hidden: fewer pixels than the shown fraction of those the camera would see of it with
+    // the other objects out of the way.
     double shown_target = 0;
     if (options_.min_visible_shown > 0) {
       const std::vector<SceneObject> objects = scene_.scene.objects;
       for (size_t j = 0; j < objects.size(); ++j)
         if (static_cast<int>(j) != move.object) scene_.scene.objects[j].x -= kAway;
       renderer_.UpdateObjectPoses(scene_);
-      const int alone = visible();
+      shown_target = options_.min_visible_shown * visible();
       scene_.scene.objects = objects;
       renderer_.UpdateObjectPoses(scene_);
-      hidden = before < options_.min_visible_shown * alone;
-      shown_target = options_.min_visible_shown * alone;
     }
+    const bool hidden = before < shown_target;
     TeacherMove best = move;
     double best_score = -1;
     for (int attempt = 0; attempt < options_.visibility_attempts; ++attempt) {
