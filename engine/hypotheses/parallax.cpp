@@ -262,4 +262,27 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
   return out;
 }
 
+std::optional<Eigen::Vector3d> OnUprightPlane(const StereoGeometry& stereo, const Eigen::Vector3d& up,
+                                              const Eigen::Vector3d& through, const cv::Point2d& pixel) {
+  const Eigen::Vector3d n = up.normalized(), origin = stereo.world_from_left.translation();
+  Eigen::Vector3d facing = origin - through;
+  facing -= n.dot(facing) * n;
+  if (facing.norm() < 1e-9) return std::nullopt;  // the camera straight above (or below) the point
+  facing.normalize();
+  const Eigen::Vector3d ray = stereo.world_from_left.linear() * stereo.left.PixelToRay({pixel.x, pixel.y});
+  const double along = facing.dot(ray);
+  if (std::abs(along) < 1e-9) return std::nullopt;
+  const double t = facing.dot(through - origin) / along;
+  if (t <= 0) return std::nullopt;
+  return Eigen::Vector3d(origin + t * ray);
+}
+
+std::optional<Eigen::Vector3d> SegmentCentre(const ParallaxSegment& segment, const StereoGeometry& stereo,
+                                             const Eigen::Vector3d& up, const Eigen::Vector3d& fixation) {
+  if (!segment.found || segment.mask.empty()) return std::nullopt;
+  const cv::Moments m = cv::moments(segment.mask, true);
+  if (m.m00 <= 0) return std::nullopt;
+  return OnUprightPlane(stereo, up, fixation, {m.m10 / m.m00, m.m01 / m.m00});
+}
+
 }  // namespace saccade

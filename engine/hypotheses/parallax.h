@@ -13,7 +13,9 @@
 // region at (or nearest to) the fixation pixel, its holes filled, is the object. A region that
 // covers too much of the image is not an object (an untextured table, or the plane is wrong).
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "engine/geometry/stereo.h"
@@ -56,5 +58,17 @@ struct ParallaxSegment {
 ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& stereo,
                                   const PlaneModel& table, const Eigen::Vector3d& fixation,
                                   const ParallaxOptions& options);
+
+/// Where the left camera's ray through `pixel` meets the upright plane (parallel to the table's
+/// normal `up`) through `through` that faces the camera: the depth a segment, which has none of its
+/// own, is given. Nothing when the ray runs along the plane or meets it behind the camera.
+std::optional<Eigen::Vector3d> OnUprightPlane(const StereoGeometry& stereo, const Eigen::Vector3d& up,
+                                              const Eigen::Vector3d& through, const cv::Point2d& pixel);
+
+/// The centre of a found segment (the mean of its pixels) on the upright plane through
+/// `fixation` (OnUprightPlane): where the head looks to bring the segmented object to the
+/// foveal centre. Nothing for a segment not found.
+std::optional<Eigen::Vector3d> SegmentCentre(const ParallaxSegment& segment, const StereoGeometry& stereo,
+                                             const Eigen::Vector3d& up, const Eigen::Vector3d& fixation);
 
 }  // namespace saccade

@@ -229,6 +229,8 @@ void LearningOptions::Check() const {
     throw std::invalid_argument("learning: need segment_grid >= 1, segment_patch > 1 and segment_max_points >= 1");
   if (!(segment_max_hue_distance >= 0 && segment_max_hue_distance <= 1))
     throw std::invalid_argument("learning: segment_max_hue_distance in [0, 1]");
+  if (!(corrective_search_radius >= 0) || !(corrective_max_shift > 0))
+    throw std::invalid_argument("learning: corrective_search_radius >= 0 and corrective_max_shift > 0");
 }
 
 double LearningSnapshot::ResultMs() const {
@@ -620,16 +622,8 @@ std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& fram
     v.descriptors = grid.descriptors;
     // Where a grid point is in the object's frame: on the upright plane through the fixation
     // that faces the camera (the segment has no depth of its own).
-    const Eigen::Vector3d up = table_->normal, origin = g.world_from_left.translation();
-    Eigen::Vector3d facing = origin - at;
-    facing -= up.dot(facing) * up;
-    if (facing.norm() < 1e-9) facing = g.world_from_left.linear() * Eigen::Vector3d(0, 0, -1);
-    facing.normalize();
     for (const cv::KeyPoint& k : grid.keypoints) {
-      const Eigen::Vector3d ray = g.world_from_left.linear() * g.left.PixelToRay({k.pt.x, k.pt.y});
-      const double along = facing.dot(ray);
-      const double t = std::abs(along) > 1e-9 ? facing.dot(at - origin) / along : -1;
-      const Eigen::Vector3d x = t > 0 ? Eigen::Vector3d(origin + t * ray) : at;
+      const Eigen::Vector3d x = OnUprightPlane(g, table_->normal, at, k.pt).value_or(at);
       v.feature_ids.push_back(-1);
       v.image.push_back(k.pt);
       v.in_object.push_back((object_from_world * x).cast<float>());
@@ -643,30 +637,55 @@ std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& fram
   return out;
 }
 
+std::optional<Eigen::Vector3d> LearningSession::CorrectiveTarget(const CameraFrames& frames, const Eigen::Vector3d& at,
+                                                                 LearningSnapshot& s) const {
+  if (!options_.segment_plain || !table_ || options_.corrective_search_radius <= options_.segment.search_radius)
+    return std::nullopt;
+  const cv::Mat& left = frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
+  const cv::Mat& right = frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  if (left.empty() || right.empty() || left.type() != CV_8UC3 || right.type() != CV_8UC3) return std::nullopt;
+  const auto t0 = Clock::now();
+  ParallaxOptions wide = options_.segment;
+  wide.search_radius = options_.corrective_search_radius;
+  const StereoGeometry g = HeadStereo(head_, frames.joints, true);
+  const ParallaxSegment segment = SegmentAbovePlane(left, right, g, *table_, at, wide);
+  s.timings.push_back({"corrective segment", Ms(t0), false});
+  const std::optional<Eigen::Vector3d> x = SegmentCentre(segment, g, table_->normal, at);
+  if (!x) return std::nullopt;
+  if ((*x - at).norm() > options_.corrective_max_shift) return std::nullopt;
+  return x;
+}
+
 void LearningSession::StepLook(LearningSnapshot& s) {
   const Hypothesis* chosen = nullptr;
   for (const auto& h : hypotheses_) chosen = h.id == chosen_ ? &h : chosen;
   if (!chosen) throw std::logic_error("learning: the chosen hypothesis is gone");
-  const LookReport look = Look(target_, s);
-  if (!look.ok) {
-    const std::string why = "could not look at hypothesis " + std::to_string(chosen_) + ": " + look.error;
-    if (look.device_fault)
-      Pause(s, LearningStep::kHypotheses, why);
-    else
-      Fail(s, why);
-    return;
-  }
-  frames_ = look.frames.frames;
-  foveal_before_ = Cloud(frames_, true, "foveal cloud", s);
-  foveal_hypothesis_ = AllPoints(foveal_before_);
-  peripheral_before_ = Cloud(frames_, false, "peripheral cloud", s);
-  const auto t0 = Clock::now();
-  peripheral_hypothesis_ = NearPoints(peripheral_before_, start_peripheral_, chosen->points, Isometry3d::Identity(),
-                                      options_.transfer_radius);
-  s.timings.push_back({"hypothesis transfer", Ms(t0), false});
-  world_from_fovea_before_ = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  // The saccade, and the views there.
+  auto look_at = [&](const Eigen::Vector3d& at) {
+    const LookReport look = Look(at, s);
+    if (!look.ok) {
+      const std::string why = "could not look at hypothesis " + std::to_string(chosen_) + ": " + look.error;
+      if (look.device_fault)
+        Pause(s, LearningStep::kHypotheses, why);
+      else
+        Fail(s, why);
+      return false;
+    }
+    frames_ = look.frames.frames;
+    foveal_before_ = Cloud(frames_, true, "foveal cloud", s);
+    foveal_hypothesis_ = AllPoints(foveal_before_);
+    peripheral_before_ = Cloud(frames_, false, "peripheral cloud", s);
+    const auto t0 = Clock::now();
+    peripheral_hypothesis_ = NearPoints(peripheral_before_, start_peripheral_, chosen->points, Isometry3d::Identity(),
+                                        options_.transfer_radius);
+    s.timings.push_back({"hypothesis transfer", Ms(t0), false});
+    world_from_fovea_before_ = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+    return true;
+  };
+  if (!look_at(target_)) return;
   std::optional<LearnedView> plain;  // the plain object's segment, when its points are few
-  {
+  std::string correction;
+  for (bool corrected = false;;) {
     // The initial hypothesis in the foveal view, the one recognised.
     std::vector<int> near = NearPoints(foveal_before_, peripheral_before_, peripheral_hypothesis_,
                                        Isometry3d::Identity(), options_.recognition_radius);
@@ -678,6 +697,19 @@ void LearningSession::StepLook(LearningSnapshot& s) {
       // objects too) only when that is too few as well.
       near = FixationPoints(foveal_before_, target_);
       plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
+      if (!plain && !corrected) {
+        // The head looks beside the object: a corrective saccade to the segment nearest.
+        if (const auto at = CorrectiveTarget(frames_, target_, s)) {
+          char text[160];
+          std::snprintf(text, sizeof(text), "a corrective saccade of %.1f cm to the object beside the fixation. ",
+                        100 * (*at - target_).norm());
+          correction = text;
+          target_ = *at;
+          corrected = true;
+          if (!look_at(target_)) return;
+          continue;
+        }
+      }
       if (plain) segment_hue_ = plain->hue;  // what the moves' segments are compared with
       if (plain && (plain->descriptors.rows < options_.recognition_min_points ||
                     static_cast<int>(near.size()) >= options_.min_tracked_features))
@@ -685,6 +717,7 @@ void LearningSession::StepLook(LearningSnapshot& s) {
       if (static_cast<int>(near.size()) < options_.recognition_min_points) near = foveal_hypothesis_;
     }
     s.recognised = std::move(near);
+    break;
   }
   if (options_.recogniser) {
     const auto t1 = Clock::now();
@@ -706,7 +739,7 @@ void LearningSession::StepLook(LearningSnapshot& s) {
   step_ = LearningStep::kReady;
   s.peripheral = MakeView(peripheral_before_, peripheral_hypothesis_);
   s.foveal = MakeView(foveal_before_, foveal_hypothesis_);
-  s.message = kPrompt;
+  s.message = correction + kPrompt;
 }
 
 void LearningSession::StepMove(LearningSnapshot& s) {

@@ -141,6 +141,15 @@ struct LearningOptions {
   float segment_patch = 16.0f;
   int segment_max_points = 150;  ///< a larger segment's grid is sparser (the vocabulary is shared)
   double segment_max_hue_distance = 0.35;
+  /// A corrective saccade: after the saccade to a plain object's hypothesis (fewer than
+  /// `min_tracked_features` points near it) when no segment stands where the head looks, the
+  /// segment nearest the fixation within `corrective_search_radius` foveal pixels (instead of
+  /// `segment.search_radius`) is looked at once more, where its centre's ray meets the upright
+  /// plane through the fixation that faces the head. A fixation that a change placed lands a few
+  /// centimetres off a small object, and every later step looks for the object where the head
+  /// looks. 0 (or at most `segment.search_radius`): none.
+  double corrective_search_radius = 160;
+  double corrective_max_shift = 0.15;  ///< metres: a farther correction is not made
   /// Recognises the initial hypothesis and the object after every move (an answer per
   /// representation in the snapshot); none: no recognition.
   std::shared_ptr<const Recogniser> recogniser;
@@ -293,6 +302,10 @@ class LearningSession {
   ValidationOptions PeripheralValidation() const;
   /// The plain object's view where the head looks at `at` in `frames` (segment_plain), timed;
   /// nothing when there is no table or no segment (the reason in the snapshot).
+  /// Where a corrective saccade looks (LearningOptions::corrective_search_radius): nothing when
+  /// the plain object is segmented where the head looks, or no segment is near.
+  std::optional<Eigen::Vector3d> CorrectiveTarget(const CameraFrames& frames, const Eigen::Vector3d& at,
+                                                  LearningSnapshot& s) const;
   std::optional<LearnedView> SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
                                          const Isometry3d& object_from_world, LearningSnapshot& s) const;
 

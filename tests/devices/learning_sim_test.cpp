@@ -563,8 +563,7 @@ TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
   const std::vector<std::string> names = {"011_banana", "016_pear", "026_sponge", "036_wood_block"};
-  std::vector<std::string> refs;
-  for (const auto& n : names) refs.push_back("data:ycb/" + n);
+  const std::vector<std::string> refs = test::YcbReferences(names);
   const MeshLibrary library(refs);
   RandomSceneOptions placement;
   placement.objects = static_cast<int>(refs.size());

@@ -30,8 +30,7 @@ TEST(ParallaxOnSimulatedYcbScenes, SegmentsPlainAndTexturedObjectsWhereTheHeadLo
   test::YcbScenes setup(ycb);
   const std::vector<std::string> names = {"011_banana",     "016_pear", "026_sponge",
                                           "036_wood_block", "025_mug",  "003_cracker_box"};
-  std::vector<std::string> refs;
-  for (const auto& n : names) refs.push_back("data:ycb/" + n);
+  const std::vector<std::string> refs = test::YcbReferences(names);
   const MeshLibrary library(refs);
   RandomSceneOptions placement;
   placement.objects = static_cast<int>(refs.size());
@@ -84,6 +83,85 @@ TEST(ParallaxOnSimulatedYcbScenes, SegmentsPlainAndTexturedObjectsWhereTheHeadLo
     ASSERT_TRUE(worst.count(plain)) << plain << " never framed";
     EXPECT_GE(worst[plain], 0.6) << plain;
   }
+}
+
+// A fixation beside a plain object (a change placed a few centimetres off it): the segment nearest
+// the fixation, looked for farther than the default search radius, gives the point
+// (SegmentCentre) that a corrective saccade looks at, and the object is then at the foveal centre.
+TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsTheObjectToTheFovealCentre) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  test::YcbScenes setup(ycb);
+  const std::vector<std::string> names = {"011_banana", "016_pear", "026_sponge", "036_wood_block"};
+  const std::vector<std::string> refs = test::YcbReferences(names);
+  const MeshLibrary library(refs);
+  RandomSceneOptions placement;
+  placement.objects = static_cast<int>(refs.size());
+  const PlaneModel table;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  ParallaxOptions wide;
+  wide.search_radius = 160;
+  int trials = 0, found_default = 0, found_wide = 0, centred = 0;
+  std::vector<double> before_px, after_px;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const LoadedScene scene = RandomScene(setup.base, library, seed, placement);
+    SceneRenderer renderer(scene, setup.head);
+    for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
+      const SceneObject& o = scene.scene.objects[i];
+      const auto id = static_cast<uint16_t>(i + 2);
+      // The head looks 8 cm beside the object's foot, across its line of sight (sides alternate).
+      const Eigen::Vector3d foot(o.x, o.y, 0.02);
+      const Eigen::Vector3d sight =
+          foot - setup.head.WorldFromCamera(CameraId::kFovealLeft, setup.base.joints).translation();
+      const Eigen::Vector3d across = up.cross(sight).normalized() * ((i + seed) % 2 ? 0.08 : -0.08);
+      const Eigen::Vector3d beside = foot + across;
+      const auto centre_offset = [&](const Eigen::Vector3d& at, RenderedFrames* out) {
+        const JointState q = test::AimFovealAt(setup.head, setup.base.joints, at);
+        *out = renderer.Render(q, true);
+        const auto& fl = out->cameras[Index(CameraId::kFovealLeft)];
+        const cv::Moments m = cv::moments(fl.ids == id, true);
+        if (m.m00 < 500) return -1.0;  // hidden or out of view
+        const Eigen::Vector2d pp = *HeadStereo(setup.head, q, true).left.Project(Eigen::Vector3d(0, 0, 1));
+        return std::hypot(m.m10 / m.m00 - pp.x(), m.m01 / m.m00 - pp.y());
+      };
+      RenderedFrames frames;
+      const double before = centre_offset(beside, &frames);
+      if (before < 0) continue;
+      const JointState q = test::AimFovealAt(setup.head, setup.base.joints, beside);
+      const StereoGeometry g = HeadStereo(setup.head, q, true);
+      const auto& fl = frames.cameras[Index(CameraId::kFovealLeft)];
+      const auto& fr = frames.cameras[Index(CameraId::kFovealRight)];
+      const Eigen::Vector2d fix = *g.left.Project(g.world_from_left.inverse() * beside);
+      const uint16_t at_fixation = fl.ids.at<uint16_t>(cv::Point(static_cast<int>(fix.x()), static_cast<int>(fix.y())));
+      if (at_fixation >= 2) continue;  // the head looks at another object: that one is where it looks
+      ++trials;
+      found_default += SegmentAbovePlane(fl.color, fr.color, g, table, beside, {}).found;
+      const ParallaxSegment seg = SegmentAbovePlane(fl.color, fr.color, g, table, beside, wide);
+      const std::optional<Eigen::Vector3d> corrected = SegmentCentre(seg, g, up, beside);
+      double after = -1;
+      if (corrected) {
+        ++found_wide;
+        RenderedFrames again;
+        after = centre_offset(*corrected, &again);
+        centred += after >= 0 && after < 0.5 * before;
+      }
+      before_px.push_back(before);
+      after_px.push_back(after);
+      std::printf("seed %llu %-16s object %.0f px from the foveal centre; corrected: %s, then %.0f px\n",
+                  static_cast<unsigned long long>(seed), o.name.c_str(), before, corrected ? "yes" : "no", after);
+    }
+  }
+  std::sort(before_px.begin(), before_px.end());
+  std::sort(after_px.begin(), after_px.end());
+  const auto median = [](const std::vector<double>& v) { return v.empty() ? -1.0 : v[v.size() / 2]; };
+  std::printf(
+      "[ measured ] %d fixations 8 cm beside a plain object: a segment within the default radius %d, within 160 px "
+      "%d; the object's centre at under half its distance from the foveal centre after the correction: %d; median "
+      "%.0f px before, %.0f px after\n",
+      trials, found_default, found_wide, centred, median(before_px), median(after_px));
+  EXPECT_GE(trials, 8);
+  EXPECT_GE(centred, 0.8 * trials);
+  EXPECT_LT(median(after_px), 0.3 * median(before_px));
 }
 
 }  // namespace

@@ -184,5 +184,42 @@ TEST(SegmentAbovePlane, RejectsImagesThatDoNotFitTheCamerasAndBadOptions) {
   EXPECT_FALSE(none.reason.empty());
 }
 
+TEST(SegmentCentre, IsWhereTheSegmentCentresRayMeetsTheUprightPlaneThroughTheFixation) {
+  // The left camera 1 m from the fixation, looking along +y (world z up), 0.3 m above the table.
+  StereoGeometry g;
+  g.left = g.right = PinholeCamera(Intrinsics(640, 480, 800));
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d::UnitX();   // image x: world x
+  r.col(1) = -Eigen::Vector3d::UnitZ();  // image y: down
+  r.col(2) = Eigen::Vector3d::UnitY();   // optical axis: forward
+  g.world_from_left.linear() = r;
+  g.world_from_left.translation() = Eigen::Vector3d(0, 0, 0.3);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ(), fixation(0, 1, 0.3);
+  // The principal point's ray meets the plane at the fixation itself.
+  const auto centre = OnUprightPlane(g, up, fixation, {319.5, 239.5});
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_LT((*centre - fixation).norm(), 1e-9);
+  // 80 px right of it, 1 m away at f = 800: 10 cm to the right, on the plane y = 1.
+  const auto right = OnUprightPlane(g, up, fixation, {399.5, 239.5});
+  ASSERT_TRUE(right.has_value());
+  EXPECT_NEAR(right->x(), 0.10, 1e-9);
+  EXPECT_NEAR(right->y(), 1.0, 1e-9);
+  EXPECT_NEAR(right->z(), 0.3, 1e-9);
+  // The plane behind the camera, and a camera straight above the point: nothing.
+  EXPECT_FALSE(OnUprightPlane(g, up, Eigen::Vector3d(0, -1, 0.3), {399.5, 239.5}).has_value());
+  EXPECT_FALSE(OnUprightPlane(g, up, Eigen::Vector3d(0, 0, 0), {319.5, 239.5}).has_value());
+  // A segment: a 40 x 40 square whose centre is 80 px right of and 40 px below the principal point.
+  ParallaxSegment segment;
+  segment.mask = cv::Mat::zeros(480, 640, CV_8U);
+  segment.mask(cv::Rect(380, 260, 40, 40)).setTo(255);
+  EXPECT_FALSE(SegmentCentre(segment, g, up, fixation).has_value()) << "a segment not found has no centre";
+  segment.found = true;
+  const auto c = SegmentCentre(segment, g, up, fixation);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR(c->x(), 0.10, 1e-9);
+  EXPECT_NEAR(c->y(), 1.0, 1e-9);
+  EXPECT_NEAR(c->z(), 0.25, 1e-9);
+}
+
 }  // namespace
 }  // namespace saccade

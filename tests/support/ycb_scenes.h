@@ -29,6 +29,13 @@ inline std::vector<std::string> YcbMeshReferences(const std::string& ycb_dir) {
   return refs;
 }
 
+/// `data:ycb/NAME` for each of `names` (YCB folder names), in their order.
+inline std::vector<std::string> YcbReferences(const std::vector<std::string>& names) {
+  std::vector<std::string> refs;
+  for (const auto& n : names) refs.push_back("data:ycb/" + n);
+  return refs;
+}
+
 /// What random YCB scenes are made of: the meshes of the data directory's `ycb` folder, the
 /// shipped head and the scene `ycb_five.json` (table, lights, head pose and posture), the head
 /// placed where that scene puts it.
