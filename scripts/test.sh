@@ -29,7 +29,10 @@ run_suite() {
     # Tests that open an OpenGL context: Mesa unloads its driver before LeakSanitizer reports, so
     # the driver's allocations show as "<unknown module>" and cannot be suppressed by name; these
     # tests run with ASan and UBSan but without leak detection. All others keep it.
-    (cd "$SACCADE_ROOT/build/$name" && ctest -j 2 --timeout 600 -LE display)
+    # Not the two COIL-100 evaluations (361 of the test-seconds here, clean-clone run at 2e47bf1):
+    # cli.db runs the same vocabulary, image views, recognition and unknown threshold on COIL-100
+    # photographs under ASan, and the evaluations run in the release and engine builds.
+    (cd "$SACCADE_ROOT/build/$name" && ctest -j 2 --timeout 600 -LE display -E '^CoilRecognition[.]')
     # Not the learning test that teaches every YCB object (up to 50 sessions of 3 moves; 334 of 1,917
     # test-seconds of these tests under ASan, clean-clone run at a302937): the same session code
     # runs under ASan in the other learning tests, cli.experiment and the GUI tests, and that
