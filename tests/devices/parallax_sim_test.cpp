@@ -86,8 +86,9 @@ TEST(ParallaxOnSimulatedYcbScenes, SegmentsPlainAndTexturedObjectsWhereTheHeadLo
 }
 
 // A fixation beside a plain object (a change placed a few centimetres off it): the segment nearest
-// the fixation, looked for farther than the default search radius, gives the point
-// (SegmentCentre) that a corrective saccade looks at, and the object is then at the foveal centre.
+// the fixation, looked for within the corrective saccade's radius (160 px), gives the point
+// (SegmentCentre) that the corrective saccade looks at, and the object is then near the foveal
+// centre. (8 cm off, the default 80 px finds these segments too; the count is printed.)
 TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsTheObjectToTheFovealCentre) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
@@ -115,8 +116,10 @@ TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsThe
           foot - setup.head.WorldFromCamera(CameraId::kFovealLeft, setup.base.joints).translation();
       const Eigen::Vector3d across = up.cross(sight).normalized() * ((i + seed) % 2 ? 0.08 : -0.08);
       const Eigen::Vector3d beside = foot + across;
-      const auto centre_offset = [&](const Eigen::Vector3d& at, RenderedFrames* out) {
+      // The head aimed at `at`: the object's distance from the foveal centre (-1: hidden or out of view).
+      const auto centre_offset = [&](const Eigen::Vector3d& at, JointState* aimed, RenderedFrames* out) {
         const JointState q = test::AimFovealAt(setup.head, setup.base.joints, at);
+        *aimed = q;
         *out = renderer.Render(q, true);
         const auto& fl = out->cameras[Index(CameraId::kFovealLeft)];
         const cv::Moments m = cv::moments(fl.ids == id, true);
@@ -124,10 +127,10 @@ TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsThe
         const Eigen::Vector2d pp = *HeadStereo(setup.head, q, true).left.Project(Eigen::Vector3d(0, 0, 1));
         return std::hypot(m.m10 / m.m00 - pp.x(), m.m01 / m.m00 - pp.y());
       };
+      JointState q;
       RenderedFrames frames;
-      const double before = centre_offset(beside, &frames);
+      const double before = centre_offset(beside, &q, &frames);
       if (before < 0) continue;
-      const JointState q = test::AimFovealAt(setup.head, setup.base.joints, beside);
       const StereoGeometry g = HeadStereo(setup.head, q, true);
       const auto& fl = frames.cameras[Index(CameraId::kFovealLeft)];
       const auto& fr = frames.cameras[Index(CameraId::kFovealRight)];
@@ -141,12 +144,14 @@ TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsThe
       double after = -1;
       if (corrected) {
         ++found_wide;
+        JointState q_after;
         RenderedFrames again;
-        after = centre_offset(*corrected, &again);
+        after = centre_offset(*corrected, &q_after, &again);
         centred += after >= 0 && after < 0.5 * before;
       }
       before_px.push_back(before);
-      after_px.push_back(after);
+      // No correction, or the object out of view after it: no better than before, for the median.
+      after_px.push_back(after >= 0 ? after : 1e9);
       std::printf("seed %llu %-16s object %.0f px from the foveal centre; corrected: %s, then %.0f px\n",
                   static_cast<unsigned long long>(seed), o.name.c_str(), before, corrected ? "yes" : "no", after);
     }
