@@ -153,6 +153,7 @@ void EditAll(LearningOptions& o) {
     FIELD(o, recognition_fixation_radius);
     FIELD(o, recognition_fixation_height);
     FIELD(o, recognition_min_points);
+    FIELD(o, recognition_min_confirmed);
     FIELD(o, recognise_unconfirmed);
     FIELD(o, segment_plain);
     FIELD(o, segment_grid);

@@ -216,6 +216,7 @@ void LearningOptions::Check() const {
   if (recogniser) recogniser->options.Check();
   if (!(recognition_radius > 0)) throw std::invalid_argument("learning: recognition_radius must be > 0");
   if (recognition_min_points < 1) throw std::invalid_argument("learning: recognition_min_points must be >= 1");
+  if (recognition_min_confirmed < 0) throw std::invalid_argument("learning: recognition_min_confirmed must be >= 0");
   if (!(recognition_fixation_radius > 0))
     throw std::invalid_argument("learning: recognition_fixation_radius must be > 0");
   if (!(recognition_fixation_height > 0))
@@ -1004,13 +1005,18 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     }
     if (options_.recogniser) {
       const Recogniser& rec = *options_.recogniser;
-      if (view.descriptors.rows >= options_.recognition_min_points) {
+      const int confirmed = view.descriptors.rows;
+      auto recognise_confirmed = [&] {
         s.recognition[static_cast<size_t>(r)] =
             rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
+      };
+      if (confirmed >= std::max(options_.recognition_min_points, options_.recognition_min_confirmed)) {
+        recognise_confirmed();
       } else if (options_.recognise_unconfirmed) {
-        // Nothing of the object is confirmed yet (its moves were not validated): what the head
-        // looks at, where the object went, is recognised as the initial hypothesis was: its
-        // points there, or the plain object's segment when they are few.
+        // Little or nothing of the object is confirmed yet (its moves were not validated, or
+        // confirmed a few features): what the head looks at, where the object went, is recognised
+        // as the initial hypothesis was: its points there, or the plain object's segment when they
+        // are few; the confirmed features when neither is there.
         const std::vector<int> near = FixationPoints(foveal_after, target);
         const bool points = static_cast<int>(near.size()) >= options_.min_tracked_features;
         if (!points && Plain()) {
@@ -1021,7 +1027,11 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
           s.recognition[static_cast<size_t>(r)] =
               rec.Recognise(RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
           s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+        } else if (confirmed >= options_.recognition_min_points) {
+          recognise_confirmed();
         }
+      } else if (confirmed >= options_.recognition_min_points) {
+        recognise_confirmed();
       }
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));

@@ -114,10 +114,11 @@ struct LearningOptions {
   /// `recognition_fixation_radius` of where the head looks and not on the table (at least
   /// `recognition_min_points` of them); else the whole view.
   double recognition_radius = 0.03;
-  /// After a move whose object has fewer than `recognition_min_points` confirmed features (no move
-  /// validated yet), or whose motion was not found: the foveal points where the head looks (within
-  /// `recognition_fixation_radius`, not on the table) are recognised, as the initial hypothesis
-  /// is; false: no foveal answer then.
+  /// After a move whose object has fewer than `recognition_min_confirmed` confirmed features in
+  /// view (no move validated yet, or a few confirmed), or whose motion was not found: the foveal
+  /// points where the head looks (within `recognition_fixation_radius`, not on the table) are
+  /// recognised, as the initial hypothesis is; false: the confirmed features when there are
+  /// `recognition_min_points`, else no foveal answer.
   bool recognise_unconfirmed = true;
   /// Where the head looks, with a table seen: the points above the table within
   /// `recognition_fixation_radius` of the vertical line through the fixation point, up to
@@ -127,6 +128,13 @@ struct LearningOptions {
   double recognition_fixation_radius = 0.08;
   double recognition_fixation_height = 0.35;
   int recognition_min_points = 3;
+  /// After a move, the object's confirmed features are what is recognised when there are at least
+  /// this many (and `recognition_min_points`); a move that confirmed fewer is recognised by what
+  /// the head looks at, as an unconfirmed one is (`recognise_unconfirmed`): a handful of confirmed
+  /// features is a poorer view of the object than the points where it stands. On the experiment's
+  /// 20 YCB objects, 10 (against 3) changed 5 of the 360 foveal answers after the pushes over
+  /// seeds 1-3: 4 from wrong to right, 1 from one wrong object to another.
+  int recognition_min_confirmed = 10;
   /// A plain object (fewer than `min_tracked_features` of its features in a foveal view): its view
   /// is the object segmented where the head looks by plane plus parallax against the table
   /// (engine/hypotheses/parallax.h): SIFT on a grid inside the segment (every `segment_grid`

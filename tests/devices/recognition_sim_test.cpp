@@ -35,7 +35,8 @@ struct Taught {
 template <typename OnStep>
 std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, uint64_t seed, int pushes,
                              std::shared_ptr<const Recogniser> recogniser, OnStep on_step,
-                             Teacher* teacher_instead = nullptr, bool recognise_unconfirmed = true) {
+                             Teacher* teacher_instead = nullptr, bool recognise_unconfirmed = true,
+                             int recognition_min_confirmed = LearningOptions{}.recognition_min_confirmed) {
   SceneRenderer renderer(scene, setup.head);
   std::vector<Taught> out;
   for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
@@ -45,6 +46,7 @@ std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, u
     options.pushes = pushes;
     options.recogniser = recogniser;
     options.recognise_unconfirmed = recognise_unconfirmed;
+    options.recognition_min_confirmed = recognition_min_confirmed;
     const std::string name = scene.scene.objects[i].name;
     SimTeacher teacher(scene, renderer, setup.head, actuator, name, seed * 100 + i);
     LearningSession session(setup.head, actuator, cameras, teacher_instead ? *teacher_instead : teacher, options);
@@ -118,8 +120,10 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
 
   // Recognition in another arrangement of the same objects, after the saccade and after 1 move.
   LoadedScene second = RandomScene(setup.base, set, 611, placement);
+  const LoadedScene second_before = second;  // the teacher's moves change `second`
   std::array<int, kNumRepresentations> initial_ok{}, moved_ok{};
-  int initial_n = 0, moved_n = 0;
+  int initial_n = 0, moved_n = 0, few_confirmed = 0;
+  const int min_confirmed = LearningOptions{}.recognition_min_confirmed;
   TeachAll(setup, second, 611, 1, recogniser, [&](const std::string& truth, const LearningSnapshot& s) {
     if (!known.count(truth)) return;
     const bool initial = s.step == LearningStep::kReady && s.moves == 0;
@@ -136,7 +140,18 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
               recogniser->Name(a->object) + (ok ? "" : "(wrong)");
     }
     std::printf("[ %s ] %s:%s\n", initial ? "initial" : "moved 1", truth.c_str(), line.c_str());
+    // After the move: the object's confirmed features in view are recognised when there are
+    // enough of them; a handful is not, and what the head looks at is (an unconfirmed view).
+    for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+      if (!moved) break;
+      const int confirmed = static_cast<int>(s.object->Get(r).Tracked().size());
+      if (confirmed < min_confirmed) ++few_confirmed;
+      EXPECT_EQ(s.recognition_unconfirmed[static_cast<size_t>(r)], confirmed < min_confirmed)
+          << truth << ", " << RepresentationName(r) << ": " << confirmed << " confirmed features in view";
+    }
   });
+  std::printf("[ measured ] foveal views after 1 move with fewer than %d confirmed features in view: %d\n",
+              min_confirmed, few_confirmed);
   std::printf("[ measured ] initial hypothesis, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n",
               initial_n, initial_ok[0], initial_ok[1], initial_ok[2]);
   std::printf("[ measured ] after 1 move, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n", moved_n,
@@ -145,6 +160,33 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   // After a move the object's own features describe it: the foveal representations recognise it.
   EXPECT_GE(moved_ok[1], moved_n - 1);
   EXPECT_GE(moved_ok[2], moved_n - 1);
+
+  // A move that confirmed fewer features than `recognition_min_confirmed` is recognised by what
+  // the head looks at, where the object went: with that minimum out of reach, every foveal answer
+  // after the move is of the points there (on the arrangement as it was before these moves).
+  {
+    LoadedScene again = second_before;
+    int n = 0, unconfirmed = 0, answered = 0, right = 0;
+    TeachAll(
+        setup, again, 611, 1, recogniser,
+        [&](const std::string& truth, const LearningSnapshot& s) {
+          if (!known.count(truth) || s.step != LearningStep::kDone || s.validated_moves != 1) return;
+          ++n;
+          for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+            const auto& a = s.recognition[static_cast<size_t>(r)];
+            unconfirmed += s.recognition_unconfirmed[static_cast<size_t>(r)];
+            answered += a.has_value();
+            right += a && recogniser->Name(a->object) == truth;
+          }
+        },
+        nullptr, true, 1 << 20);
+    std::printf(
+        "[ measured ] after 1 move, the points where the head looks recognised instead: %d objects, %d of %d right\n",
+        n, right, 2 * n);
+    ASSERT_GE(n, 3);
+    EXPECT_EQ(unconfirmed, 2 * n);
+    EXPECT_EQ(answered, 2 * n);
+  }
 
   // A move the session cannot follow (here the teacher moves nothing): nothing is confirmed, and
   // the foveal views answer with what the head looks at, as for the initial hypothesis; with

@@ -42,6 +42,9 @@ TEST(LearningSession, OptionsAreChecked) {
   LearningOptions no_height;
   no_height.recognition_fixation_height = 0;
   EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, no_height), std::invalid_argument);
+  LearningOptions negative_confirmed;
+  negative_confirmed.recognition_min_confirmed = -1;
+  EXPECT_THROW(LearningSession(rig.head, head, cameras, teacher, negative_confirmed), std::invalid_argument);
 }
 
 TEST(LearningSession, ACameraThatFailsPausesTheSessionUntilItIsBack) {
