@@ -1006,13 +1006,8 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     if (options_.recogniser) {
       const Recogniser& rec = *options_.recogniser;
       const int confirmed = view.descriptors.rows;
-      auto recognise_confirmed = [&] {
-        s.recognition[static_cast<size_t>(r)] =
-            rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
-      };
-      if (confirmed >= std::max(options_.recognition_min_points, options_.recognition_min_confirmed)) {
-        recognise_confirmed();
-      } else if (options_.recognise_unconfirmed) {
+      bool by_confirmed = confirmed >= std::max(options_.recognition_min_points, options_.recognition_min_confirmed);
+      if (!by_confirmed && options_.recognise_unconfirmed) {
         // Little or nothing of the object is confirmed yet (its moves were not validated, or
         // confirmed a few features): what the head looks at, where the object went, is recognised
         // as the initial hypothesis was: its points there, or the plain object's segment when they
@@ -1027,12 +1022,15 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
           s.recognition[static_cast<size_t>(r)] =
               rec.Recognise(RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
           s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
-        } else if (confirmed >= options_.recognition_min_points) {
-          recognise_confirmed();
+        } else {
+          by_confirmed = confirmed >= options_.recognition_min_points;
         }
-      } else if (confirmed >= options_.recognition_min_points) {
-        recognise_confirmed();
+      } else if (!by_confirmed) {
+        by_confirmed = confirmed >= options_.recognition_min_points;
       }
+      if (by_confirmed)
+        s.recognition[static_cast<size_t>(r)] =
+            rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
   }
