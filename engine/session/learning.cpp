@@ -1006,8 +1006,9 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     if (options_.recogniser) {
       const Recogniser& rec = *options_.recogniser;
       const int confirmed = view.descriptors.rows;
-      bool by_confirmed = confirmed >= std::max(options_.recognition_min_points, options_.recognition_min_confirmed);
-      if (!by_confirmed && options_.recognise_unconfirmed) {
+      bool unconfirmed = false;  // answered by what the head looks at
+      if (confirmed < std::max(options_.recognition_min_points, options_.recognition_min_confirmed) &&
+          options_.recognise_unconfirmed) {
         // Little or nothing of the object is confirmed yet (its moves were not validated, or
         // confirmed a few features): what the head looks at, where the object went, is recognised
         // as the initial hypothesis was: its points there, or the plain object's segment when they
@@ -1017,18 +1018,16 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
         if (!points && Plain()) {
           s.recognition[static_cast<size_t>(r)] =
               rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, Plain()->descriptors, Plain()->hue));
-          s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+          unconfirmed = true;
         } else if (static_cast<int>(near.size()) >= options_.recognition_min_points) {
           s.recognition[static_cast<size_t>(r)] =
               rec.Recognise(RepresentationName(r), DescribePoints(rec, foveal_after, near, foveal_image, options_.hue));
-          s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
-        } else {
-          by_confirmed = confirmed >= options_.recognition_min_points;
+          unconfirmed = true;
         }
-      } else if (!by_confirmed) {
-        by_confirmed = confirmed >= options_.recognition_min_points;
       }
-      if (by_confirmed)
+      if (unconfirmed)
+        s.recognition_unconfirmed[static_cast<size_t>(r)] = true;
+      else if (confirmed >= options_.recognition_min_points)
         s.recognition[static_cast<size_t>(r)] =
             rec.Recognise(RepresentationName(r), Describe(rec.vocabulary, view.descriptors, view.hue));
     }

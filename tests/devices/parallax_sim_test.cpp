@@ -116,10 +116,11 @@ TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsThe
           foot - setup.head.WorldFromCamera(CameraId::kFovealLeft, setup.base.joints).translation();
       const Eigen::Vector3d across = up.cross(sight).normalized() * ((i + seed) % 2 ? 0.08 : -0.08);
       const Eigen::Vector3d beside = foot + across;
-      // The head aimed at `at`: the object's distance from the foveal centre (-1: hidden or out of view).
+      // The head aimed at `at` (its posture to `aimed` when given): the object's distance from the
+      // foveal centre (-1: hidden or out of view).
       const auto centre_offset = [&](const Eigen::Vector3d& at, JointState* aimed, RenderedFrames* out) {
         const JointState q = test::AimFovealAt(setup.head, setup.base.joints, at);
-        *aimed = q;
+        if (aimed) *aimed = q;
         *out = renderer.Render(q, true);
         const auto& fl = out->cameras[Index(CameraId::kFovealLeft)];
         const cv::Moments m = cv::moments(fl.ids == id, true);
@@ -144,9 +145,8 @@ TEST(ParallaxOnSimulatedYcbScenes, TheCentreOfASegmentBesideTheFixationBringsThe
       double after = -1;
       if (corrected) {
         ++found_wide;
-        JointState q_after;
         RenderedFrames again;
-        after = centre_offset(*corrected, &q_after, &again);
+        after = centre_offset(*corrected, nullptr, &again);
         centred += after >= 0 && after < 0.5 * before;
       }
       before_px.push_back(before);

@@ -24,6 +24,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The foveal answers of snapshots, counted.
+struct FovealAnswers {
+  int answered = 0, right = 0, unconfirmed = 0;
+  void Add(const LearningSnapshot& s, const std::string& truth, const Recogniser& recogniser) {
+    for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+      const auto& a = s.recognition[static_cast<size_t>(r)];
+      answered += a.has_value();
+      right += a && recogniser.Name(a->object) == truth;
+      unconfirmed += s.recognition_unconfirmed[static_cast<size_t>(r)];
+    }
+  }
+};
+
 struct Taught {
   std::string name;
   std::shared_ptr<const LearningSnapshot> last;
@@ -166,26 +179,22 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   // after the move is of the points there (on the arrangement as it was before these moves).
   {
     LoadedScene again = second_before;
-    int n = 0, unconfirmed = 0, answered = 0, right = 0;
+    int n = 0;
+    FovealAnswers answers;
     TeachAll(
         setup, again, 611, 1, recogniser,
         [&](const std::string& truth, const LearningSnapshot& s) {
           if (!known.count(truth) || s.step != LearningStep::kDone || s.validated_moves != 1) return;
           ++n;
-          for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
-            const auto& a = s.recognition[static_cast<size_t>(r)];
-            unconfirmed += s.recognition_unconfirmed[static_cast<size_t>(r)];
-            answered += a.has_value();
-            right += a && recogniser->Name(a->object) == truth;
-          }
+          answers.Add(s, truth, *recogniser);
         },
         nullptr, true, 1 << 20);
     std::printf(
         "[ measured ] after 1 move, the points where the head looks recognised instead: %d objects, %d of %d right\n",
-        n, right, 2 * n);
+        n, answers.right, 2 * n);
     ASSERT_GE(n, 3);
-    EXPECT_EQ(unconfirmed, 2 * n);
-    EXPECT_EQ(answered, 2 * n);
+    EXPECT_EQ(answers.unconfirmed, 2 * n);
+    EXPECT_EQ(answers.answered, 2 * n);
   }
 
   // A move the session cannot follow (here the teacher moves nothing): nothing is confirmed, and
@@ -195,20 +204,18 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
     TeacherReply Move(const TeacherRequest&) override { return {true, "", "moved nothing"}; }
   } still;
   for (const bool fallback : {true, false}) {
-    int unfollowed = 0, answered = 0, right = 0;
+    int unfollowed = 0;
+    FovealAnswers answers;
     TeachAll(
         setup, second, 611, 1, recogniser,
         [&](const std::string& truth, const LearningSnapshot& s) {
           if (!known.count(truth) || s.step != LearningStep::kDone) return;
           EXPECT_EQ(s.validated_moves, 0);
           ++unfollowed;
-          for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
-            const auto& a = s.recognition[static_cast<size_t>(r)];
-            answered += a.has_value();
-            right += a && recogniser->Name(a->object) == truth;
-          }
+          answers.Add(s, truth, *recogniser);
         },
         &still, fallback);
+    const int answered = answers.answered, right = answers.right;
     std::printf("[ measured ] a move not followed (fallback %s): %d objects, %d foveal answers, %d right\n",
                 fallback ? "on" : "off", unfollowed, answered, right);
     ASSERT_GE(unfollowed, 2);
