@@ -6,23 +6,37 @@
 
 namespace saccade::ui {
 
-void HueHistogram(const std::vector<float>& hue, ImVec2 size) {
+void HueHistogram(const std::vector<float>& hue, ImVec2 size, int chroma_levels) {
   ImGui::Dummy(size);
   if (hue.empty()) return;
+  const size_t levels = chroma_levels > 1 && hue.size() % static_cast<size_t>(chroma_levels) == 0
+                            ? static_cast<size_t>(chroma_levels)
+                            : 1;
+  const size_t bins = hue.size() / levels;
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
   ImDrawList* draw = ImGui::GetWindowDrawList();
   draw->AddRectFilled(a, b, IM_COL32(30, 30, 36, 255));
-  float top = 0;
-  for (float h : hue) top = std::max(top, h);
+  std::vector<float> totals(bins, 0.0f);
+  for (size_t i = 0; i < hue.size(); ++i) totals[i / levels] += hue[i];
+  const float top = *std::max_element(totals.begin(), totals.end());
   if (top <= 0) return;
-  const float w = (b.x - a.x) / static_cast<float>(hue.size());
-  for (size_t i = 0; i < hue.size(); ++i) {
-    // Bin i covers hues [i, i + 1) / n of the circle: drawn in its own hue.
-    const ImU32 colour = ImColor::HSV((static_cast<float>(i) + 0.5f) / static_cast<float>(hue.size()), 0.85f, 0.95f);
+  const float w = (b.x - a.x) / static_cast<float>(bins);
+  for (size_t i = 0; i < bins; ++i) {
+    // Bin i covers hues [i, i + 1) / n of the circle: drawn in its own hue, each chroma level in
+    // its own saturation.
     const float x = a.x + w * static_cast<float>(i);
-    draw->AddRectFilled({x + 0.5f, b.y - (b.y - a.y) * hue[i] / top}, {x + w - 0.5f, b.y}, colour);
+    float y = b.y;
+    for (size_t j = 0; j < levels; ++j) {
+      const float saturation =
+          levels == 1 ? 0.85f : 0.2f + 0.75f * static_cast<float>(j + 1) / static_cast<float>(levels);
+      const ImU32 colour = ImColor::HSV((static_cast<float>(i) + 0.5f) / static_cast<float>(bins), saturation, 0.95f);
+      const float h = (b.y - a.y) * hue[i * levels + j] / top;
+      draw->AddRectFilled({x + 0.5f, y - h}, {x + w - 0.5f, y}, colour);
+      y -= h;
+    }
   }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("saturation-weighted hue histogram, %zu bins", hue.size());
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("saturation-weighted hue histogram, %zu hue bins x %zu chroma levels", bins, levels);
 }
 
 void DatabasePanel::Draw(PanelContext& c) {
@@ -204,7 +218,10 @@ void DatabasePanel::DrawObject(PanelContext& c) {
     ImGui::TextDisabled("%d features", v.features());
     ImGui::EndGroup();
     ImGui::SameLine(330);
-    HueHistogram(v.appearance.hue, {ImGui::GetContentRegionAvail().x, th});
+    // Photographs are described by hue alone (ImageViewOptions), the session's views with its
+    // chroma levels (LearningOptions::hue).
+    HueHistogram(v.appearance.hue, {ImGui::GetContentRegionAvail().x, th},
+                 v.representation == "image" ? 1 : LearningOptions{}.hue.chroma_bins);
     ImGui::PopID();
   }
 }

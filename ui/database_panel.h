@@ -14,8 +14,10 @@ namespace saccade::ui {
 /// green, confusions in red), the count in each cell, the labels on hover.
 void ConfusionGrid(const ConfusionMatrix& m, float cell);
 
-/// A hue histogram as bars, each bin in its own hue (scaled to the highest bin).
-void HueHistogram(const std::vector<float>& hue, ImVec2 size);
+/// A hue histogram as bars, each hue bin in its own hue (scaled to the highest bin). With
+/// `chroma_levels` > 1 (HueOptions::chroma_bins; hue-major entries) a bin's levels are stacked,
+/// palest at the bottom; a length that the levels do not divide is drawn as hue alone.
+void HueHistogram(const std::vector<float>& hue, ImVec2 size, int chroma_levels = 1);
 
 class DatabasePanel {
  public:

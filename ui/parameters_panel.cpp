@@ -133,6 +133,7 @@ void EditAll(LearningOptions& o) {
     F("hue.bins", o.hue.bins);
     F("hue.ellipse_sigmas", o.hue.ellipse_sigmas);
     F("hue.min_saturation", o.hue.min_saturation);
+    F("hue.chroma_bins", o.hue.chroma_bins);
     ImGui::TreePop();
   }
   if (ImGui::TreeNode("session (LearningOptions)")) {

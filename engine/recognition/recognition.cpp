@@ -36,7 +36,11 @@ bool AllZero(const std::vector<float>& h) {
 
 double HueChi2(const std::vector<float>& a, const std::vector<float>& b) {
   if (a.empty() || b.empty()) return -1;  // missing
-  if (a.size() != b.size()) throw std::invalid_argument("hue histograms of different lengths");
+  if (a.size() != b.size())
+    throw std::invalid_argument("hue histograms of different lengths (" + std::to_string(a.size()) + " and " +
+                                std::to_string(b.size()) +
+                                "): the stored views were described with other hue options (HueOptions::bins, "
+                                "chroma_bins)");
   return ChiSquare(a, b);
 }
 
@@ -110,6 +114,7 @@ void HueOptions::Check() const {
   Require(bins >= 2 && bins <= 360, "HueOptions::bins must be in 2..360");
   Require(ellipse_sigmas > 0, "HueOptions::ellipse_sigmas must be positive");
   Require(min_saturation >= 0 && min_saturation < 1, "HueOptions::min_saturation must be in [0, 1)");
+  Require(chroma_bins >= 1 && chroma_bins <= 16, "HueOptions::chroma_bins must be in 1..16");
 }
 
 bool FeatureEllipse::Contains(double x, double y) const {
@@ -155,7 +160,9 @@ namespace {
 // The saturation-weighted hue histogram of the pixels of `box` that `inside(x, y)` accepts.
 template <typename Inside>
 std::vector<float> HueInside(const cv::Mat& bgr, cv::Rect box, const HueOptions& options, Inside inside) {
-  std::vector<double> h(options.bins, 0.0);
+  const int levels = options.chroma_bins;
+  const size_t n = static_cast<size_t>(options.bins) * levels;
+  std::vector<double> h(n, 0.0);
   box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   const double bin_width = 360.0 / options.bins;
   for (int y = box.y; y < box.y + box.height; ++y) {
@@ -180,14 +187,21 @@ std::vector<float> HueInside(const cv::Mat& bgr, cv::Rect box, const HueOptions&
       const double frac = pos - lo;
       const int i0 = (static_cast<int>(lo) + options.bins) % options.bins;
       const int i1 = (i0 + 1) % options.bins;
-      h[i0] += chroma * (1 - frac);
-      h[i1] += chroma * frac;
+      // The chroma level: linear share between the two nearest level centres (not circular).
+      const double cpos = std::clamp(chroma * levels - 0.5, 0.0, levels - 1.0);
+      const int j0 = std::min(static_cast<int>(cpos), levels - 1), j1 = std::min(j0 + 1, levels - 1);
+      const double cfrac = cpos - j0;
+      const double w0 = chroma * (1 - frac), w1 = chroma * frac;
+      h[static_cast<size_t>(i0) * levels + j0] += w0 * (1 - cfrac);
+      h[static_cast<size_t>(i0) * levels + j1] += w0 * cfrac;
+      h[static_cast<size_t>(i1) * levels + j0] += w1 * (1 - cfrac);
+      h[static_cast<size_t>(i1) * levels + j1] += w1 * cfrac;
     }
   }
   const double total = std::accumulate(h.begin(), h.end(), 0.0);
-  std::vector<float> out(options.bins, 0.0f);
+  std::vector<float> out(n, 0.0f);
   if (total > 0)
-    for (int i = 0; i < options.bins; ++i) out[i] = static_cast<float>(h[i] / total);
+    for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(h[i] / total);
   return out;
 }
 }  // namespace
@@ -195,7 +209,7 @@ std::vector<float> HueInside(const cv::Mat& bgr, cv::Rect box, const HueOptions&
 std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& e, const HueOptions& options) {
   options.Check();
   if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("hue histogram: image must be 8-bit BGR");
-  if (!(e.a > 0 && e.b > 0)) return std::vector<float>(options.bins, 0.0f);
+  if (!(e.a > 0 && e.b > 0)) return std::vector<float>(static_cast<size_t>(options.bins) * options.chroma_bins, 0.0f);
   const double r = std::max(e.a, e.b);
   const int x0 = static_cast<int>(std::floor(e.center.x - r)), x1 = static_cast<int>(std::ceil(e.center.x + r));
   const int y0 = static_cast<int>(std::floor(e.center.y - r)), y1 = static_cast<int>(std::ceil(e.center.y + r));

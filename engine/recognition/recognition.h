@@ -65,6 +65,10 @@ struct HueOptions {
   int bins = 32;                 ///< over 0-360 degrees
   double ellipse_sigmas = 2.0;   ///< semi-axes of the ellipse, in standard deviations of the points
   double min_saturation = 0.02;  ///< pixels below this chroma (0-1) do not count
+  /// Chroma levels per hue bin (1: hue alone). With c levels the histogram has bins x c entries,
+  /// hue-major; a pixel's weight is shared linearly between the two nearest of the level centres
+  /// (j + 1/2) / c over chroma 0-1, so a pale and a vivid object of one hue differ.
+  int chroma_bins = 1;
   void Check() const;
 };
 

@@ -107,7 +107,10 @@ struct LearningOptions {
   /// object, and the foveal validation there decides (as after a change); false: not validated.
   bool guess_from_weak_tracking = true;
   double lost_change_margin = 20;
-  HueOptions hue;  ///< the learned views' hue histograms
+  /// The learned views' colour histograms: hue with 3 chroma levels, so that objects of one hue
+  /// but of different vividness (a pale wooden block, a yellow sponge, a pear) differ. Photographs
+  /// (ImageViewOptions) keep hue alone; views of one representation share one layout.
+  HueOptions hue{.chroma_bins = 3};
   /// The initial foveal hypothesis that is recognised: the foveal points within this many metres
   /// of the peripheral hypothesis's points (the whole foveal view, as validation uses, holds the
   /// background too); when fewer than `min_tracked_features` are that near, those within

@@ -58,6 +58,33 @@ TEST(HueHistogram, CountsOnlyTheEllipseOfThePoints) {
   EXPECT_FALSE(e.Contains(150, 50));
 }
 
+TEST(HueHistogram, ChromaLevelsTellAPaleFromAVividObjectOfOneHue) {
+  const std::vector<cv::Point2f> pts{{30, 30}, {70, 30}, {50, 70}, {40, 50}};
+  // Yellow (hue 60) twice: vivid (chroma 1) and pale (R = G = 230, B = 200: chroma 30 / 255).
+  const cv::Mat vivid(100, 100, CV_8UC3, cv::Scalar(0, 255, 255));
+  const cv::Mat pale(100, 100, CV_8UC3, cv::Scalar(200, 230, 230));
+  HueOptions o;
+  o.bins = 6;  // yellow lies between the centres of bins 0 (30) and 1 (90)
+  // Hue alone: the two are one colour.
+  EXPECT_NEAR(ChiSquare(HueHistogram(vivid, pts, o), HueHistogram(pale, pts, o)), 0.0, 1e-6);
+  o.chroma_bins = 3;  // level centres at chroma 1/6, 1/2, 5/6
+  const auto hv = HueHistogram(vivid, pts, o), hp = HueHistogram(pale, pts, o);
+  ASSERT_EQ(hv.size(), 18u);
+  // Hue-major: bin i's level j is entry 3 i + j. Vivid is all in the top level, pale in the bottom.
+  EXPECT_NEAR(hv[0 * 3 + 2] + hv[1 * 3 + 2], 1.0, 1e-6);
+  EXPECT_NEAR(hp[0 * 3 + 0] + hp[1 * 3 + 0], 1.0, 1e-6);
+  EXPECT_NEAR(ChiSquare(hv, hp), 1.0, 1e-6);
+  // Chroma 1/3 (R = G = 255, B = 170) lies halfway between the centres of levels 0 and 1.
+  const cv::Mat mid(100, 100, CV_8UC3, cv::Scalar(170, 255, 255));
+  const auto hm = HueHistogram(mid, pts, o);
+  EXPECT_NEAR(hm[0] + hm[3], 0.5, 1e-6);
+  EXPECT_NEAR(hm[1] + hm[4], 0.5, 1e-6);
+  // The ellipse of too few points: all zero, of the same length.
+  EXPECT_EQ(HueHistogram(vivid, std::vector<cv::Point2f>{{1, 1}}, o), std::vector<float>(18, 0.0f));
+  o.chroma_bins = 0;
+  EXPECT_THROW(HueHistogram(vivid, pts, o), std::invalid_argument);
+}
+
 TEST(Vocabulary, KMeansFindsSeparatedClustersAndAssignsToTheNearest) {
   std::mt19937 rng(3);
   std::normal_distribution<float> noise(0, 1);
