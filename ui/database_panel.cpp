@@ -201,7 +201,9 @@ void DatabasePanel::DrawObject(PanelContext& c) {
     }
     thumbnails_for_ = &views;
   }
-  // One row per view: thumbnail, what it is, its hue histogram.
+  // One row per view: thumbnail, what it is, its hue histogram. Photographs are described by hue
+  // alone (ImageViewOptions), the session's views with its chroma levels (LearningOptions::hue).
+  static const int session_levels = LearningOptions{}.hue.chroma_bins;
   for (size_t i = 0; i < views.size(); ++i) {
     const ViewRecord& v = views[i];
     ImGui::PushID(static_cast<int>(i));
@@ -218,10 +220,8 @@ void DatabasePanel::DrawObject(PanelContext& c) {
     ImGui::TextDisabled("%d features", v.features());
     ImGui::EndGroup();
     ImGui::SameLine(330);
-    // Photographs are described by hue alone (ImageViewOptions), the session's views with its
-    // chroma levels (LearningOptions::hue).
     HueHistogram(v.appearance.hue, {ImGui::GetContentRegionAvail().x, th},
-                 v.representation == "image" ? 1 : LearningOptions{}.hue.chroma_bins);
+                 v.representation == "image" ? 1 : session_levels);
     ImGui::PopID();
   }
 }

@@ -161,7 +161,7 @@ namespace {
 template <typename Inside>
 std::vector<float> HueInside(const cv::Mat& bgr, cv::Rect box, const HueOptions& options, Inside inside) {
   const int levels = options.chroma_bins;
-  const size_t n = static_cast<size_t>(options.bins) * levels;
+  const size_t n = options.Length();
   std::vector<double> h(n, 0.0);
   box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   const double bin_width = 360.0 / options.bins;
@@ -209,7 +209,7 @@ std::vector<float> HueInside(const cv::Mat& bgr, cv::Rect box, const HueOptions&
 std::vector<float> HueHistogram(const cv::Mat& bgr, const FeatureEllipse& e, const HueOptions& options) {
   options.Check();
   if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("hue histogram: image must be 8-bit BGR");
-  if (!(e.a > 0 && e.b > 0)) return std::vector<float>(static_cast<size_t>(options.bins) * options.chroma_bins, 0.0f);
+  if (!(e.a > 0 && e.b > 0)) return std::vector<float>(options.Length(), 0.0f);
   const double r = std::max(e.a, e.b);
   const int x0 = static_cast<int>(std::floor(e.center.x - r)), x1 = static_cast<int>(std::ceil(e.center.x + r));
   const int y0 = static_cast<int>(std::floor(e.center.y - r)), y1 = static_cast<int>(std::ceil(e.center.y + r));

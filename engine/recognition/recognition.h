@@ -69,6 +69,8 @@ struct HueOptions {
   /// hue-major; a pixel's weight is shared linearly between the two nearest of the level centres
   /// (j + 1/2) / c over chroma 0-1, so a pale and a vivid object of one hue differ.
   int chroma_bins = 1;
+  /// The histogram's length: bins x chroma_bins.
+  size_t Length() const { return static_cast<size_t>(bins) * static_cast<size_t>(chroma_bins); }
   void Check() const;
 };
 
