@@ -173,6 +173,25 @@ const std::vector<Spec>& Specs() {
 
 cv::Scalar Mix(const cv::Scalar& a, const cv::Scalar& b, double t) { return a * (1 - t) + b * t; }
 
+// The textures must be the same whichever compiler built the simulator, and the order in which a
+// call's arguments are evaluated is unspecified (GCC and clang differ): each draw is a statement
+// of its own, the last coordinate or channel first.
+
+/// A point of [x0, x1) x [y0, y1).
+cv::Point RandomPoint(cv::RNG& rng, int x0, int x1, int y0, int y1) {
+  const int y = rng.uniform(y0, y1);
+  const int x = rng.uniform(x0, x1);
+  return {x, y};
+}
+
+/// A colour with each channel in [lo, hi).
+cv::Scalar RandomColour(cv::RNG& rng, int lo, int hi) {
+  const int c2 = rng.uniform(lo, hi);
+  const int c1 = rng.uniform(lo, hi);
+  const int c0 = rng.uniform(lo, hi);
+  return {static_cast<double>(c0), static_cast<double>(c1), static_cast<double>(c2)};
+}
+
 /// A packaging label of the given pixel size: deterministic from the seed.
 cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text = true) {
   cv::RNG rng(seed);
@@ -197,8 +216,7 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
   }
   // Logo: concentric rings and a star.
   {
-    const cv::Point c(rng.uniform(w / 5, std::max(w / 5 + 1, 4 * w / 5)),
-                      rng.uniform(h / 8, std::max(h / 8 + 1, h / 3)));
+    const cv::Point c = RandomPoint(rng, w / 5, std::max(w / 5 + 1, 4 * w / 5), h / 8, std::max(h / 8 + 1, h / 3));
     const int r = std::max(3, m / 7);
     cv::circle(img, c, r, spec.accent1, cv::FILLED, cv::LINE_AA);
     cv::circle(img, c, r * 2 / 3, spec.accent2, std::max(1, r / 6), cv::LINE_AA);
@@ -213,7 +231,7 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
   }
   // Scattered small shapes of varied colour.
   for (int i = 0; i < 14; ++i) {
-    const cv::Point p(rng.uniform(0, w), rng.uniform(0, h));
+    const cv::Point p = RandomPoint(rng, 0, w, 0, h);
     const int r = rng.uniform(std::max(2, m / 60), std::max(3, m / 18));
     const cv::Scalar col = Mix(spec.accent1, spec.ink, rng.uniform(0.0, 1.0));
     if (i % 3 == 0) {
@@ -221,8 +239,7 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
     } else if (i % 3 == 1) {
       cv::rectangle(img, p, p + cv::Point(r, r * 2 / 3), col, cv::FILLED);
     } else {
-      cv::line(img, p, p + cv::Point(rng.uniform(-2 * r, 2 * r), rng.uniform(-2 * r, 2 * r)), col, std::max(1, r / 4),
-               cv::LINE_AA);
+      cv::line(img, p, p + RandomPoint(rng, -2 * r, 2 * r, -2 * r, 2 * r), col, std::max(1, r / 4), cv::LINE_AA);
     }
   }
   if (with_text) {
@@ -247,7 +264,7 @@ cv::Mat DrawLabel(cv::Size size, const Spec& spec, unsigned seed, bool with_text
     for (int line = 0; line < 6; ++line) {
       std::string text = kWords[rng.uniform(0, 12)];
       text += " " + std::to_string(rng.uniform(10, 999));
-      const cv::Point p(rng.uniform(0, std::max(1, w / 2)), rng.uniform(h / 2, h));
+      const cv::Point p = RandomPoint(rng, 0, std::max(1, w / 2), h / 2, h);
       cv::putText(img, text, p, cv::FONT_HERSHEY_PLAIN, tiny * 1.6, spec.ink, 1, cv::LINE_AA);
     }
     // Barcode.
@@ -514,7 +531,7 @@ cv::Mat MakeWoodTexture(int size, unsigned seed) {
     }
   }
   for (int k = 0; k < 14; ++k) {  // knots
-    const cv::Point c(rng.uniform(0, size), rng.uniform(0, size));
+    const cv::Point c = RandomPoint(rng, 0, size, 0, size);
     const int r = rng.uniform(size / 120, size / 40);
     for (int ring = 0; ring < 4; ++ring) {
       cv::ellipse(out, c, cv::Size(r * (ring + 1) * 2, r * (ring + 1)), 0, 0, 360, cv::Scalar(25, 55, 85),
@@ -545,9 +562,9 @@ cv::Mat MakeBackdropTexture(cv::Size size, unsigned seed) {
               0,
               0,
               0,
-              cv::Scalar(rng.uniform(60, 250), rng.uniform(60, 250), rng.uniform(60, 250)),
-              cv::Scalar(rng.uniform(0, 200), rng.uniform(0, 200), rng.uniform(0, 200)),
-              cv::Scalar(rng.uniform(100, 255), rng.uniform(100, 255), rng.uniform(100, 255)),
+              RandomColour(rng, 60, 250),
+              RandomColour(rng, 0, 200),
+              RandomColour(rng, 100, 255),
               cv::Scalar(20, 20, 20),
               kTitles[i % 6],
               "room 1.0" + std::to_string(i)};
