@@ -23,7 +23,8 @@ struct Setup {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> ux(0.4, 1.3), uy(-0.7, 0.7), uz(0.0, 0.15);
     while (targets.size() < 200) {
-      const Eigen::Vector3d p(ux(rng), uy(rng), uz(rng));
+      const double z = uz(rng), y = uy(rng), x = ux(rng);  // in turn (the order of arguments is unspecified)
+      const Eigen::Vector3d p(x, y, z);
       const double d = p.head<2>().norm();
       if (d >= 0.6 && d <= 1.4) targets.push_back(p);
     }

@@ -26,7 +26,10 @@ std::vector<Eigen::Vector3d> PointsInView(int n, unsigned seed) {
   std::vector<Eigen::Vector3d> out;
   for (int i = 0; i < n; ++i) {
     const double depth = z(rng);
-    out.emplace_back(xy(rng) * depth, 0.75 * xy(rng) * depth, depth);
+    // The order of a call's arguments is unspecified (GCC and clang differ): each draw in turn.
+    const double y = 0.75 * xy(rng) * depth;
+    const double x = xy(rng) * depth;
+    out.emplace_back(x, y, depth);
   }
   return out;
 }

@@ -52,7 +52,10 @@ TEST(Change, FindsTheRegionATexturedObjectLeftAndWentTo) {
   cv::Mat after = View(background, object, 330, 210, 4);
   // A few single pixels that flicker: no object.
   cv::RNG rng(5);
-  for (int k = 0; k < 30; ++k) after.at<cv::Vec3b>(rng.uniform(0, 480), rng.uniform(0, 200)) = {255, 255, 255};
+  for (int k = 0; k < 30; ++k) {
+    const int col = rng.uniform(0, 200), row = rng.uniform(0, 480);  // in turn (argument order is unspecified)
+    after.at<cv::Vec3b>(row, col) = {255, 255, 255};
+  }
   const ChangedRegion r = LargestChange(before, after, {});
   ASSERT_TRUE(r.found);
   // The union of the places before and after: x 300..393, y 200..289.

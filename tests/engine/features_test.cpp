@@ -16,11 +16,18 @@ cv::Mat Texture(cv::Size size, unsigned seed) {
   rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
   cv::resize(noise, noise, size, 0, 0, cv::INTER_CUBIC);
   cv::GaussianBlur(noise, img, cv::Size(0, 0), 4);
+  // The order of a call's arguments is unspecified (GCC and clang differ): each draw in turn, the
+  // last argument first, so that the image is the same whichever compiler built the test.
   for (int i = 0; i < 150; ++i) {
-    const cv::Point p(rng.uniform(0, size.width), rng.uniform(0, size.height));
-    const cv::Scalar c(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255));
+    const int py = rng.uniform(0, size.height), px = rng.uniform(0, size.width);
+    const cv::Point p(px, py);
+    const int c2 = rng.uniform(0, 255), c1 = rng.uniform(0, 255), c0 = rng.uniform(0, 255);
+    const cv::Scalar c(c0, c1, c2);
     if (i % 3 == 0) cv::circle(img, p, rng.uniform(3, 15), c, cv::FILLED, cv::LINE_AA);
-    if (i % 3 == 1) cv::rectangle(img, p, p + cv::Point(rng.uniform(4, 30), rng.uniform(4, 30)), c, cv::FILLED);
+    if (i % 3 == 1) {
+      const int h = rng.uniform(4, 30), w = rng.uniform(4, 30);
+      cv::rectangle(img, p, p + cv::Point(w, h), c, cv::FILLED);
+    }
     if (i % 3 == 2)
       cv::putText(img, std::to_string(rng.uniform(10, 999)), p, cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2, cv::LINE_AA);
   }
@@ -121,7 +128,8 @@ TEST(Triangulation, MidpointRecoversPointsAndRefusesParallelRays) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-0.3, 0.3), z(0.4, 2.0);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d p(u(rng), u(rng), z(rng));
+    const double pz = z(rng), py = u(rng), px = u(rng);  // in turn (the order of arguments is unspecified)
+    const Eigen::Vector3d p(px, py, pz);
     const Eigen::Vector3d q = right_from_left * p;
     const auto t = TriangulateMidpoint(p.head<2>() / p.z(), q.head<2>() / q.z(), right_from_left);
     ASSERT_TRUE(t.has_value());

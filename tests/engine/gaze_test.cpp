@@ -36,7 +36,8 @@ std::vector<Eigen::Vector3d> TableTargets(int n, unsigned seed) {
   std::uniform_real_distribution<double> ux(0.4, 1.3), uy(-0.7, 0.7), uz(0.0, 0.15);
   std::vector<Eigen::Vector3d> out;
   while (static_cast<int>(out.size()) < n) {
-    const Eigen::Vector3d p(ux(rng), uy(rng), uz(rng));
+    const double z = uz(rng), y = uy(rng), x = ux(rng);  // in turn (the order of arguments is unspecified)
+    const Eigen::Vector3d p(x, y, z);
     const double d = p.head<2>().norm();
     if (d >= 0.6 && d <= 1.4) out.push_back(p);
   }

@@ -14,8 +14,14 @@ struct Cloud {
   std::mt19937 rng{5};
   double Noise(double sigma) { return std::normal_distribution<double>(0, sigma)(rng); }
   double U(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+  /// A point of normal noise, its coordinates drawn in turn, the last first: the order of a call's
+  /// arguments is unspecified (GCC and clang differ), and the cloud must not depend on the compiler.
+  Eigen::Vector3d NoisePoint(double sigma) {
+    const double z = Noise(sigma), y = Noise(sigma), x = Noise(sigma);
+    return {x, y, z};
+  }
   void Add(const Eigen::Vector3d& p, int label, double sigma = 0.002) {
-    points.push_back(p + Eigen::Vector3d(Noise(sigma), Noise(sigma), Noise(sigma)));
+    points.push_back(p + NoisePoint(sigma));
     truth.push_back(label);
   }
   void Table(int n) {
@@ -32,7 +38,8 @@ struct Cloud {
   }
   void Ball(const Eigen::Vector3d& c, double r, int n, int label) {
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d d(-std::abs(Noise(1)), Noise(1), Noise(1));
+      Eigen::Vector3d d = NoisePoint(1);
+      d.x() = -std::abs(d.x());
       Add(c + r * d.normalized(), label);
     }
   }

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -47,10 +48,20 @@ ViewRecord RandomView(std::mt19937& rng, int n, const std::string& representatio
   v.source = "test";
   v.descriptors.create(n, 128, CV_32F);
   for (int i = 0; i < n * 128; ++i) v.descriptors.ptr<float>()[i] = static_cast<float>(byte(rng));
+  // Each draw in turn, the last argument first: the order of a call's arguments is unspecified
+  // (GCC and clang differ).
+  auto draw = [&rng](auto& d, int n_values) {
+    std::array<decltype(d(rng)), 3> values{};
+    for (int k = n_values - 1; k >= 0; --k) values[static_cast<size_t>(k)] = d(rng);
+    return values;
+  };
   for (int i = 0; i < n; ++i) {
-    v.image.emplace_back(640 * u(rng), 480 * u(rng));
-    v.position.emplace_back(u(rng), u(rng), u(rng));
-    v.colour.emplace_back(byte(rng), byte(rng), byte(rng));
+    const auto image = draw(u, 2);
+    const auto position = draw(u, 3);
+    const auto colour = draw(byte, 3);
+    v.image.emplace_back(640 * image[0], 480 * image[1]);
+    v.position.emplace_back(position[0], position[1], position[2]);
+    v.colour.emplace_back(colour[0], colour[1], colour[2]);
   }
   v.appearance.hue.assign(32, 1.0f / 32);
   v.thumbnail = cv::Mat(20, 30, CV_8UC3, cv::Scalar(10, 200, 30));

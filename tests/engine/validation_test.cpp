@@ -34,8 +34,14 @@ Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_af
   s.motion = motion;
   const Eigen::Vector3d centre(1.0, 0.0, 0.1);
   std::vector<Eigen::Vector3d> points;
+  // Coordinates are drawn in turn, the last first: the order of a call's arguments is unspecified
+  // (GCC and clang differ), and the scene must not depend on the compiler.
+  auto draw = [&rng](auto& dx, auto& dy, auto& dz) {
+    const double z = dz(rng), y = dy(rng), x = dx(rng);
+    return Eigen::Vector3d(x, y, z);
+  };
   for (int i = 0; i < 60; ++i) {
-    points.push_back(centre + Eigen::Vector3d(obj(rng), obj(rng), obj(rng)));
+    points.push_back(centre + draw(obj, obj, obj));
     s.on_object.push_back(1);
   }
   Eigen::Vector2d pivot(0, 0);
@@ -45,10 +51,11 @@ Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_af
   }
   for (int i = 0; i < 120; ++i) {
     if (i >= 20 && i < 20 + at_pivot) {  // (the first ten get false matches below)
-      points.push_back(
-          Eigen::Vector3d(pivot.x() + 0.1 * noise(rng), pivot.y() + 0.1 * noise(rng), 0.3 * bg(rng) + 0.2));
+      const Eigen::Vector3d d = draw(noise, noise, bg);
+      points.push_back(Eigen::Vector3d(pivot.x() + 0.1 * d.x(), pivot.y() + 0.1 * d.y(), 0.3 * d.z() + 0.2));
     } else {
-      points.push_back(Eigen::Vector3d(1.5 + 0.2 * bg(rng), bg(rng), 0.4 * bg(rng) + 0.2));
+      const Eigen::Vector3d d = draw(bg, bg, bg);
+      points.push_back(Eigen::Vector3d(1.5 + 0.2 * d.x(), d.y(), 0.4 * d.z() + 0.2));
     }
     s.on_object.push_back(0);
   }
@@ -72,8 +79,7 @@ Scene MakeScene(const Isometry3d& motion, const Isometry3d& world_from_camera_af
   s.after.image.resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const size_t j = points.size() - 1 - i;
-    const Eigen::Vector3d moved =
-        (s.on_object[i] ? motion * points[i] : points[i]) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const Eigen::Vector3d moved = (s.on_object[i] ? motion * points[i] : points[i]) + draw(noise, noise, noise);
     s.after.world[j] = moved;
     s.after.in_camera[j] = world_from_camera_after.inverse() * moved;
   }
@@ -209,8 +215,10 @@ TEST(RigidBodyMotionFilter, FindsTheMotionOfAFewFeaturesAmongAStaticCloud) {
   before.descriptors.create(n, 128, CV_32F);
   after.descriptors.create(n, 128, CV_32F);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = i < 12 ? Eigen::Vector3d(1.0 + 0.1 * u(rng), 0.1 * u(rng), 0.1 + 0.1 * u(rng))
-                                     : Eigen::Vector3d(1.2 + u(rng), u(rng), 0.0);
+    // In turn, the last coordinate first (the order of a call's arguments is unspecified).
+    const double uz = i < 12 ? u(rng) : 0.0, uy = u(rng), ux = u(rng);
+    const Eigen::Vector3d p =
+        i < 12 ? Eigen::Vector3d(1.0 + 0.1 * ux, 0.1 * uy, 0.1 + 0.1 * uz) : Eigen::Vector3d(1.2 + ux, uy, 0.0);
     const Eigen::Vector3d q = i < 12 ? push * p : p;
     before.world.push_back(p);
     before.in_camera.push_back(p);
