@@ -68,6 +68,9 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
 endif()
 
 if(SACCADE_BUILD_UI)
+  # The window's logic that needs no window.
+  saccade_test(saccade_ui_tests SOURCES ui/frame_pacer_test.cpp LABELS ui)
+  target_include_directories(saccade_ui_tests PRIVATE ${CMAKE_SOURCE_DIR})
   # The window driven by real X input events (xdotool), each test on its own Xvfb.
   add_test(NAME gui.learn_name_and_recognise
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_learn_test.sh $<TARGET_FILE:saccade>

@@ -14,6 +14,7 @@
 
 #include "ui/camera_views_panel.h"
 #include "ui/database_panel.h"
+#include "ui/frame_pacer.h"
 #include "ui/head_panel.h"
 #include "ui/layout.h"
 #include "ui/log_panel.h"
@@ -33,9 +34,26 @@ struct KeyPress {
   int key, mods;
 };
 std::vector<KeyPress> pending_keys, frame_keys;
+// Whether an input or window event arrived since the loop last looked (frame_pacer.h: the window
+// draws only when something can have changed). Set by GLFW's callbacks on the UI thread.
+bool input_seen = false;
 
 void OnKey(GLFWwindow*, int key, int, int action, int mods) {
+  input_seen = true;
   if (action == GLFW_PRESS) pending_keys.push_back({key, mods});
+}
+
+/// Every other input and window event, before Dear ImGui's backend installs its own callbacks
+/// (which call these in turn).
+void WatchInput(GLFWwindow* window) {
+  glfwSetCharCallback(window, [](GLFWwindow*, unsigned) { input_seen = true; });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow*, int, int, int) { input_seen = true; });
+  glfwSetCursorPosCallback(window, [](GLFWwindow*, double, double) { input_seen = true; });
+  glfwSetScrollCallback(window, [](GLFWwindow*, double, double) { input_seen = true; });
+  glfwSetCursorEnterCallback(window, [](GLFWwindow*, int) { input_seen = true; });
+  glfwSetWindowFocusCallback(window, [](GLFWwindow*, int) { input_seen = true; });
+  glfwSetFramebufferSizeCallback(window, [](GLFWwindow*, int, int) { input_seen = true; });
+  glfwSetWindowRefreshCallback(window, [](GLFWwindow*) { input_seen = true; });
 }
 }  // namespace
 
@@ -156,8 +174,9 @@ int RunGui(SessionController& controller, GuiOptions options) {
   glfwMakeContextCurrent(window);
   glfwSwapInterval(1);
 
-  // Before ImGui's backend installs its callbacks, which then call this one too.
+  // Before ImGui's backend installs its callbacks, which then call these too.
   glfwSetKeyCallback(window, OnKey);
+  WatchInput(window);
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
@@ -181,15 +200,21 @@ int RunGui(SessionController& controller, GuiOptions options) {
     std::string written_extra;
     auto last_write = std::chrono::steady_clock::now();
     bool database_known = !shared.database.empty();
-    double last_frame_s = 0;
+    FramePacer pacer;
+    const auto start = std::chrono::steady_clock::now();
+    auto seconds = [&start](std::chrono::steady_clock::time_point t) {
+      return std::chrono::duration<double>(t - start).count();
+    };
 
     while (!glfwWindowShouldClose(window) && !shared.quit) {
-      // About 60 frames a second: wait for events for what is left of the frame's 1/60 s.
-      glfwWaitEventsTimeout(std::max(0.001, 1.0 / 60 - last_frame_s));
+      glfwWaitEventsTimeout(pacer.WaitSeconds(seconds(std::chrono::steady_clock::now())));
+      const std::shared_ptr<const ControllerState> state = controller.State();
+      const FrameCause cause{input_seen, state->generation, state->busy, io.WantTextInput};
+      input_seen = false;
       const auto t0 = std::chrono::steady_clock::now();
+      if (!pacer.Due(cause, seconds(t0))) continue;
       frame_keys.swap(pending_keys);
       pending_keys.clear();
-      const std::shared_ptr<const ControllerState> state = controller.State();
       if (!database_known && !state->database.empty()) shared.database = state->database, database_known = true;
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
@@ -215,8 +240,9 @@ int RunGui(SessionController& controller, GuiOptions options) {
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       glfwSwapBuffers(window);
       const auto t1 = std::chrono::steady_clock::now();
-      last_frame_s = std::chrono::duration<double>(t1 - t0).count();
-      (state->busy ? frames.busy_ms : frames.idle_ms).push_back(1000 * last_frame_s);
+      pacer.Drawn(seconds(t1));
+      (state->busy ? frames.busy_ms : frames.idle_ms)
+          .push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
 
       if (!options.status_file.empty()) {
         // What the status shows beyond the controller's state: the selection, the placed

@@ -155,6 +155,18 @@ names = sorted(o["name"] for o in listing["objects"])
 assert names == ["green tea box", "soup can"], names
 PY
 
+# A window that waits draws about once a second (ui/frame_pacer.h), so the engine's worker has the
+# cores the teacher waits on; drawing 60 frames a second, it took half a core (llvmpipe).
+cpu_before=$(cpu_seconds)
+sleep 4
+cpu_after=$(cpu_seconds)
+python3 - "$cpu_before" "$cpu_after" <<'PY' || fail "the waiting window keeps the CPU busy"
+import sys
+share = (float(sys.argv[2]) - float(sys.argv[1])) / 4
+print(f"the waiting window used {100 * share:.0f} % of a core")
+assert share <= 0.15, share
+PY
+
 frames=$(q 's["frames"]')
 gui_quit
 grep -q "frame time while the engine worked" "$gui_log" || fail "no frame times printed"

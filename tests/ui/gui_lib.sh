@@ -115,6 +115,11 @@ type_text() {
   sleep 0.15
 }
 
+# CPU seconds the program has used so far (user and system, all its threads).
+cpu_seconds() {
+  awk -v hz="$(getconf CLK_TCK)" '{print ($14 + $15) / hz}' "/proc/$gui_pid/stat"
+}
+
 screenshot() {
   import -window root "$1"
 }
