@@ -8,6 +8,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
+# RelWithDebInfo (the default) with -g1 unless the flags were set: line tables and function names,
+# which backtraces, sanitizer reports and profilers need, without the full debug info that is a
+# quarter of the compile time; a debugger session wants -DCMAKE_BUILD_TYPE=Debug.
+foreach(lang C CXX)
+  if(CMAKE_${lang}_FLAGS_RELWITHDEBINFO STREQUAL "-O2 -g -DNDEBUG")
+    set(CMAKE_${lang}_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING
+        "Flags used by the ${lang} compiler during RelWithDebInfo builds." FORCE)
+  endif()
+endforeach()
 
 option(SACCADE_BUILD_UI "Build the Dear ImGui teaching program (GLFW, OpenGL, VTK)" ON)
 option(SACCADE_BUILD_DEVICES "Build the devices: simulator (VTK), cameras, head controllers (libusb)" ON)
@@ -68,7 +77,7 @@ if(SACCADE_TSAN)
   add_library(saccade_tsan_init OBJECT tests/sanitizers/tsan_init.cpp)
   target_include_directories(saccade_tsan_init SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(saccade_tsan_init PRIVATE spdlog::spdlog)
-  target_link_libraries(saccade_executable_init INTERFACE $<TARGET_OBJECTS:saccade_tsan_init>)
+  target_link_libraries(saccade_executable_init INTERFACE $<TARGET_OBJECTS:saccade_tsan_init> ${OpenCV_LIBS} spdlog::spdlog)
 endif()
 
 set(SACCADE_ASSETS_DIR "${CMAKE_SOURCE_DIR}/assets")

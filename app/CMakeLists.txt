@@ -15,4 +15,6 @@ saccade_warnings(saccade)
 install(TARGETS saccade RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex> when the sanitizers are on (a
 # false positive in std::function's move); db_commands.cpp uses std::regex for --pattern.
-set_source_files_properties(db_commands.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(db_commands.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+endif()
