@@ -18,7 +18,7 @@ full_pkgs=(
   libvtk9-dev libglfw3-dev libimgui-dev libgl-dev libusb-1.0-0-dev
   xvfb xauth xdotool x11-apps imagemagick
   mesa-utils libgl1-mesa-dri
-  clang-format
+  clang-format ccache
   clang libclang-rt-14-dev
   dpkg-dev librsvg2-bin desktop-file-utils debootstrap man-db
 )

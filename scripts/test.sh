@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Quick start, the tests: installs what is missing, then builds and runs the whole test suite in
 # four configurations (under Xvfb when there is no display), and the fuzzers:
-#   build/release  everything (engine, simulator, app), the soak test, and the Debian package
+#   build/release  everything (engine, simulator, app; GCC), the soak test, and the Debian package
 #                  (built, unpacked and run; then installed with apt on a clean Debian 12)
 #   build/engine   the engine alone: -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF
-#   build/asan     everything with AddressSanitizer + UndefinedBehaviorSanitizer
-#   build/tsan     ThreadSanitizer over the tests of the multi-threaded code (tests/CMakeLists.txt)
-#   build/fuzz     the libFuzzer targets (clang), each run for SACCADE_FUZZ_SECONDS (default 30)
+#   build/asan     everything with AddressSanitizer + UndefinedBehaviorSanitizer (clang), and the
+#                  libFuzzer targets (tests/fuzz), each run for SACCADE_FUZZ_SECONDS (default 30)
+#   build/tsan     ThreadSanitizer (clang) over the tests of the multi-threaded code (tests/CMakeLists.txt)
+# At its end (also when a stage fails) it prints each stage's build and test seconds and the ten
+# slowest tests; build/test-times.tsv and the stages' junit-*.xml keep them.
 #   scripts/test.sh [--quick]        --quick: only build/release
 set -euo pipefail
 SACCADE_ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -17,61 +19,98 @@ quick=0
 "$SACCADE_ROOT/packaging/install-deps.sh"
 mkdir -p "$SACCADE_ROOT/build"
 export CTEST_OUTPUT_ON_FAILURE=1
-summary=()
-run_suite() {
-  local name="$1"
-  shift
-  local start=$SECONDS
-  echo "=== $name: build"
-  saccade_build "$SACCADE_ROOT/build/$name" "$@"
-  echo "=== $name: test"
-  if [[ "$name" == asan ]]; then
-    # Tests that open an OpenGL context: Mesa unloads its driver before LeakSanitizer reports, so
-    # the driver's allocations show as "<unknown module>" and cannot be suppressed by name; these
-    # tests run with ASan and UBSan but without leak detection. All others keep it.
-    # Not the two COIL-100 evaluations (361 of the test-seconds here, clean-clone run at 2e47bf1):
-    # cli.db runs the same vocabulary, image views, recognition and unknown threshold on COIL-100
-    # photographs under ASan, and the evaluations run in the release and engine builds.
-    (cd "$SACCADE_ROOT/build/$name" && ctest -j 2 --timeout 600 -LE display -E '^CoilRecognition[.]')
-    # Not the learning test that teaches every YCB object (up to 50 sessions of 3 moves; 334 of 1,917
-    # test-seconds of these tests under ASan, clean-clone run at a302937): the same session code
-    # runs under ASan in the other learning tests, cli.experiment and the GUI tests, and that
-    # test runs in the release build. With it, CI's whole run took 5,010 of its 5,400 s (stop 21).
-    (cd "$SACCADE_ROOT/build/$name" && ASAN_OPTIONS="detect_leaks=0" with_display ctest -j 2 --timeout 600 -L display \
-      -E '^LearningOnSimulatedYcbScenes[.]ConfirmsPreciseFeaturesAndAccumulatesMoreInTheFovea$')
-  elif [[ "$name" == tsan ]]; then
-    # Not the CLI tests, nor the two COIL-100 recognition tests: single-threaded, and 1,003 of the
-    # 1,113 test-seconds of the engine and device tests under TSan (measured).
-    (cd "$SACCADE_ROOT/build/$name" &&
-      TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$SACCADE_ROOT/tests/sanitizers/tsan.supp" \
-        with_display ctest -j 2 --timeout 1200 -LE app -E '^CoilRecognition[.]')
-  else
-    (cd "$SACCADE_ROOT/build/$name" && with_display ctest -j 2 --timeout 600)
-  fi
-  summary+=("$name: passed in $((SECONDS - start)) s")
-}
+times="$SACCADE_ROOT/build/test-times.tsv"
+: >"$times"
 
-run_suite release
+# The release and engine builds compile the engine and its tests with the same flags: the
+# compiler cache (in build/, started empty in a fresh clone) gives the second the objects the
+# first made. Depend mode hashes what the compiler's own dependency file lists instead of running
+# the preprocessor once more; the build directory is not part of the key.
+export CCACHE_DIR="$SACCADE_ROOT/build/ccache" CCACHE_DEPEND=1 CCACHE_NOHASHDIR=1 CCACHE_MAXSIZE=4G
+cached=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+
+stage_name="" stage_start=0 stage_build="" stage_junit=()
+stage_begin() {
+  stage_name="$1" stage_start=$SECONDS stage_build="" stage_junit=()
+  echo "=== $stage_name: build"
+}
+stage_built() {
+  stage_build=$((SECONDS - stage_start))
+  echo "=== $stage_name: test"
+}
+stage_end() {
+  [[ -n "$stage_name" ]] || return 0
+  [[ -n "$stage_build" ]] || stage_build=$((SECONDS - stage_start))  # it stopped in its build
+  printf '%s\t%s\t%s' "$stage_name" "$stage_build" "$((SECONDS - stage_start - stage_build))" >>"$times"
+  [[ ${#stage_junit[@]} -eq 0 ]] || printf '\t%s' "${stage_junit[@]}" >>"$times"
+  printf '\n' >>"$times"
+  stage_name=""
+}
+# ctest in the stage's build directory (--display: under Xvfb when there is no display), its
+# results in a JUnit file of the stage.
+stage_ctest() {
+  local display=()
+  if [[ "$1" == --display ]]; then
+    display=(with_display)
+    shift
+  fi
+  local dir="$SACCADE_ROOT/build/$stage_name"
+  local junit="$dir/junit-$((${#stage_junit[@]} + 1)).xml"
+  stage_junit+=("$junit")
+  (cd "$dir" && "${display[@]}" ctest --output-junit "$junit" "$@")
+}
+# At the end, and when a stage fails (which then reports how far it got).
+trap 'stage_end; python3 "$SACCADE_ROOT/scripts/test_report.py" "$times" --slowest 10 || true' EXIT
+
+stage_begin release
+saccade_build "$SACCADE_ROOT/build/release" "${cached[@]}"
+stage_built
+stage_ctest --display -j 2 --timeout 600
+stage_end
+
 if [[ $quick -eq 0 ]]; then
-  # The engine alone: the release build's optimisation without its debug info, which it does not
-  # need and which costs compile and link time.
-  run_suite engine -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF -DSACCADE_BUILD_BENCHMARKS=OFF \
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG"
-  export ASAN_OPTIONS="detect_leaks=1"
-  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  # ASan: the release build's -O2 (the same code as the tests it passed with) and -g1: the line
-  # tables and function names its reports need, without the full debug info that made its build
-  # 1,232 of its 2,667 s (clean-clone run at 2860f35, on 2 cores).
-  run_suite asan -DSACCADE_SANITIZE=ON -DSACCADE_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
-    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+  stage_begin engine
+  saccade_build "$SACCADE_ROOT/build/engine" "${cached[@]}" -DSACCADE_BUILD_UI=OFF -DSACCADE_BUILD_DEVICES=OFF \
+    -DSACCADE_BUILD_BENCHMARKS=OFF
+  stage_built
+  # Not the two COIL-100 evaluations: the release build ran them, on the same objects.
+  stage_ctest -j 2 --timeout 600 -E '^CoilRecognition[.]'
+  stage_end
+
+  # ASan + UBSan, with the fuzzers' coverage: one build for the sanitizer suite and the fuzzers.
+  export ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  stage_begin asan
+  CC=clang CXX=clang++ saccade_build "$SACCADE_ROOT/build/asan" -DSACCADE_SANITIZE=ON -DSACCADE_FUZZ=ON \
+    -DSACCADE_BUILD_BENCHMARKS=OFF
+  stage_built
+  # Not the two COIL-100 evaluations: cli.db runs the same vocabulary, image views, recognition
+  # and unknown threshold on COIL-100 photographs here, and the evaluations run in the release
+  # build.
+  stage_ctest -j 2 --timeout 600 -LE display -E '^CoilRecognition[.]'
+  # Tests that open an OpenGL context: Mesa unloads its driver before LeakSanitizer reports, so
+  # the driver's allocations show as "<unknown module>" and cannot be suppressed by name; these
+  # tests run with ASan and UBSan but without leak detection. All others keep it.
+  # Not the learning test that teaches every YCB object (up to 50 sessions of 3 moves): the same
+  # session code runs here in the other learning tests, cli.experiment and the GUI tests, and
+  # that test runs in the release build.
+  ASAN_OPTIONS="detect_leaks=0" stage_ctest --display -j 2 --timeout 600 -L display \
+    -E '^LearningOnSimulatedYcbScenes[.]ConfirmsPreciseFeaturesAndAccumulatesMoreInTheFovea$'
+  stage_end
   unset ASAN_OPTIONS UBSAN_OPTIONS
-  # TSan: -O1, as its documentation advises, and -g1: line tables and function names, which its
-  # stack traces need, with less debug info to compile and link than -g.
-  run_suite tsan -DSACCADE_TSAN=ON -DSACCADE_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
-    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
-  start=$SECONDS
-  echo "=== fuzz"
-  "$SACCADE_ROOT/scripts/fuzz.sh" --seconds "${SACCADE_FUZZ_SECONDS:-30}"
-  summary+=("fuzz: passed in $((SECONDS - start)) s")
+
+  stage_begin fuzz
+  stage_built  # with build/asan
+  "$SACCADE_ROOT/scripts/fuzz.sh" --build "$SACCADE_ROOT/build/asan" --no-build --seconds "${SACCADE_FUZZ_SECONDS:-30}"
+  stage_end
+
+  # TSan: -O1, as its documentation advises.
+  stage_begin tsan
+  CC=clang CXX=clang++ saccade_build "$SACCADE_ROOT/build/tsan" -DSACCADE_TSAN=ON -DSACCADE_BUILD_BENCHMARKS=OFF \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+  stage_built
+  # Not the CLI tests, nor the two COIL-100 recognition tests: single-threaded (the release and
+  # ASan builds run them).
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$SACCADE_ROOT/tests/sanitizers/tsan.supp" \
+    stage_ctest --display -j 2 --timeout 1200 -LE app -E '^CoilRecognition[.]'
+  stage_end
 fi
-printf '%s\n' "${summary[@]}"
