@@ -1,12 +1,26 @@
 include(GoogleTest)
 
+# A GoogleTest executable whose tests ctest runs one process each; the tests of a suite named in
+# SHARED run in one process together (they share an expensive SetUpTestSuite), as one ctest test
+# named SUITE.all.
 function(saccade_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS;SHARED" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main saccade_executable_init)
   saccade_warnings(${name})
+  set(_filter "*")
+  if(T_SHARED)
+    foreach(suite ${T_SHARED})
+      add_test(NAME ${suite}.all COMMAND ${name} --gtest_filter=${suite}.*)
+      set_tests_properties(${suite}.all PROPERTIES LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    endforeach()
+    list(TRANSFORM T_SHARED APPEND ".*" OUTPUT_VARIABLE _shared)
+    list(JOIN _shared ":" _shared)
+    set(_filter "*-${_shared}")  # every test but those suites'
+  endif()
   # One label: gtest_discover_tests (CMake 3.25) passes only the first element of a list on.
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
+                       PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
 saccade_test(saccade_engine_tests
@@ -18,7 +32,9 @@ saccade_test(saccade_engine_tests
           engine/recognition_test.cpp engine/store_test.cpp
           engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
           engine/data_dir_test.cpp
-  LIBS saccade_engine saccade_camera LABELS engine)
+  LIBS saccade_engine saccade_camera LABELS engine
+  # The features and vocabulary of 3,600 COIL-100 photographs, computed once for both evaluations.
+  SHARED CoilRecognition)
 
 # DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
 add_test(NAME layering.engine_has_no_ui_or_device_dependencies
