@@ -3,7 +3,7 @@ add_executable(saccade main.cpp engine_commands.cpp learn_command.cpp db_command
 target_link_libraries(saccade PRIVATE saccade_engine saccade_camera CLI11::CLI11 nlohmann_json::nlohmann_json saccade_executable_init)
 if(SACCADE_BUILD_DEVICES)
   target_sources(saccade PRIVATE sim_commands.cpp experiment_command.cpp device_commands.cpp)
-  target_link_libraries(saccade PRIVATE saccade_sim saccade_real)
+  target_link_libraries(saccade PRIVATE saccade_sim saccade_real saccade_experiment)
   target_compile_definitions(saccade PRIVATE SACCADE_HAVE_SIM=1)
 endif()
 if(SACCADE_BUILD_UI)

@@ -1,34 +1,47 @@
-// `saccade experiment`: the paper's Table I on the simulator (devices/sim/experiment.h), with its
-// outputs: results.json, table.md, recognition.png, a confusion matrix per representation.
+// `saccade experiment`: the paper's Table I on the simulator (experiment/protocol.h). One seed
+// writes results.json, table.md, recognition.png and a confusion matrix per representation;
+// several (--seeds) run each seed in a process of its own into OUT/seed-N, --jobs at a time, and
+// pool them into aggregate.json, table.md and recognition.png (experiment/aggregate.h).
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "app/commands.h"
 #include "app/output.h"
-#include "devices/sim/experiment.h"
 #include "devices/sim/renderer.h"
 #include "devices/sim/scene.h"
 #include "engine/util/data_dir.h"
+#include "experiment/aggregate.h"
+#include "experiment/protocol.h"
+#include "experiment/report.h"
+#include "experiment/results.h"
+
+extern char** environ;
 
 namespace saccade::app {
 namespace fs = std::filesystem;
-using nlohmann::json;
+using namespace saccade::experiment;
 
 namespace {
 
 struct ExperimentArgs {
-  std::string objects, out = "saccade-experiment", select, head;
+  std::string objects, out = "saccade-experiment", select, head, seeds;
   uint64_t seed = 1;
-  int count = 20, set_size = 5, learn_pushes = 6, test_pushes = 3;
+  int count = 20, set_size = 5, learn_pushes = 6, test_pushes = 3, jobs = 0;
+  bool paper = false;
+  std::vector<std::string> without;
 };
 
 std::vector<std::string> SplitNames(const std::string& text) {
@@ -66,57 +79,58 @@ std::vector<std::string> ObjectFolders(const ExperimentArgs& a) {
   return refs;
 }
 
-const char* kRepNames[] = {"peripheral", "foveal_rbmf", "foveal_sff"};
-const char* kRepTitles[] = {"peripheral", "foveal (RBMF)", "foveal (SFF)"};
-
-// Three rates over the steps: axes, grid, one polyline per representation, a legend.
-cv::Mat Plot(const sim::ExperimentResult& r) {
-  const int w = 720, h = 440, left = 70, right = 50, top = 40, bottom = 60;
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  const size_t steps = r.rate[0].size();
-  auto px = [&](size_t k, double v) {
-    const double x = left + (steps > 1 ? static_cast<double>(k) / (steps - 1) : 0.0) * (w - left - right);
-    const double y = top + (1.0 - v) * (h - top - bottom);
-    return cv::Point(static_cast<int>(x), static_cast<int>(y));
-  };
-  for (int t = 0; t <= 10; ++t) {
-    const double v = t / 10.0;
-    cv::line(img, px(0, v), px(steps - 1, v), cv::Scalar(225, 225, 225), 1);
-    char label[16];
-    std::snprintf(label, sizeof label, "%d%%", t * 10);
-    cv::putText(img, label, px(0, v) + cv::Point(-55, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1,
-                cv::LINE_AA);
+Method MethodOf(const ExperimentArgs& a) {
+  Method method = a.paper ? Method::Paper() : Method();
+  for (const auto& name : a.without) {
+    const auto addition = AdditionFromName(name);
+    if (!addition) {
+      std::string known;
+      for (const AdditionInfo& info : Additions()) known += std::string(known.empty() ? "" : ", ") + info.name;
+      throw std::runtime_error("--without: no addition '" + name + "' (there are " + known + ")");
+    }
+    method.TurnOff(*addition);
   }
-  for (size_t k = 0; k < steps; ++k) {
-    const std::string label = k == 0 ? "initial" : "push " + std::to_string(k);
-    cv::putText(img, label, px(k, 0) + cv::Point(-25, 25), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 40), 1,
-                cv::LINE_AA);
-  }
-  cv::rectangle(img, px(0, 1), px(steps - 1, 0), cv::Scalar(0, 0, 0), 1);
-  const cv::Scalar colours[] = {cv::Scalar(40, 140, 240), cv::Scalar(200, 90, 30), cv::Scalar(60, 170, 60)};
-  for (int rep = 0; rep < 3; ++rep) {
-    for (size_t k = 0; k + 1 < steps; ++k)
-      cv::line(img, px(k, r.rate[rep][k]), px(k + 1, r.rate[rep][k + 1]), colours[rep], 2, cv::LINE_AA);
-    for (size_t k = 0; k < steps; ++k) cv::circle(img, px(k, r.rate[rep][k]), 4, colours[rep], cv::FILLED, cv::LINE_AA);
-    cv::line(img, cv::Point(left + 20 + rep * 210, 22), cv::Point(left + 50 + rep * 210, 22), colours[rep], 2);
-    cv::putText(img, kRepTitles[rep], cv::Point(left + 56 + rep * 210, 27), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::putText(img, "recognition rate", cv::Point(8, h - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  return img;
+  return method;
 }
 
-void RunExperiment(const ExperimentArgs& a) {
+std::vector<uint64_t> SeedList(const std::string& text) {
+  std::vector<uint64_t> seeds;
+  for (const auto& item : SplitNames(text)) {
+    size_t used = 0;
+    uint64_t seed = 0;
+    try {
+      seed = std::stoull(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || item[0] == '-') throw std::runtime_error("--seeds: '" + item + "' is not a seed");
+    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end())
+      throw std::runtime_error("--seeds: seed " + item + " comes twice");
+    seeds.push_back(seed);
+  }
+  if (seeds.empty()) throw std::runtime_error("--seeds: no seed");
+  return seeds;
+}
+
+void WriteSeedOutputs(const fs::path& out, const SeedRun& run) {
+  WriteText(out / "results.json", ToJson(run).dump(1) + "\n");
+  WriteText(out / "table.md", SeedTable(run));
+  WritePng(out / "recognition.png", SeedPlot(run));
+  for (Representation r : {Representation::kPeripheral, Representation::kFovealRbmf, Representation::kFovealSff})
+    WriteText(out / (std::string("confusion_") + RepresentationName(r) + ".csv"), ConfusionCsv(run, r));
+}
+
+void RunOneSeed(const ExperimentArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!sim::HaveDisplay())
     throw std::runtime_error("the simulator renders through an X display: none is set (DISPLAY); use xvfb-run -a");
-  sim::ExperimentOptions options;
+  ExperimentOptions options;
   options.objects = ObjectFolders(a);
   options.seed = a.seed;
   options.set_size = a.set_size;
   options.learn_pushes = a.learn_pushes;
   options.test_pushes = a.test_pushes;
+  options.method = MethodOf(a);
   fs::create_directories(a.out);
   options.database = (fs::path(a.out) / "objects.db").string();
   options.scenes_dir = (fs::path(a.out) / "scenes").string();
@@ -126,137 +140,163 @@ void RunExperiment(const ExperimentArgs& a) {
   Head head = LoadHead(head_dir);
   const sim::Scene base = sim::ReadSceneFile(AssetsDir() + "/scenes/ycb_five.json", head.model);
   head.world_from_base = base.WorldFromHeadBase();
-  std::printf("experiment: %zu objects, seed %llu, into %s\n", options.objects.size(),
-              static_cast<unsigned long long>(a.seed), a.out.c_str());
+  std::printf("experiment: %zu objects, seed %llu, method %s, into %s\n", options.objects.size(),
+              static_cast<unsigned long long>(a.seed), options.method.Name().c_str(), a.out.c_str());
   std::fflush(stdout);
-  const sim::ExperimentResult r = sim::RunExperiment(head, base, options, [](const std::string& line) {
+  SeedRun run;
+  run.result = RunExperiment(head, base, options, [](const std::string& line) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  std::vector<std::string> names;
-  for (const auto& ref : options.objects) names.push_back(fs::path(ref).filename().string());
-  json rates = json::object(), features = json::object(), learned_features = json::object(), features3 = json::object(),
-       confusion = json::object();
-  for (int rep = 0; rep < 3; ++rep) {
-    rates[kRepNames[rep]] = r.rate[static_cast<size_t>(rep)];
-    features[kRepNames[rep]] = r.features_after_last_push[static_cast<size_t>(rep)];
-    learned_features[kRepNames[rep]] = r.features_learned[static_cast<size_t>(rep)];
-    features3[kRepNames[rep]] = r.features_after_3[static_cast<size_t>(rep)];
-  }
-  json trials = json::array();
-  std::array<std::map<std::string, std::map<std::string, int>>, 3> matrix;
-  for (const auto& t : r.trials) {
-    const int rep = static_cast<int>(t.representation);
-    trials.push_back({{"object", t.object},
-                      {"step", t.step},
-                      {"representation", kRepNames[rep]},
-                      {"truth", t.object},
-                      {"answer", t.answer},
-                      {"distance", t.distance},
-                      {"features", t.features},
-                      {"correct", t.correct},
-                      {"unconfirmed", t.unconfirmed},
-                      {"message", t.message}});
-    if (t.step >= 1) matrix[static_cast<size_t>(rep)][t.object][t.answer] += 1;  // after the moves
-  }
-  for (int rep = 0; rep < 3; ++rep) confusion[kRepNames[rep]] = matrix[static_cast<size_t>(rep)];
-  json learned = json::array();
-  for (const auto& l : r.learned)
-    learned.push_back(
-        {{"object", l.object},
-         {"moves", l.moves},
-         {"validated_moves", l.validated_moves},
-         {"shown_by_a_move", l.shown},
-         {"messages", l.messages},
-         {"features", {{"peripheral", l.features[0]}, {"foveal_rbmf", l.features[1]}, {"foveal_sff", l.features[2]}}},
-         {"features_after_3",
-          {{"peripheral", l.features_after_3[0]},
-           {"foveal_rbmf", l.features_after_3[1]},
-           {"foveal_sff", l.features_after_3[2]}}},
-         {"error", l.error}});
-  const json doc = {{"protocol",
-                     {{"objects", names},
-                      {"seed", a.seed},
-                      {"set_size", options.set_size},
-                      {"learn_pushes", options.learn_pushes},
-                      {"test_pushes", options.test_pushes},
-                      {"vocabulary_words", options.vocabulary_words},
-                      {"clearance_m", options.clearance}}},
-                    {"recognition_rate", rates},
-                    {"features_after_last_push", features},
-                    {"learning_features_after_last_push", learned_features},
-                    {"learning_features_after_3_pushes", features3},
-                    {"tested", r.tested},
-                    {"learned", learned},
-                    {"confusion_after_pushes", confusion},
-                    {"trials", trials},
-                    {"stage_seconds", r.stage_seconds},
-                    {"wall_seconds", wall}};
-  std::ofstream(fs::path(a.out) / "results.json") << doc.dump(1) << "\n";
-
-  // table.md, laid out like the paper's Table I.
-  std::ostringstream md;
-  md << "| representation | initial hypothesis";
-  for (int k = 1; k <= options.test_pushes; ++k) md << " | push " << k;
-  md << " | features after " << options.test_pushes << " pushes | learned features after " << options.learn_pushes
-     << " pushes (after 3) |\n|---";
-  for (int k = 0; k <= options.test_pushes + 2; ++k) md << "|---";
-  md << "|\n";
-  for (int rep = 0; rep < 3; ++rep) {
-    md << "| " << kRepTitles[rep];
-    for (double x : r.rate[static_cast<size_t>(rep)]) {
-      char cell[16];
-      std::snprintf(cell, sizeof cell, "%.0f %%", 100 * x);
-      md << " | " << cell;
-    }
-    char cell[80];
-    std::snprintf(cell, sizeof cell, "%.1f | %.1f (%.1f)", r.features_after_last_push[static_cast<size_t>(rep)],
-                  r.features_learned[static_cast<size_t>(rep)], r.features_after_3[static_cast<size_t>(rep)]);
-    md << " | " << cell << " |\n";
-  }
-  {
-    // How many right answers after a push came from the view the head looked at, the object's
-    // motion not being confirmed (the session's recognise_unconfirmed fallback).
-    std::array<std::vector<int>, 3> fallback;
-    for (auto& f : fallback) f.assign(static_cast<size_t>(options.test_pushes) + 1, 0);
-    for (const auto& t : r.trials)
-      if (t.unconfirmed && t.correct) ++fallback[static_cast<size_t>(t.representation)][static_cast<size_t>(t.step)];
-    md << "\nRight answers after each push from an unconfirmed view (the object's motion not confirmed: what the "
-          "head looked at was recognised):";
-    for (int rep = 1; rep < 3; ++rep) {
-      md << (rep == 1 ? " " : "; ") << kRepTitles[rep];
-      for (int k = 1; k <= options.test_pushes; ++k)
-        md << (k == 1 ? " " : " / ") << fallback[static_cast<size_t>(rep)][static_cast<size_t>(k)];
-    }
-    md << ".\n";
-  }
-  md << "\n" << r.tested << " objects recognised, seed " << a.seed << ", " << static_cast<int>(wall) << " s.\n";
-  std::ofstream(fs::path(a.out) / "table.md") << md.str();
-  WritePng(fs::path(a.out) / "recognition.png", Plot(r));
-  // Confusion matrices (after the pushes): rows truth, columns answers.
-  for (int rep = 0; rep < 3; ++rep) {
-    std::ofstream csv(fs::path(a.out) / (std::string("confusion_") + kRepNames[rep] + ".csv"));
-    std::vector<std::string> cols = names;
-    cols.push_back("unknown");
-    cols.push_back("none");
-    csv << "truth";
-    for (const auto& c : cols) csv << "," << c;
-    csv << "\n";
-    for (const auto& t : names) {
-      csv << t;
-      for (const auto& c : cols) {
-        const auto& row = matrix[static_cast<size_t>(rep)][t];
-        const auto it = row.find(c);
-        csv << "," << (it == row.end() ? 0 : it->second);
-      }
-      csv << "\n";
-    }
-  }
-  std::printf("\n%s\nwall time %.0f s; stages:", md.str().c_str(), wall);
-  for (const auto& [stage, s] : r.stage_seconds) std::printf(" %s %.1f s;", stage.c_str(), s);
+  run.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.options = options;
+  run.options.objects.clear();
+  for (const auto& ref : options.objects) run.options.objects.push_back(fs::path(ref).filename().string());
+  WriteSeedOutputs(a.out, run);
+  std::printf("\n%s\nwall time %.0f s; stages:", SeedTable(run).c_str(), run.wall_seconds);
+  for (const auto& [stage, s] : run.result.stage_seconds) std::printf(" %s %.1f s;", stage.c_str(), s);
   std::printf("\nwritten to %s\n", fs::absolute(a.out).string().c_str());
+}
+
+// The command line of one seed's run: this command's options with --seed instead of --seeds.
+std::vector<std::string> SeedCommand(const ExperimentArgs& a, uint64_t seed, const fs::path& out) {
+  std::vector<std::string> argv{"/proc/self/exe", "experiment",
+                                "--objects",      a.objects,
+                                "--seed",         std::to_string(seed),
+                                "--out",          out.string(),
+                                "--set-size",     std::to_string(a.set_size),
+                                "--learn-pushes", std::to_string(a.learn_pushes),
+                                "--test-pushes",  std::to_string(a.test_pushes)};
+  if (!a.select.empty())
+    argv.insert(argv.end(), {"--select", a.select});
+  else
+    argv.insert(argv.end(), {"--count", std::to_string(a.count)});
+  if (!a.head.empty()) argv.insert(argv.end(), {"--head", a.head});
+  if (a.paper) argv.push_back("--paper");
+  for (const auto& w : a.without) argv.insert(argv.end(), {"--without", w});
+  return argv;
+}
+
+// A seed's process, its output read line by line.
+struct SeedProcess {
+  uint64_t seed = 0;
+  pid_t pid = -1;
+  int fd = -1;
+  std::string pending;                  // a line not finished yet
+  std::vector<std::string> last_lines;  // for the message when it fails
+};
+
+SeedProcess Spawn(const std::vector<std::string>& args, uint64_t seed) {
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error(std::string("experiment: pipe: ") + std::strerror(errno));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, fds[1]);
+  std::vector<char*> argv;
+  for (const auto& s : args) argv.push_back(const_cast<char*>(s.c_str()));
+  argv.push_back(nullptr);
+  SeedProcess p;
+  p.seed = seed;
+  const int error = posix_spawn(&p.pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[1]);
+  if (error != 0) {
+    close(fds[0]);
+    throw std::runtime_error(std::string("experiment: cannot start the run of a seed: ") + std::strerror(error));
+  }
+  p.fd = fds[0];
+  return p;
+}
+
+// Reads what is there; false at the end of the output.
+bool ReadLines(SeedProcess& p) {
+  char buffer[4096];
+  const ssize_t n = read(p.fd, buffer, sizeof buffer);
+  if (n < 0 && (errno == EINTR || errno == EAGAIN)) return true;
+  if (n > 0) p.pending.append(buffer, static_cast<size_t>(n));
+  size_t end;
+  while ((end = p.pending.find('\n')) != std::string::npos || (n <= 0 && !p.pending.empty())) {
+    const std::string line = p.pending.substr(0, end);
+    p.pending.erase(0, end == std::string::npos ? std::string::npos : end + 1);
+    std::printf("seed %-4llu %s\n", static_cast<unsigned long long>(p.seed), line.c_str());
+    p.last_lines.push_back(line);
+    if (p.last_lines.size() > 5) p.last_lines.erase(p.last_lines.begin());
+  }
+  std::fflush(stdout);
+  return n > 0;
+}
+
+// Runs every seed, `jobs` at a time; the seeds that failed, with their last lines.
+std::vector<std::string> RunSeedProcesses(const ExperimentArgs& a, const std::vector<uint64_t>& seeds, int jobs) {
+  std::vector<std::string> failures;
+  std::vector<SeedProcess> running;
+  size_t next = 0;
+  while (next < seeds.size() || !running.empty()) {
+    while (next < seeds.size() && static_cast<int>(running.size()) < jobs) {
+      const fs::path out = fs::path(a.out) / ("seed-" + std::to_string(seeds[next]));
+      running.push_back(Spawn(SeedCommand(a, seeds[next], out), seeds[next]));
+      ++next;
+    }
+    std::vector<pollfd> fds;
+    for (const auto& p : running) fds.push_back({p.fd, POLLIN, 0});
+    if (poll(fds.data(), fds.size(), -1) < 0 && errno != EINTR)
+      throw std::runtime_error(std::string("experiment: poll: ") + std::strerror(errno));
+    for (size_t i = running.size(); i-- > 0;) {
+      if (fds[i].revents == 0 || ReadLines(running[i])) continue;
+      SeedProcess& p = running[i];
+      close(p.fd);
+      int status = 0;
+      waitpid(p.pid, &status, 0);
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::string why = "seed " + std::to_string(p.seed) + " failed";
+        if (!p.last_lines.empty()) why += ": " + p.last_lines.back();
+        failures.push_back(why);
+      }
+      running.erase(running.begin() + static_cast<long>(i));
+    }
+  }
+  return failures;
+}
+
+void RunSeeds(const ExperimentArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!sim::HaveDisplay())
+    throw std::runtime_error("the simulator renders through an X display: none is set (DISPLAY); use xvfb-run -a");
+  const std::vector<uint64_t> seeds = SeedList(a.seeds);
+  ObjectFolders(a);  // refused here, before any seed starts, when the objects are not there
+  const Method method = MethodOf(a);
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  fs::create_directories(a.out);
+  std::printf("experiment: %zu seeds, method %s, %d at a time, into %s\n", seeds.size(), method.Name().c_str(), jobs,
+              a.out.c_str());
+  std::fflush(stdout);
+  const std::vector<std::string> failures = RunSeedProcesses(a, seeds, jobs);
+  if (!failures.empty()) {
+    std::string text;
+    for (const auto& f : failures) text += (text.empty() ? "" : "; ") + f;
+    throw std::runtime_error("experiment: " + text);
+  }
+  std::vector<SeedRun> runs;
+  for (uint64_t seed : seeds)
+    runs.push_back(ReadSeedRun((fs::path(a.out) / ("seed-" + std::to_string(seed)) / "results.json").string()));
+  const Aggregate aggregate = Pool(runs);
+  nlohmann::json doc = ToJson(aggregate);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  doc["aggregate_wall_seconds"] = wall;
+  WriteText(fs::path(a.out) / "aggregate.json", doc.dump(1) + "\n");
+  const std::string table = AggregateTable(aggregate);
+  WriteText(fs::path(a.out) / "table.md", table);
+  WritePng(fs::path(a.out) / "recognition.png", AggregatePlot(aggregate));
+  std::printf("\n%s\nwall time %.0f s\nwritten to %s\n", table.c_str(), wall, fs::absolute(a.out).string().c_str());
+}
+
+std::string AdditionsHelp() {
+  std::string text = "turn off one of the additions to the paper's method (repeatable):";
+  for (const AdditionInfo& info : Additions()) text += std::string("\n  ") + info.name + ": " + info.meaning;
+  return text;
 }
 
 }  // namespace
@@ -267,7 +307,14 @@ void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands) {
                                  "each), then recognise them in new arrangements over 3 moves");
   auto a = std::make_shared<ExperimentArgs>();
   sub->add_option("--objects", a->objects, "folder of objects in the YCB layout (NAME/textured.obj)")->required();
-  sub->add_option("--seed", a->seed, "seed of the arrangements and the teacher's moves")->capture_default_str();
+  auto* seed =
+      sub->add_option("--seed", a->seed, "seed of the arrangements and the teacher's moves")->capture_default_str();
+  sub->add_option("--seeds", a->seeds,
+                  "several seeds, N,N,...: each runs into OUT/seed-N, and OUT/aggregate.json, table.md and "
+                  "recognition.png pool them with 95 % intervals (development seeds 1-5, check seeds 101-105)")
+      ->excludes(seed);
+  sub->add_option("--jobs", a->jobs, "with --seeds: seeds run at a time (default: the cores)")
+      ->check(CLI::Range(1, 64));
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   sub->add_option("--select", a->select, "the objects, NAME,NAME,... (default: the first 20 folders by name)");
   sub->add_option("--head", a->head, "head description directory (default: the shipped one)");
@@ -283,7 +330,14 @@ void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands) {
   sub->add_option("--test-pushes", a->test_pushes, "teacher moves per object while recognising")
       ->capture_default_str()
       ->check(CLI::Range(1, 50));
-  commands.push_back({sub, [a] { RunExperiment(*a); }});
+  sub->add_flag("--paper", a->paper, "the paper's method alone: every addition below off");
+  sub->add_option("--without", a->without, AdditionsHelp())->delimiter(',');
+  commands.push_back({sub, [a] {
+                        if (a->seeds.empty())
+                          RunOneSeed(*a);
+                        else
+                          RunSeeds(*a);
+                      }});
 }
 
 }  // namespace saccade::app

@@ -1,9 +1,14 @@
 #pragma once
-// The paper's experiment (section VII, Table I) on the simulator: objects are learned in sets on
-// the table, each through consecutive teacher moves, stored in the object database, then mixed
-// into new random sets and positions and recognised: the initial hypothesis after the saccade,
-// then after each of the teacher's moves, in each representation (peripheral, foveal RBMF,
-// foveal SFF). Deterministic given the seed.
+// The paper's experiment (section VII, Table I) on the simulator, for one seed: objects are
+// learned in sets on the table, each through consecutive teacher moves (the teacher points at the
+// object to teach), stored in the object database, then mixed into new random sets and positions
+// and recognised. In recognition the robot chooses: it looks at its largest peripheral hypothesis
+// it has not looked at in this arrangement, recognises the initial hypothesis, and the simulated
+// teacher moves the object at the foveal centres (that object is the trial's truth; a look at no
+// object, or at one already tested, makes no trial); it recognises the object after each move, in
+// each representation (peripheral, foveal RBMF, foveal SFF). An object none of the robot's looks
+// reached is shown by the teacher's move. Ground truth renders what the teacher sees and scores;
+// it makes no choice for the robot. Deterministic given the seed.
 
 #include <array>
 #include <functional>
@@ -14,8 +19,9 @@
 #include "devices/sim/random_scene.h"
 #include "engine/geometry/head_model.h"
 #include "engine/session/learning.h"
+#include "experiment/method.h"
 
-namespace saccade::sim {
+namespace saccade::experiment {
 
 struct ExperimentOptions {
   std::vector<std::string> objects;  ///< mesh references ("data:ycb/NAME", a folder, "builtin:NAME")
@@ -31,13 +37,27 @@ struct ExperimentOptions {
   /// learning, turned by up to this many radians (the paper's objects were learned "mainly from
   /// one viewpoint"; a side never seen cannot be recognised).
   double yaw_spread = 0.35;
+  /// Metres: a peripheral hypothesis whose centroid is this near a point the robot has looked at
+  /// in this arrangement is one it has looked at.
+  double looked_radius = 0.05;
+  /// The share of a central disc of the foveal images (radius `fixation_disc` of the image
+  /// height) that one object must cover for the teacher to see the robot looking at it.
+  double fixation_disc = 0.1;
+  double min_fixation_share = 0.2;
+  Method method;           ///< the additions to the paper's method that are on
   std::string database;    ///< the object database to create (must not exist)
   std::string scenes_dir;  ///< when set, each arrangement is written there as a scene file
   void Check() const;
 };
 
+/// Who chose the object of a recognition trial: the robot looked at it by its own choice, or no
+/// look of the robot reached it and the teacher showed it by a move.
+enum class ChosenBy { kRobot, kTeacher };
+const char* ChosenByName(ChosenBy c);  ///< "robot", "teacher"
+
 struct ExperimentTrial {
   std::string object;
+  ChosenBy chosen_by = ChosenBy::kRobot;
   int step = 0;  ///< 0: the initial hypothesis; k: after move k
   Representation representation = Representation::kPeripheral;
   std::string answer;  ///< an object's name, "unknown", or "none" (no answer: the object was lost)
@@ -61,9 +81,20 @@ struct ExperimentLearned {
   bool shown = false;  ///< it had no hypothesis of its own: the teacher moved it to show it
 };
 
+/// A look of the robot in recognition that made no trial.
+struct IdleLook {
+  enum class Seen { kNoObject, kTestedObject };
+  int set = 0;  ///< 1-based
+  Seen seen = Seen::kNoObject;
+  std::string object;                                  ///< kTestedObject: which
+  int hypothesis_points = 0;                           ///< of the hypothesis the robot chose
+  Eigen::Vector3d fixation = Eigen::Vector3d::Zero();  ///< world: where the head looked
+};
+
 struct ExperimentResult {
   std::vector<ExperimentLearned> learned;
   std::vector<ExperimentTrial> trials;
+  std::vector<IdleLook> idle_looks;
   /// Per representation, per step (0 = initial, 1..test_pushes): correct answers / objects tested.
   std::array<std::vector<double>, kNumRepresentations> rate;
   /// Recognition (as the paper's Table I counts them): mean features accumulated in the
@@ -81,7 +112,7 @@ struct ExperimentResult {
 
 /// Runs the experiment; `progress` receives one line per event (may be empty). Throws
 /// std::invalid_argument for bad options and SceneError for meshes that cannot be loaded.
-ExperimentResult RunExperiment(const Head& head, const Scene& base, const ExperimentOptions& options,
+ExperimentResult RunExperiment(const Head& head, const sim::Scene& base, const ExperimentOptions& options,
                                const std::function<void(const std::string&)>& progress);
 
-}  // namespace saccade::sim
+}  // namespace saccade::experiment

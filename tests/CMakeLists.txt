@@ -62,6 +62,7 @@ if(SACCADE_BUILD_DEVICES)
 endif()
 
 if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
+  saccade_test(saccade_experiment_tests SOURCES experiment/experiment_test.cpp LIBS saccade_experiment LABELS experiment)
   saccade_test(saccade_sim_tests
     SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/sim_head_test.cpp
     LIBS saccade_sim_core LABELS devices)

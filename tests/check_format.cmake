@@ -1,7 +1,7 @@
 # Fails when a C++ file of the project is not formatted by .clang-format.
 #   cmake -DSOURCE_DIR=... -DCLANG_FORMAT=... -P check_format.cmake
 set(files "")
-foreach(dir engine devices app ui tests bench)
+foreach(dir engine devices experiment app ui tests bench)
   file(GLOB_RECURSE found "${SOURCE_DIR}/${dir}/*.h" "${SOURCE_DIR}/${dir}/*.cpp")
   list(APPEND files ${found})
 endforeach()

@@ -151,6 +151,7 @@ void EditAll(LearningOptions& o) {
     FIELD(o, find_lost_by_change);
     FIELD(o, lost_change_margin);
     FIELD(o, recognition_radius);
+    FIELD(o, recognise_near_hypothesis);
     FIELD(o, recognition_fixation_radius);
     FIELD(o, recognition_fixation_height);
     FIELD(o, recognition_min_points);
@@ -210,6 +211,7 @@ void ParametersPanel::Draw(PanelContext& c) {
   ImGui::InputDouble("RBMF inlier threshold (m)", &o.validation.rigid.ransac.inlier_threshold, 0.001, 0.01, "%.4f");
   ImGui::NextColumn();
   ImGui::TextDisabled("recognition of the initial hypothesis");
+  ImGui::Checkbox("near the peripheral hypothesis", &o.recognise_near_hypothesis);
   ImGui::InputDouble("radius (m)", &o.recognition_radius, 0.005, 0.02, "%.3f");
   ImGui::InputDouble("fixation radius (m)", &o.recognition_fixation_radius, 0.01, 0.05, "%.3f");
   ImGui::InputDouble("fixation height (m)", &o.recognition_fixation_height, 0.01, 0.05, "%.3f");

@@ -13,7 +13,7 @@ target_link_libraries(saccade_sim_core PUBLIC saccade_engine nlohmann_json::nloh
 saccade_warnings(saccade_sim_core)
 
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2)
-add_library(saccade_sim STATIC renderer.cpp sim_cameras.cpp sim_teacher.cpp sim_devices.cpp experiment.cpp)
+add_library(saccade_sim STATIC renderer.cpp sim_cameras.cpp sim_teacher.cpp sim_devices.cpp)
 target_link_libraries(saccade_sim PUBLIC saccade_sim_core PRIVATE ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS saccade_sim MODULES ${VTK_LIBRARIES})
 saccade_warnings(saccade_sim)

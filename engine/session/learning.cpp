@@ -202,6 +202,12 @@ const char* RepresentationName(Representation r) {
   return "?";
 }
 
+std::optional<Representation> RepresentationFromName(std::string_view name) {
+  for (Representation r : {Representation::kPeripheral, Representation::kFovealRbmf, Representation::kFovealSff})
+    if (name == RepresentationName(r)) return r;
+  return std::nullopt;
+}
+
 void LearningOptions::Check() const {
   perception.Check();
   validation.Check();
@@ -688,6 +694,10 @@ void LearningSession::StepLook(LearningSnapshot& s) {
   std::string correction;
   for (bool corrected = false;;) {
     // The initial hypothesis in the foveal view, the one recognised.
+    if (!options_.recognise_near_hypothesis) {
+      s.recognised = foveal_hypothesis_;
+      break;
+    }
     std::vector<int> near = NearPoints(foveal_before_, peripheral_before_, peripheral_hypothesis_,
                                        Isometry3d::Identity(), options_.recognition_radius);
     segment_hue_.clear();

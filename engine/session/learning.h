@@ -38,6 +38,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/hypotheses/change.h"
@@ -58,6 +59,8 @@ const char* StepName(LearningStep step);
 enum class Representation { kPeripheral = 0, kFovealRbmf = 1, kFovealSff = 2 };
 constexpr int kNumRepresentations = 3;
 const char* RepresentationName(Representation r);  ///< "peripheral", "foveal_rbmf", "foveal_sff"
+/// The inverse of RepresentationName; nothing for any other name.
+std::optional<Representation> RepresentationFromName(std::string_view name);
 
 struct LearningOptions {
   PerceptionOptions perception;
@@ -117,6 +120,10 @@ struct LearningOptions {
   /// `recognition_fixation_radius` of where the head looks and not on the table (at least
   /// `recognition_min_points` of them); else the whole view.
   double recognition_radius = 0.03;
+  /// False: the initial foveal hypothesis recognised is the whole foveal view, background
+  /// included (the paper's), and `recognition_radius`, the segment and the corrective saccade play
+  /// no part in it.
+  bool recognise_near_hypothesis = true;
   /// After a move whose object has fewer than `recognition_min_confirmed` confirmed features in
   /// view (no move validated yet, or a few confirmed), or whose motion was not found: the foveal
   /// points where the head looks (within `recognition_fixation_radius`, not on the table) are

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # `saccade experiment` on a small protocol (4 YCB objects in sets of 2, 2 learning moves, 1 test
-# move): its outputs exist and hold together, the same seed gives the same results, bad input is
-# refused. Usage: cli_experiment_test.sh SACCADE_BINARY DATA_DIR (skipped without the data)
+# move): two seeds run as an aggregate (each in its own process, two at a time), one seed alone,
+# and the paper's method. The outputs exist and hold together, the aggregate pools what the seeds
+# wrote with Wilson intervals, a seed gives the same results alone as in the aggregate, the robot
+# chooses, bad input is refused.
+# Usage: cli_experiment_test.sh SACCADE_BINARY DATA_DIR (skipped without the data)
 set -u
 saccade="$1"
 data="${SACCADE_DATA_DIR:-$2}"
@@ -9,43 +12,86 @@ source "$(dirname "$0")/cli_common.sh"
 ycb="$data/ycb"
 skip_without "$ycb/003_cracker_box/textured.obj"
 objects=003_cracker_box,004_sugar_box,005_tomato_soup_can,006_mustard_bottle
-for run in a b; do
-  "$saccade" experiment --objects "$ycb" --select "$objects" --set-size 2 --learn-pushes 2 --test-pushes 1 \
-    --seed 3 --out "$work/$run" >"$work/$run.txt" 2>&1 || fail "experiment $run: $(tail -5 "$work/$run.txt")"
-done
+small=(--objects "$ycb" --select "$objects" --set-size 2 --learn-pushes 2 --test-pushes 1)
+"$saccade" experiment "${small[@]}" --seeds 3,4 --jobs 2 --out "$work/agg" >"$work/agg.txt" 2>&1 ||
+  fail "experiment --seeds: $(tail -5 "$work/agg.txt")"
+"$saccade" experiment "${small[@]}" --seed 3 --out "$work/one" >"$work/one.txt" 2>&1 ||
+  fail "experiment --seed 3: $(tail -5 "$work/one.txt")"
+"$saccade" experiment "${small[@]}" --seed 3 --paper --out "$work/paper" >"$work/paper.txt" 2>&1 ||
+  fail "experiment --paper: $(tail -5 "$work/paper.txt")"
 for f in results.json table.md recognition.png confusion_peripheral.csv confusion_foveal_rbmf.csv \
   confusion_foveal_sff.csv objects.db scenes/learn_set_1.json scenes/test_set_2.json; do
-  [ -s "$work/a/$f" ] || fail "experiment: missing $f"
+  [ -s "$work/one/$f" ] || fail "experiment: missing $f"
+  [ -s "$work/agg/seed-4/$f" ] || fail "experiment --seeds: missing seed-4/$f"
 done
-grep -q "^learn  set 1/2" "$work/a.txt" || fail "no progress lines: $(head -3 "$work/a.txt")"
-python3 - "$work/a/results.json" "$work/b/results.json" <<'PY' || fail "results.json is wrong or not deterministic"
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:])
-assert a["protocol"]["objects"] == ["003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "006_mustard_bottle"]
-for rep in ("peripheral", "foveal_rbmf", "foveal_sff"):
-    rates = a["recognition_rate"][rep]
-    assert len(rates) == 2 and all(0 <= r <= 1 for r in rates), rates
-    assert a["features_after_last_push"][rep] >= 0
-assert a["tested"] == 4 and len(a["trials"]) == 4 * 2 * 3
-for t in a["trials"]:
-    assert t["correct"] == (t["answer"] == t["truth"])
-# The rates are the trials' fractions.
-for rep in ("peripheral", "foveal_rbmf", "foveal_sff"):
-    for k in range(2):
-        n = sum(t["correct"] for t in a["trials"] if t["representation"] == rep and t["step"] == k)
-        assert abs(a["recognition_rate"][rep][k] - n / 4) < 1e-9
-# The stages account for the wall time (in wall seconds, not a simulated head's move durations).
-for d in (a, b):
+for f in aggregate.json table.md recognition.png; do
+  [ -s "$work/agg/$f" ] || fail "experiment --seeds: missing $f"
+done
+grep -q "^learn  set 1/2" "$work/one.txt" || fail "no progress lines: $(head -3 "$work/one.txt")"
+grep -q "^seed 4 *recognise set 2/2" "$work/agg.txt" || fail "no progress lines per seed: $(head -3 "$work/agg.txt")"
+python3 - "$work" <<'PY' || fail "results.json or aggregate.json is wrong, or a seed is not deterministic"
+import json, math, sys
+work = sys.argv[1]
+load = lambda p: json.load(open(f"{work}/{p}"))
+one, s3, s4, paper, agg = (load(p) for p in ("one/results.json", "agg/seed-3/results.json",
+                                              "agg/seed-4/results.json", "paper/results.json", "agg/aggregate.json"))
+reps = ("peripheral", "foveal_rbmf", "foveal_sff")
+for d in (one, s3, s4, paper):
+    assert d["protocol"]["objects"] == ["003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "006_mustard_bottle"]
+    assert d["tested"] == 4 and len(d["trials"]) == 4 * 2 * 3
+    for rep in reps:
+        rates = d["recognition_rate"][rep]
+        assert len(rates) == 2 and all(0 <= r <= 1 for r in rates), rates
+        for k in range(2):  # the rates are the trials' fractions
+            n = sum(t["correct"] for t in d["trials"] if t["representation"] == rep and t["step"] == k)
+            assert abs(rates[k] - n / 4) < 1e-9
+    for t in d["trials"]:
+        assert t["correct"] == (t["answer"] == t["truth"])
+        assert t["chosen_by"] in ("robot", "teacher"), t
+    # Every object is tested once; the robot chose most of them itself.
+    initial = [t for t in d["trials"] if t["step"] == 0 and t["representation"] == "peripheral"]
+    assert sorted(t["object"] for t in initial) == d["protocol"]["objects"], initial
+    assert d["chosen_by"]["robot"] + d["chosen_by"]["teacher"] == 4
+    assert d["chosen_by"]["robot"] == sum(t["chosen_by"] == "robot" for t in initial)
+    assert d["idle_looks"]["no_object"] + d["idle_looks"]["tested_object"] == len(d["idle_looks"]["looks"])
+    # The stages account for the wall time (in wall seconds, not a simulated head's move durations).
     total = sum(d["stage_seconds"].values())
     assert 0.9 * d["wall_seconds"] <= total <= d["wall_seconds"], (total, d["wall_seconds"], d["stage_seconds"])
-    assert all(s >= 0 for s in d["stage_seconds"].values()), d["stage_seconds"]
-for d in (a, b):
+assert sum(d["chosen_by"]["robot"] for d in (one, s4)) >= 4, (one["chosen_by"], s4["chosen_by"])
+assert one["method"] == "saccade" and all(one["additions"].values())
+assert paper["method"] == "paper" and not any(paper["additions"].values()) and len(paper["additions"]) >= 10
+# The same seed alone and in the aggregate: the same results.
+for d in (one, s3):
     d.pop("wall_seconds"); d.pop("stage_seconds")
-assert a == b, "the same seed gave different results"
+assert one == s3, "seed 3 gave different results alone and in the aggregate"
+# The aggregate pools the seeds' trials; each cell's interval is Wilson's.
+assert agg["seeds"] == [3, 4] and agg["method"] == "saccade"
+z = 1.959963984540054
+for rep in reps:
+    cells = agg["recognition_rate"][rep]
+    assert len(cells) == 2
+    for k, c in enumerate(cells):
+        trials = [t for d in (s3, s4) for t in d["trials"] if t["representation"] == rep and t["step"] == k]
+        n, right = len(trials), sum(t["correct"] for t in trials)
+        assert c["trials"] == n == 8 and abs(c["rate"] - right / n) < 1e-12, (c, right, n)
+        p = right / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+        assert abs(c["low"] - max(0, centre - half)) < 1e-9 and abs(c["high"] - min(1, centre + half)) < 1e-9, c
+        none = sum(t["answer"] == "none" for t in trials)
+        assert agg["none_answers"][rep][k]["successes"] == none
+    assert len(agg["features"][rep]) == 2
+assert set(agg["per_object"]) == set(one["protocol"]["objects"])
 PY
-head -1 "$work/a/table.md" | grep -q "initial hypothesis | push 1" || fail "table.md: $(head -2 "$work/a/table.md")"
+head -1 "$work/one/table.md" | grep -q "initial hypothesis | push 1" || fail "table.md: $(head -2 "$work/one/table.md")"
+grep -q "| paper: foveal (RBMF) | 60 % | 95 %" "$work/agg/table.md" || fail "aggregate table.md: $(head -12 "$work/agg/table.md")"
 expect_error "unknown object" "no object folder 'teapot'" "$saccade" experiment --objects "$ycb" --select teapot --out "$work/c"
 expect_error "objects folder missing" "not a folder" "$saccade" experiment --objects "$work/nothing" --out "$work/c"
+expect_error "bad seed list" "'x' is not a seed" "$saccade" experiment "${small[@]}" --seeds 1,x --out "$work/c"
+expect_error "a seed twice" "seed 1 comes twice" "$saccade" experiment "${small[@]}" --seeds 1,1 --out "$work/c"
+expect_error "unknown addition" "no addition 'teleport' (there are near-hypothesis" \
+  "$saccade" experiment "${small[@]}" --without teleport --out "$work/c"
+expect_error "--seed and --seeds" "excludes" "$saccade" experiment "${small[@]}" --seed 1 --seeds 2 --out "$work/c"
 if [ $failures -ne 0 ]; then
   echo "$failures failures"
   exit 1

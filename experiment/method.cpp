@@ -1,0 +1,66 @@
+#include "experiment/method.h"
+
+namespace saccade::experiment {
+
+const std::array<AdditionInfo, kNumAdditions>& Additions() {
+  static const std::array<AdditionInfo, kNumAdditions> table{{
+      {Addition::kNearHypothesis, "near-hypothesis",
+       "the initial foveal hypothesis recognised is the foveal points near the peripheral hypothesis (paper: the "
+       "whole foveal view, background included)"},
+      {Addition::kUnconfirmedViews, "unconfirmed-views",
+       "after a move that was not validated, what the head looks at is recognised (paper: the validated features "
+       "only, else no answer)"},
+      {Addition::kMinConfirmed, "min-confirmed",
+       "a move that confirmed fewer than recognition_min_confirmed features is recognised by what the head looks at"},
+      {Addition::kSegments, "segments",
+       "a plain object is segmented against the table by plane plus parallax, and the segment is its view"},
+      {Addition::kCorrectiveSaccade, "corrective-saccade",
+       "a second saccade to the plain object beside a fixation that missed it"},
+      {Addition::kWeakTracking, "weak-tracking",
+       "a move that too few features follow: the head looks where their motion puts the object"},
+      {Addition::kChangeSearch, "change-search",
+       "a move no view tracked: the object is looked for where the peripheral image changed"},
+      {Addition::kPeripheralUnderFovealMotion, "peripheral-under-foveal-motion",
+       "the peripheral features are matched under the foveal motion when the peripheral RBMF does not validate"},
+      {Addition::kChromaLevels, "chroma-levels", "the views' hue histograms have 3 chroma levels (paper: hue alone)"},
+      {Addition::kTeacherShows, "teacher-shows",
+       "the simulated teacher moves a half-hidden object to where the camera sees it in full"},
+  }};
+  return table;
+}
+
+const AdditionInfo& Info(Addition a) { return Additions()[static_cast<size_t>(a)]; }
+
+std::optional<Addition> AdditionFromName(std::string_view name) {
+  for (const AdditionInfo& info : Additions())
+    if (name == info.name) return info.addition;
+  return std::nullopt;
+}
+
+Method Method::Paper() {
+  Method m;
+  m.off_.set();
+  return m;
+}
+
+std::vector<Addition> Method::Off() const {
+  std::vector<Addition> off;
+  for (const AdditionInfo& info : Additions())
+    if (!Has(info.addition)) off.push_back(info.addition);
+  return off;
+}
+
+void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) const {
+  if (!Has(Addition::kNearHypothesis)) learning.recognise_near_hypothesis = false;
+  if (!Has(Addition::kUnconfirmedViews)) learning.recognise_unconfirmed = false;
+  if (!Has(Addition::kMinConfirmed)) learning.recognition_min_confirmed = 0;
+  if (!Has(Addition::kSegments)) learning.segment_plain = false;
+  if (!Has(Addition::kCorrectiveSaccade)) learning.corrective_search_radius = 0;
+  if (!Has(Addition::kWeakTracking)) learning.guess_from_weak_tracking = false;
+  if (!Has(Addition::kChangeSearch)) learning.find_lost_by_change = false;
+  if (!Has(Addition::kPeripheralUnderFovealMotion)) learning.peripheral_under_foveal_motion = false;
+  if (!Has(Addition::kChromaLevels)) learning.hue.chroma_bins = 1;
+  if (!Has(Addition::kTeacherShows)) teacher.min_visible_shown = 0;
+}
+
+}  // namespace saccade::experiment
