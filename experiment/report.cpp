@@ -42,8 +42,8 @@ void DashedLine(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour
 }
 
 // Rates over the steps: axes, grid, the bands, one polyline per curve, a legend.
-cv::Mat RatePlot(size_t steps, const std::vector<Curve>& curves, const std::string& legend_note) {
-  const int w = 760, h = 460, left = 70, right = 50, top = 40, bottom = 80;
+cv::Mat RatePlot(size_t steps, const std::vector<Curve>& curves, const std::vector<std::string>& caption) {
+  const int w = 760, h = 470, left = 70, right = 60, top = 40, bottom = 90;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   auto px = [&](size_t k, double v) {
     const double x = left + (steps > 1 ? static_cast<double>(k) / (steps - 1) : 0.0) * (w - left - right);
@@ -88,8 +88,9 @@ cv::Mat RatePlot(size_t steps, const std::vector<Curve>& curves, const std::stri
     cv::putText(img, kTitles[r], cv::Point(x + 36, 27), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
-  cv::putText(img, "recognition rate" + legend_note, cv::Point(8, h - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (size_t i = 0; i < caption.size(); ++i)
+    cv::putText(img, caption[i], cv::Point(8, h - 12 - 20 * static_cast<int>(caption.size() - 1 - i)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   return img;
 }
 
@@ -182,7 +183,9 @@ std::string SeedTable(const SeedRun& run) {
 cv::Mat SeedPlot(const SeedRun& run) {
   std::vector<Curve> curves;
   for (size_t r = 0; r < kNumRepresentations; ++r) curves.push_back({run.result.rate[r], {}, {}, kColours[r], false});
-  return RatePlot(run.result.rate[0].size(), curves, "  (seed " + std::to_string(run.options.seed) + ")");
+  return RatePlot(
+      run.result.rate[0].size(), curves,
+      {"recognition rate, method " + run.options.method.Name() + ", seed " + std::to_string(run.options.seed)});
 }
 
 std::string ConfusionCsv(const SeedRun& run, Representation rep) {
@@ -274,8 +277,8 @@ cv::Mat AggregatePlot(const Aggregate& a) {
   std::string seeds;
   for (uint64_t s : a.seeds) seeds += (seeds.empty() ? "" : ",") + std::to_string(s);
   return RatePlot(steps, curves,
-                  "  (method " + a.method + ", seeds " + seeds +
-                      "; bands: 95 % intervals; dashed, open circles: the paper's Table I)");
+                  {"recognition rate, method " + a.method + ", seeds " + seeds,
+                   "bands: 95 % Wilson intervals; dashed, open circles: the paper's Table I"});
 }
 
 }  // namespace saccade::experiment
