@@ -96,7 +96,7 @@ TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
   EXPECT_NE(m.find("cannot be decoded as an image"), std::string::npos) << m;
 }
 
-// Found by tests/fuzz/fuzz_obj (CI, stop 21): "mtllib /\0\0\0\x80/ed.mtl" named "/" to the file
+// A finding of tests/fuzz/fuzz_obj: "mtllib /\0\0\0\x80/ed.mtl" named "/" to the file
 // system (the NUL ends the name there), and the message, cut at the NUL too, named only "/".
 TEST(ObjLoader, ReferencedFilesAreRelativeNamesWithoutControlCharacters) {
   const fs::path dir = WriteSquare("referenced_names");
