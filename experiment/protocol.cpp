@@ -161,7 +161,7 @@ class Trial {
 
   const LearningSnapshot& Last() const { return *last_; }
   const sim::SimCameras& Cameras() const { return cameras_; }
-  const JointState Posture() const { return actuator_.State(); }
+  JointState Posture() const { return actuator_.State(); }
 
  private:
   bool StepChecked(std::string* error) {
@@ -232,6 +232,7 @@ class Protocol {
     const size_t n = options.objects.size(), size = static_cast<size_t>(options.set_size);
     sets_ = (n + size - 1) / size;
     placement_.clearance = options.clearance;
+    options.method.Apply(session_options_, teacher_options_);
   }
 
   ExperimentResult Run() {
@@ -251,20 +252,12 @@ class Protocol {
     const Eigen::Vector3d p = head_.world_from_base.translation();
     return std::atan2(o.y - p.y(), o.x - p.x());
   }
-  // The session's and the teacher's options under the method.
+  // The session's options under the method, for `pushes` moves.
   LearningOptions SessionOptions(int pushes, std::shared_ptr<const Recogniser> recogniser) const {
-    LearningOptions lo;
+    LearningOptions lo = session_options_;
     lo.pushes = pushes;
     lo.recogniser = std::move(recogniser);
-    sim::TeacherOptions unused;
-    options_.method.Apply(lo, unused);
     return lo;
-  }
-  sim::TeacherOptions TeacherOptions() const {
-    sim::TeacherOptions to;
-    LearningOptions unused;
-    options_.method.Apply(unused, to);
-    return to;
   }
 
   void Learn();
@@ -286,6 +279,8 @@ class Protocol {
   ObjectStore store_;
   size_t sets_ = 0;
   sim::RandomSceneOptions placement_;
+  LearningOptions session_options_;      // under the method
+  sim::TeacherOptions teacher_options_;  // under the method
   // Each object's yaw at the end of its learning, relative to the head's line of sight to it.
   std::map<std::string, double> facing_;
   std::vector<std::string> order_;  // the recognition's order of the objects
@@ -334,7 +329,7 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
   std::shared_ptr<const LearningSnapshot> end;
   {
     Trial trial(head_, base_, scene, renderer, options_.seed * 100000 + set * 100 + i,
-                SessionOptions(options_.learn_pushes, nullptr), TeacherOptions(), learn_timing_);
+                SessionOptions(options_.learn_pushes, nullptr), teacher_options_, learn_timing_);
     // The teacher points at the object to teach (as the window's click does): the hypothesis on
     // it, by the first view's ids; one without a hypothesis of its own is shown by a move.
     bool ready = trial.Perceive(&learned.error, /*ground_truth=*/true);
@@ -452,7 +447,7 @@ void Protocol::RecogniseSet(size_t set, LoadedScene& scene, SceneRenderer& rende
   // object; the bound only guards against a scene that keeps making new ones.
   const size_t max_looks = 4 * n + 20;
   for (size_t look = 0; look < max_looks && std::find(tested.begin(), tested.end(), false) != tested.end(); ++look) {
-    Trial trial(head_, base_, scene, renderer, trial_seed, lo, TeacherOptions(), test_timing_);
+    Trial trial(head_, base_, scene, renderer, trial_seed, lo, teacher_options_, test_timing_);
     std::string error;
     if (!trial.Perceive(&error, /*ground_truth=*/false)) break;
     const Hypothesis* choice = RobotChoice(trial.Last().hypotheses, looked, options_.looked_radius);
@@ -482,7 +477,7 @@ void Protocol::RecogniseSet(size_t set, LoadedScene& scene, SceneRenderer& rende
   for (size_t i = 0; i < n; ++i) {
     if (tested[i]) continue;
     // No look of the robot reached it: the teacher shows it by a move.
-    Trial trial(head_, base_, scene, renderer, trial_seed++, lo, TeacherOptions(), test_timing_);
+    Trial trial(head_, base_, scene, renderer, trial_seed++, lo, teacher_options_, test_timing_);
     const std::string& truth = scene.scene.objects[i].name;
     std::string error;
     const bool ready = trial.Perceive(&error, false) && trial.Show(truth, &error);
