@@ -87,11 +87,11 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
       auto& object = a.per_object[t.object];
       if (object[r].empty()) object = Sized<Tally>(steps);
       object[r][k].Add(t.correct);
-      if (t.step == 0 && t.representation == Representation::kPeripheral)
-        ++(t.chosen_by == ChosenBy::kRobot ? a.chosen_by_robot : a.chosen_by_teacher);
     }
-    for (const IdleLook& look : run.result.idle_looks)
-      ++(look.seen == IdleLook::Seen::kNoObject ? a.looks_at_no_object : a.looks_at_tested_object);
+    a.chosen_by_robot += run.result.TrialsChosenBy(ChosenBy::kRobot);
+    a.chosen_by_teacher += run.result.TrialsChosenBy(ChosenBy::kTeacher);
+    a.looks_at_no_object += run.result.IdleLooks(IdleLook::Seen::kNoObject);
+    a.looks_at_tested_object += run.result.IdleLooks(IdleLook::Seen::kTestedObject);
     for (const ExperimentLearned& l : run.result.learned) {
       if (!l.error.empty()) {
         ++a.not_learned;

@@ -200,6 +200,18 @@ void Shuffle(std::vector<T>& v, uint64_t seed) {
 
 const char* ChosenByName(ChosenBy c) { return c == ChosenBy::kRobot ? "robot" : "teacher"; }
 
+int ExperimentResult::TrialsChosenBy(ChosenBy who) const {
+  // A trial has a row per step and representation; its initial peripheral row stands for it.
+  return static_cast<int>(std::count_if(trials.begin(), trials.end(), [&](const ExperimentTrial& t) {
+    return t.step == 0 && t.representation == Representation::kPeripheral && t.chosen_by == who;
+  }));
+}
+
+int ExperimentResult::IdleLooks(IdleLook::Seen seen) const {
+  return static_cast<int>(
+      std::count_if(idle_looks.begin(), idle_looks.end(), [&](const IdleLook& l) { return l.seen == seen; }));
+}
+
 void ExperimentOptions::Check() const {
   if (objects.empty()) throw std::invalid_argument("experiment: no objects");
   if (set_size < 1) throw std::invalid_argument("experiment: set_size must be at least 1");

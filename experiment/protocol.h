@@ -108,6 +108,11 @@ struct ExperimentResult {
   /// time), "vocabulary", "database", "recognition: devices", "recognition: engine",
   /// "recognition: untimed". Their sum is the experiment's wall time but for writing the outputs.
   std::map<std::string, double> stage_seconds;
+
+  /// Trials (objects tested) whose object was chosen by `who`.
+  int TrialsChosenBy(ChosenBy who) const;
+  /// Looks that made no trial because they saw `seen`.
+  int IdleLooks(IdleLook::Seen seen) const;
 };
 
 /// Runs the experiment; `progress` receives one line per event (may be empty). Throws

@@ -168,10 +168,7 @@ std::string SeedTable(const SeedRun& run) {
     md << (rep == 1 ? " " : "; ") << kTitles[rep];
     for (int k = 1; k <= o.test_pushes; ++k) md << (k == 1 ? " " : " / ") << fallback[rep][static_cast<size_t>(k)];
   }
-  int robot = 0, no_object = 0;
-  for (const auto& t : r.trials)
-    robot += t.step == 0 && t.representation == Representation::kPeripheral && t.chosen_by == ChosenBy::kRobot;
-  for (const auto& l : r.idle_looks) no_object += l.seen == IdleLook::Seen::kNoObject;
+  const int robot = r.TrialsChosenBy(ChosenBy::kRobot), no_object = r.IdleLooks(IdleLook::Seen::kNoObject);
   md << ".\n\n"
      << r.tested << " objects recognised (" << robot << " chosen by the robot, " << r.tested - robot
      << " shown by the teacher; " << r.idle_looks.size() << " looks made no trial, " << no_object

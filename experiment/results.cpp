@@ -91,11 +91,9 @@ json ToJson(const SeedRun& run) {
     rates[RepresentationName(static_cast<Representation>(rep))] = r.rate[rep];
   json trials = json::array();
   std::array<std::map<std::string, std::map<std::string, int>>, kNumRepresentations> confusion;
-  std::map<std::string, int> chosen_by{{"robot", 0}, {"teacher", 0}};
   for (const auto& t : r.trials) {
     trials.push_back(TrialJson(t));
     if (t.step >= 1) confusion[static_cast<size_t>(t.representation)][t.object][t.answer] += 1;  // after the moves
-    if (t.step == 0 && t.representation == Representation::kPeripheral) ++chosen_by[ChosenByName(t.chosen_by)];
   }
   json confusion_json = json::object();
   for (size_t rep = 0; rep < kNumRepresentations; ++rep)
@@ -103,14 +101,12 @@ json ToJson(const SeedRun& run) {
   json learned = json::array();
   for (const auto& l : r.learned) learned.push_back(LearnedJson(l));
   json looks = json::array();
-  int no_object = 0, tested_object = 0;
   for (const auto& l : r.idle_looks) {
     looks.push_back({{"set", l.set},
                      {"seen", SeenName(l.seen)},
                      {"object", l.object},
                      {"hypothesis_points", l.hypothesis_points},
                      {"fixation", {l.fixation.x(), l.fixation.y(), l.fixation.z()}}});
-    (l.seen == IdleLook::Seen::kNoObject ? no_object : tested_object) += 1;
   }
   return {{"protocol",
            {{"objects", o.objects},
@@ -129,8 +125,13 @@ json ToJson(const SeedRun& run) {
           {"learning_features_after_last_push", PerRepresentation(r.features_learned)},
           {"learning_features_after_3_pushes", PerRepresentation(r.features_after_3)},
           {"tested", r.tested},
-          {"chosen_by", chosen_by},
-          {"idle_looks", {{"no_object", no_object}, {"tested_object", tested_object}, {"looks", looks}}},
+          {"chosen_by",
+           {{ChosenByName(ChosenBy::kRobot), r.TrialsChosenBy(ChosenBy::kRobot)},
+            {ChosenByName(ChosenBy::kTeacher), r.TrialsChosenBy(ChosenBy::kTeacher)}}},
+          {"idle_looks",
+           {{"no_object", r.IdleLooks(IdleLook::Seen::kNoObject)},
+            {"tested_object", r.IdleLooks(IdleLook::Seen::kTestedObject)},
+            {"looks", looks}}},
           {"learned", learned},
           {"confusion_after_pushes", confusion_json},
           {"trials", trials},
