@@ -167,7 +167,7 @@ void RunLearnImages(const LearnArgs& a) {
     vocabulary_s = Seconds(tv);
   }
   SessionRecord session;
-  session.kind = "images";
+  session.kind = SessionKind::kImages;
   session.source = fs::absolute(a.dir).string();
   session.parameters = json{{"pattern", a.pattern}, {"min_side", options.min_side}}.dump();
   const int64_t session_id = store.AddSession(session);
@@ -326,7 +326,10 @@ void RunShow(const std::string& db, const std::string& name, bool as_json, const
                {"source", v.source},
                {"hue", v.appearance.hue}};
     if (v.session >= 0)
-      if (const auto s = store.Session(v.session)) jv["session"] = {{"kind", s->kind}, {"source", s->source}};
+      if (const auto s = store.Session(v.session))
+        jv["session"] = {{"kind", SessionKindName(s->kind)},
+                         {"source", s->source},
+                         {"parameters", json::parse(s->parameters, nullptr, false)}};
     if (!thumbnails.empty() && !v.thumbnail.empty()) {
       const std::string file = (fs::path(thumbnails) / ("view_" + std::to_string(v.id) + ".png")).string();
       if (!cv::imwrite(file, v.thumbnail)) throw std::runtime_error(file + ": cannot be written");

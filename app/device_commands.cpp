@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/output.h"
 #include "devices/real/real_devices.h"
+#include "engine/util/timing.h"
 
 namespace saccade::app {
 namespace {
@@ -47,9 +48,9 @@ void RunCheck(const std::string& file, const std::string& out) {
   std::printf("joints now:");
   for (double v : q) std::printf(" %.3f", v);
   std::printf(" rad\n");
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   const FrameResult r = devices.cameras().Grab();
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms = MsSince(t0);
   if (!r.ok) throw std::runtime_error(r.error);
   std::printf("one synchronised grab in %.0f ms:", ms);
   for (CameraId c : kAllCameras) {

@@ -294,7 +294,7 @@ void RunLearn(const LearnArgs& a) {
       moves.push_back(
           {{"move", s->moves},
            {"validated", session.Object().validated.back()},
-           {"motion_source", s->motion_source},
+           {"motion_source", s->motion_source == MotionSource::kNone ? "" : MotionSourceName(s->motion_source)},
            {"tracking", ReportJson(s->tracking)},
            {"peripheral", ReportJson(s->peripheral_validation)},
            {"foveal_rbmf", ReportJson(s->foveal_rbmf)},
@@ -338,18 +338,13 @@ void RunLearn(const LearnArgs& a) {
     const std::string name = a.name.empty() ? a.object : a.name;
     if (name.empty()) throw std::invalid_argument("--db needs --name (the object's name)");
     SessionRecord record;
-    record.kind = !a.devices.empty() ? "real" : a.replay.empty() ? "simulated" : "replay";
+    record.kind = !a.devices.empty() ? SessionKind::kDevices
+                  : a.replay.empty() ? SessionKind::kSimulated
+                                     : SessionKind::kReplay;
     record.source = fs::absolute(a.replay.empty() ? source : a.replay).string();
     record.parameters =
-        json{{"object", a.object}, {"pushes", options.pushes}, {"filter", a.filter}, {"seed", a.seed}}.dump();
-    const int64_t session_id = store->AddSession(record);
-    auto views = SessionViewRecords(session.Object(), session_id);
-    const size_t n = views.size();
-    const auto existing = store->ObjectNamed(name);
-    if (existing)
-      store->AddViews(existing->id, std::move(views));
-    else
-      store->AddObject(name, std::move(views));
+        json{{"object", a.object}, {"filter", a.filter}, {"seed", a.seed}, {"options", OptionsJson(options)}}.dump();
+    const size_t n = StoreLearnedObject(*store, session.Object(), name, record).views;
     store->LearnUnknownThresholds();
     std::printf("stored %zu views of \"%s\" in %s%s\n", n, name.c_str(), a.db.c_str(),
                 store->LoadVocabulary() ? ""

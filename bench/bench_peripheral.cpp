@@ -16,6 +16,7 @@
 #include "engine/util/data_dir.h"
 #ifdef SACCADE_HAVE_SIM
 #include "devices/sim/renderer.h"
+#include "engine/util/timing.h"
 #include "tests/support/aim.h"
 #endif
 
@@ -52,10 +53,10 @@ double SiftOnPair(const cv::Mat& a, const cv::Mat& b) {
   cv::cvtColor(a, ga, cv::COLOR_BGR2GRAY);
   cv::cvtColor(b, gb, cv::COLOR_BGR2GRAY);
   std::vector<cv::KeyPoint> k;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   sift->detectAndCompute(ga, cv::noArray(), k, d);
   sift->detectAndCompute(gb, cv::noArray(), k, d);
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return MsSince(t0);
 }
 
 void BM_OpenCvSiftDetectAndComputeOnThePair(benchmark::State& state) {
@@ -91,10 +92,10 @@ void BM_PeripheralStageOnThePair(benchmark::State& state) {
   size_t matches = 0;
   int64_t runs = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = SteadyClock::now();
     const FeatureSet fl = ExtractFeatures(p.left, {}), fr = ExtractFeatures(p.right, {});
     const StereoMatchReport r = MatchStereo(fl, fr, g, options);
-    total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total += MsSince(t0);
     features += fl.detect_ms + fl.describe_ms + fr.detect_ms + fr.describe_ms;
     matching += r.ms;
     matches = r.matches.size();

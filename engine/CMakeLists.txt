@@ -1,4 +1,4 @@
-# The method. Links only OpenCV, Eigen, SQLite, urdfdom, spdlog and nlohmann-json (DESIGN.md rule 1): no VTK, GLFW,
+# The method. Links only OpenCV, Eigen, SQLite, urdfdom, spdlog and nlohmann-json (docs/architecture.md, Rules, 1): no VTK, GLFW,
 # ImGui or libusb may appear here; tests/check_layering.cmake verifies it on every build.
 add_library(saccade_engine STATIC
   geometry/camera.cpp
@@ -22,6 +22,10 @@ add_library(saccade_engine STATIC
   store/recheck.cpp
   session/controller.cpp
   session/learning.cpp
+  session/motion.cpp
+  session/object_views.cpp
+  session/point_sets.cpp
+  session/subject.cpp
   session/learned_views.cpp
   session/look.cpp
   session/recording.cpp

@@ -56,8 +56,10 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   if (!Has(Addition::kMinConfirmed)) learning.recognition_min_confirmed = 0;
   if (!Has(Addition::kSegments)) learning.segment_plain = false;
   if (!Has(Addition::kCorrectiveSaccade)) learning.corrective_search_radius = 0;
-  if (!Has(Addition::kWeakTracking)) learning.guess_from_weak_tracking = false;
-  if (!Has(Addition::kChangeSearch)) learning.find_lost_by_change = false;
+  if (!Has(Addition::kWeakTracking))
+    learning.motion_strategies = Without(learning.motion_strategies, MotionSource::kWeakTracking);
+  if (!Has(Addition::kChangeSearch))
+    learning.motion_strategies = Without(learning.motion_strategies, MotionSource::kChange);
   if (!Has(Addition::kPeripheralUnderFovealMotion)) learning.peripheral_under_foveal_motion = false;
   if (!Has(Addition::kChromaLevels)) learning.hue.chroma_bins = 1;
   if (!Has(Addition::kTeacherShows)) teacher.min_visible_shown = 0;

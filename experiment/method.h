@@ -22,8 +22,8 @@ enum class Addition {
   kMinConfirmed,                 ///< LearningOptions::recognition_min_confirmed
   kSegments,                     ///< LearningOptions::segment_plain
   kCorrectiveSaccade,            ///< LearningOptions::corrective_search_radius
-  kWeakTracking,                 ///< LearningOptions::guess_from_weak_tracking
-  kChangeSearch,                 ///< LearningOptions::find_lost_by_change
+  kWeakTracking,                 ///< MotionSource::kWeakTracking in LearningOptions::motion_strategies
+  kChangeSearch,                 ///< MotionSource::kChange in LearningOptions::motion_strategies
   kPeripheralUnderFovealMotion,  ///< LearningOptions::peripheral_under_foveal_motion
   kChromaLevels,                 ///< LearningOptions::hue.chroma_bins
   kTeacherShows,                 ///< sim::TeacherOptions::min_visible_shown

@@ -14,14 +14,13 @@
 #include "devices/sim/sim_teacher.h"
 #include "engine/session/learned_views.h"
 #include "engine/store/store.h"
+#include "engine/util/timing.h"
 
 namespace saccade::experiment {
 namespace {
 
 using sim::LoadedScene;
 using sim::SceneRenderer;
-using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
 // The hypothesis a teacher pointing at object `id` indicates (in learning only): of those whose
 // points mostly show it, the largest; else the one with most points on it (at least 3). -1 when
@@ -110,7 +109,7 @@ class Trial {
         teacher_(scene, renderer, head, actuator_, "", seed, teacher_options),
         session_(head, actuator_, cameras_, teacher_, options),
         timing_(timing) {}
-  ~Trial() { timing_.wall += Seconds(t0_); }
+  ~Trial() { timing_.wall += SecondsSince(t0_); }
   Trial(const Trial&) = delete;
   Trial& operator=(const Trial&) = delete;
 
@@ -173,7 +172,7 @@ class Trial {
     return false;
   }
 
-  Clock::time_point t0_ = Clock::now();
+  SteadyClock::time_point t0_ = SteadyClock::now();
   sim::SimHead actuator_;
   sim::SimCameras cameras_;
   sim::SimTeacher teacher_;
@@ -302,7 +301,7 @@ class Protocol {
 
 void Protocol::Learn() {
   for (size_t set = 0; set < sets_; ++set) {
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     const sim::MeshLibrary library(std::vector<std::string>(options_.objects.begin() + static_cast<long>(First(set)),
                                                             options_.objects.begin() + static_cast<long>(Last(set))));
     placement_.objects = static_cast<int>(Last(set) - First(set));
@@ -310,7 +309,7 @@ void Protocol::Learn() {
     if (!options_.scenes_dir.empty())
       WriteSceneFile(options_.scenes_dir + "/learn_set_" + std::to_string(set + 1) + ".json", scene.scene);
     SceneRenderer renderer(scene, head_);
-    result_.stage_seconds["scenes"] += Seconds(t0);
+    result_.stage_seconds["scenes"] += SecondsSince(t0);
     for (size_t i = 0; i < scene.scene.objects.size(); ++i) LearnObject(set, scene, renderer, library, i);
   }
   result_.stage_seconds["learning: devices"] = learn_timing_.device;
@@ -369,14 +368,15 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
   }
   facing_[options_.objects[First(set) + LibraryIndex(library, object.mesh)]] = object.yaw - Bearing(object);
   if (end && end->object && end->object->HasViews() && learned.error.empty()) {
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     SessionRecord record;
-    record.kind = "simulated";
+    record.kind = SessionKind::kSimulated;
     record.source = "experiment seed " + std::to_string(options_.seed) + ", learning set " + std::to_string(set + 1);
-    record.parameters =
-        "{\"pushes\": " + std::to_string(options_.learn_pushes) + ", \"method\": \"" + options_.method.Name() + "\"}";
-    store_.AddObject(learned.object, SessionViewRecords(*end->object, store_.AddSession(record)));
-    result_.stage_seconds["database"] += Seconds(t0);
+    record.parameters = nlohmann::json{{"method", options_.method.Name()},
+                                       {"options", OptionsJson(SessionOptions(options_.learn_pushes, nullptr))}}
+                            .dump();
+    StoreLearnedObject(store_, *end->object, learned.object, record);
+    result_.stage_seconds["database"] += SecondsSince(t0);
   } else if (learned.error.empty()) {
     learned.error = "no view was learned: no move was validated (the last: " + last_failure + ")";
   }
@@ -394,7 +394,7 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
 
 std::shared_ptr<const Recogniser> Protocol::BuildRecogniser() {
   // The vocabulary, from every learned feature.
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   const cv::Mat descriptors = store_.AllDescriptors();
   VocabularyOptions vo;
   vo.words = std::min(options_.vocabulary_words, std::max(2, descriptors.rows / 4));
@@ -402,7 +402,7 @@ std::shared_ptr<const Recogniser> Protocol::BuildRecogniser() {
   if (descriptors.rows >= vo.words) store_.SetVocabulary(Vocabulary::Build(descriptors, vo));
   store_.LearnUnknownThresholds();
   auto recogniser = std::make_shared<const Recogniser>(store_.LoadRecogniser());
-  result_.stage_seconds["vocabulary"] = Seconds(t0);
+  result_.stage_seconds["vocabulary"] = SecondsSince(t0);
   const auto learned_n =
       std::count_if(result_.learned.begin(), result_.learned.end(), [](auto& l) { return l.error.empty(); });
   Say("vocabulary of " + std::to_string(recogniser->vocabulary.size()) + " words from " +
@@ -430,14 +430,14 @@ void Protocol::Recognise(const std::shared_ptr<const Recogniser>& recogniser) {
   Shuffle(order_, options_.seed * 7919 + 1);
   for (auto& rate : result_.rate) rate.assign(static_cast<size_t>(options_.test_pushes) + 1, 0.0);
   for (size_t set = 0; set < sets_; ++set) {
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     const sim::MeshLibrary library(std::vector<std::string>(order_.begin() + static_cast<long>(First(set)),
                                                             order_.begin() + static_cast<long>(Last(set))));
     LoadedScene scene = RecognitionScene(set, library);
     if (!options_.scenes_dir.empty())
       WriteSceneFile(options_.scenes_dir + "/test_set_" + std::to_string(set + 1) + ".json", scene.scene);
     SceneRenderer renderer(scene, head_);
-    result_.stage_seconds["scenes"] += Seconds(t0);
+    result_.stage_seconds["scenes"] += SecondsSince(t0);
     RecogniseSet(set, scene, renderer, recogniser);
   }
   for (auto& rate : result_.rate)
@@ -523,7 +523,7 @@ void Protocol::RecordTrial(size_t set, Trial& trial, const std::string& truth, C
       t.distance = a->distance;
       t.features = snap.accumulated[r];
       t.correct = t.answer == truth;
-      t.unconfirmed = snap.recognition_unconfirmed[r];
+      t.unconfirmed = snap.Unconfirmed(static_cast<Representation>(r));
     }
   };
   std::string error = failure;

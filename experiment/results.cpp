@@ -9,6 +9,15 @@ namespace {
 
 using nlohmann::json;
 
+/// The options every session of the experiment starts from (the method's; the pushes and the
+/// recogniser are set per stage).
+json SessionOptionsJson(const Method& method) {
+  LearningOptions learning;
+  sim::TeacherOptions teacher;
+  method.Apply(learning, teacher);
+  return OptionsJson(learning);
+}
+
 const char* SeenName(IdleLook::Seen seen) { return seen == IdleLook::Seen::kNoObject ? "no object" : "tested object"; }
 
 json PerRepresentation(const std::array<double, kNumRepresentations>& values) {
@@ -120,6 +129,7 @@ json ToJson(const SeedRun& run) {
             {"looked_radius_m", o.looked_radius}}},
           {"method", o.method.Name()},
           {"additions", additions},
+          {"session_options", SessionOptionsJson(o.method)},
           {"recognition_rate", rates},
           {"features_after_last_push", PerRepresentation(r.features_after_last_push)},
           {"learning_features_after_last_push", PerRepresentation(r.features_learned)},

@@ -31,12 +31,12 @@ saccade_test(saccade_engine_tests
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
           engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
-          engine/data_dir_test.cpp
+          engine/data_dir_test.cpp engine/session_stages_test.cpp
   LIBS saccade_engine saccade_camera LABELS engine
   # The features and vocabulary of 3,600 COIL-100 photographs, computed once for both evaluations.
   SHARED CoilRecognition)
 
-# DESIGN.md rule 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
+# docs/architecture.md, Rules, 1: the engine includes and links no GLFW, ImGui, VTK or libusb.
 add_test(NAME layering.engine_has_no_ui_or_device_dependencies
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)

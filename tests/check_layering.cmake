@@ -1,5 +1,5 @@
 # Fails when an engine source includes GLFW, ImGui, VTK or libusb, or when the engine's compile
-# commands or link line mention them (DESIGN.md rule 1). Run as
+# commands or link line mention them (docs/architecture.md, Rules, 1). Run as
 #   cmake -DSOURCE_DIR=... -DBINARY_DIR=... -P check_layering.cmake
 set(forbidden_includes "GLFW/" "imgui" "vtk" "libusb")
 file(GLOB_RECURSE engine_sources "${SOURCE_DIR}/engine/*.h" "${SOURCE_DIR}/engine/*.cpp")

@@ -1,5 +1,5 @@
 # The teaching GUI: Dear ImGui 1.86 (Debian's libimgui-dev, backends inside libimgui.a) over GLFW and
-# OpenGL 3.3. Depends on the engine only (DESIGN.md rule 3): panels read the SessionController's
+# OpenGL 3.3. Depends on the engine only (docs/architecture.md, Rules, 3): panels read the SessionController's
 # published state and send it commands; app/ wires the devices.
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_package(glfw3 3.3 REQUIRED)

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "engine/util/timing.h"
 #include "ui/camera_views_panel.h"
 #include "ui/database_panel.h"
 #include "ui/frame_pacer.h"
@@ -198,20 +199,20 @@ int RunGui(SessionController& controller, GuiOptions options) {
     FrameTimes frames;
     uint64_t written_generation = ~0ull;
     std::string written_extra;
-    auto last_write = std::chrono::steady_clock::now();
+    auto last_write = SteadyClock::now();
     bool database_known = !shared.database.empty();
     FramePacer pacer;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = SteadyClock::now();
     auto seconds = [&start](std::chrono::steady_clock::time_point t) {
       return std::chrono::duration<double>(t - start).count();
     };
 
     while (!glfwWindowShouldClose(window) && !shared.quit) {
-      glfwWaitEventsTimeout(pacer.WaitSeconds(seconds(std::chrono::steady_clock::now())));
+      glfwWaitEventsTimeout(pacer.WaitSeconds(seconds(SteadyClock::now())));
       const std::shared_ptr<const ControllerState> state = controller.State();
       const FrameCause cause{input_seen, state->generation, state->busy, io.WantTextInput};
       input_seen = false;
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto t0 = SteadyClock::now();
       if (!pacer.Due(cause, seconds(t0))) continue;
       frame_keys.swap(pending_keys);
       pending_keys.clear();
@@ -239,10 +240,9 @@ int RunGui(SessionController& controller, GuiOptions options) {
       glClear(GL_COLOR_BUFFER_BIT);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       glfwSwapBuffers(window);
-      const auto t1 = std::chrono::steady_clock::now();
+      const auto t1 = SteadyClock::now();
       pacer.Drawn(seconds(t1));
-      (state->busy ? frames.busy_ms : frames.idle_ms)
-          .push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      (state->busy ? frames.busy_ms : frames.idle_ms).push_back(MsBetween(t0, t1));
 
       if (!options.status_file.empty()) {
         // What the status shows beyond the controller's state: the selection, the placed

@@ -1,5 +1,5 @@
 #pragma once
-// The teaching program's window (DESIGN.md, GUI): GLFW + OpenGL 3.3 + Dear ImGui 1.86, fixed
+// The teaching program's window (docs/architecture.md, Threads): GLFW + OpenGL 3.3 + Dear ImGui 1.86, fixed
 // layout (no docking in 1.86): the four camera views (left), the procedure and the recognition
 // (right), and tabs for the log, the object database, the head and the parameters (bottom).
 //

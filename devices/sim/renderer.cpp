@@ -25,12 +25,10 @@
 
 #include "devices/sim/builtin_objects.h"
 #include "engine/util/hash.h"
+#include "engine/util/timing.h"
 
 namespace saccade::sim {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
 vtkSmartPointer<vtkPolyData> ToPolyData(const TexturedMesh& mesh, bool with_attributes) {
   auto points = vtkSmartPointer<vtkPoints>::New();
@@ -331,7 +329,7 @@ void SceneRenderer::SetCameras(const std::array<Isometry3d, kNumCameras>& world_
 RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
   Impl& m = *impl_;
   m.head.model.CheckJointState(q);
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   RenderedFrames out;
   out.joints = q;
   out.world_from_camera = m.head.WorldFromCameras(q);
@@ -356,7 +354,7 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
 
   m.SetPass(false);
   m.window->Render();
-  const auto t1 = Clock::now();
+  const auto t1 = SteadyClock::now();
   const cv::Mat rgb = grab_rgb();
   vtkNew<vtkFloatArray> zbuffer;
   if (ground_truth) m.window->GetZbufferData(0, 0, width - 1, height - 1, zbuffer);
@@ -378,12 +376,12 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
     }
     out.cameras[static_cast<size_t>(i)].color = color;
   }
-  const auto t2 = Clock::now();
-  double id_ms = 0, read_ms = Ms(t1, t2);
+  const auto t2 = SteadyClock::now();
+  double id_ms = 0, read_ms = MsBetween(t1, t2);
   if (ground_truth) {
     m.SetPass(true);
     m.window->Render();
-    const auto t3 = Clock::now();
+    const auto t3 = SteadyClock::now();
     const cv::Mat ids_rgb = grab_rgb();
     // Depth of the whole scene from the colour pass; object ids from the id pass.
     const cv::Mat z(height, width, CV_32F, zbuffer->GetPointer(0));
@@ -406,14 +404,14 @@ RenderedFrames SceneRenderer::Render(const JointState& q, bool ground_truth) {
       out.cameras[static_cast<size_t>(i)].depth = depth;
     }
     m.SetPass(false);
-    const auto t4 = Clock::now();
-    id_ms = Ms(t2, t3);
-    read_ms += Ms(t3, t4);
+    const auto t4 = SteadyClock::now();
+    id_ms = MsBetween(t2, t3);
+    read_ms += MsBetween(t3, t4);
   }
-  out.timings.color_ms = Ms(t0, t1);
+  out.timings.color_ms = MsBetween(t0, t1);
   out.timings.id_ms = id_ms;
   out.timings.readback_ms = read_ms;
-  out.timings.total_ms = Ms(t0, Clock::now());
+  out.timings.total_ms = MsBetween(t0, SteadyClock::now());
   return out;
 }
 

@@ -1,4 +1,5 @@
 #include "engine/features/features.h"
+#include "engine/util/timing.h"
 
 #include <chrono>
 #include <cmath>
@@ -7,25 +8,12 @@
 #include <stdexcept>
 
 namespace saccade {
-namespace {
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
-}  // namespace
+namespace {}  // namespace
 
 void InterestPointOptions::Check() const {
-  if (harris_max_corners < 0) throw std::invalid_argument("interest points: harris_max_corners must be >= 0");
-  if (!(harris_quality > 0 && harris_quality < 1))
-    throw std::invalid_argument("interest points: harris_quality in (0, 1)");
-  if (harris_min_distance < 0) throw std::invalid_argument("interest points: harris_min_distance must be >= 0");
-  if (harris_block_size < 2) throw std::invalid_argument("interest points: harris_block_size must be >= 2");
-  if (!(harris_size > 1)) throw std::invalid_argument("interest points: harris_size must be > 1 px");
-  if (mser_delta < 1 || mser_min_area < 1 || mser_max_area <= mser_min_area) {
-    throw std::invalid_argument("interest points: need mser_delta >= 1 and 0 < mser_min_area < mser_max_area");
-  }
-  if (!(mser_max_variation > 0)) throw std::invalid_argument("interest points: mser_max_variation must be > 0");
-  if (mser_downsample != 1 && mser_downsample != 2)
-    throw std::invalid_argument("interest points: mser_downsample must be 1 or 2");
-  if (border < 0) throw std::invalid_argument("interest points: border must be >= 0");
+  CheckRanges(*this, "interest points: ");
+  if (mser_max_area <= mser_min_area)
+    throw std::invalid_argument("interest points: mser_max_area must exceed mser_min_area");
 }
 
 std::vector<cv::KeyPoint> DetectInterestPoints(const cv::Mat& gray, const InterestPointOptions& options) {
@@ -127,38 +115,38 @@ FeatureSet DescribeGrid(const cv::Mat& image, const cv::Mat& mask, int step, flo
   if (mask.size() != image.size() || mask.type() != CV_8U)
     throw std::invalid_argument("features: the grid's mask must be 8-bit and of the image's size");
   if (step < 1 || !(size > 1)) throw std::invalid_argument("features: the grid needs step >= 1 and size > 1");
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   cv::Mat inside;
   const int r = static_cast<int>(std::ceil(0.5 * size));
   cv::erode(mask, inside, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
   for (int y = r; y < image.rows - r; y += step)
     for (int x = r; x < image.cols - r; x += step)
       if (inside.at<uint8_t>(y, x)) f.keypoints.emplace_back(cv::Point2f(x, y), size, -1.f, 0.f, 0, -1);
-  const auto t1 = Clock::now();
+  const auto t1 = SteadyClock::now();
   AssignSiftOctaves(f.keypoints);
   if (!f.keypoints.empty())
     Sift()->compute(f.gray, f.keypoints, f.descriptors);
   else
     f.descriptors = cv::Mat(0, 128, CV_32F);
-  f.detect_ms = Ms(t0, t1);
-  f.describe_ms = Ms(t1, Clock::now());
+  f.detect_ms = MsBetween(t0, t1);
+  f.describe_ms = MsBetween(t1, SteadyClock::now());
   return f;
 }
 
 FeatureSet ExtractFeatures(const cv::Mat& image, const InterestPointOptions& options) {
   FeatureSet f;
   SetImages(image, f);
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   f.keypoints = DetectInterestPoints(f.gray, options);
-  const auto t1 = Clock::now();
+  const auto t1 = SteadyClock::now();
   AssignSiftOctaves(f.keypoints);
   if (!f.keypoints.empty()) {
     Sift()->compute(f.gray, f.keypoints, f.descriptors);
   } else {
     f.descriptors = cv::Mat(0, 128, CV_32F);
   }
-  f.detect_ms = Ms(t0, t1);
-  f.describe_ms = Ms(t1, Clock::now());
+  f.detect_ms = MsBetween(t0, t1);
+  f.describe_ms = MsBetween(t1, SteadyClock::now());
   return f;
 }
 

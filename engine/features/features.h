@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 #include <vector>
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -37,6 +38,27 @@ struct InterestPointOptions {
   double mser_merge_distance = 2;   ///< centres of nested regions closer than this are one point
   int border = 8;                   ///< pixels at the image border without points
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("harris_max_corners", o.harris_max_corners, Range::AtLeast(0), "at most this many corners per image");
+    v.Field("harris_quality", o.harris_quality, Range{0, 1, true, true},
+            "minimum corner response relative to the strongest");
+    v.Field("harris_min_distance", o.harris_min_distance, Range::AtLeast(0), "pixels between corners");
+    v.Field("harris_block_size", o.harris_block_size, Range::AtLeast(2), "neighbourhood of the structure tensor");
+    v.Field("harris_k", o.harris_k, "Harris detector free parameter");
+    v.Field("harris_size", o.harris_size, Range::Above(1), "descriptor scale (SIFT keypoint size) at a corner, pixels");
+    v.Field("use_mser", o.use_mser, "add MSER centres");
+    v.Field("mser_delta", o.mser_delta, Range::AtLeast(1), "MSER stability step (grey levels)");
+    v.Field("mser_min_area", o.mser_min_area, Range::AtLeast(1), "pixels of the smallest MSER (full resolution)");
+    v.Field("mser_downsample", o.mser_downsample, Range{1, 2},
+            "MSER runs on the image downsampled by this factor (1 or 2)");
+    v.Field("mser_max_area", o.mser_max_area, "pixels of the largest MSER");
+    v.Field("mser_max_variation", o.mser_max_variation, Range::Above(0), "MSER maximal relative area variation");
+    v.Field("mser_max_size", o.mser_max_size, "cap on an MSER point's descriptor scale, pixels");
+    v.Field("mser_merge_distance", o.mser_merge_distance, "centres of nested regions closer than this are one point");
+    v.Field("border", o.border, Range::AtLeast(0), "pixels at the image border without points");
+  }
 };
 
 /// Harris corners and MSER centres of a grey image, as keypoints (class_id = PointSource).

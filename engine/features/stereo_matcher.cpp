@@ -1,4 +1,5 @@
 #include "engine/features/stereo_matcher.h"
+#include "engine/util/timing.h"
 
 #include <algorithm>
 #include <array>
@@ -13,8 +14,6 @@
 
 namespace saccade {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 float DescriptorDistance(const float* a, const float* b) {
   float sum = 0;
@@ -166,32 +165,13 @@ std::array<HalfPatch, 2> HalfPatchOffsets(const cv::Mat& left, cv::Point2f pl, c
 }  // namespace
 
 void StereoMatchOptions::Check() const {
-  if (!(epipolar_band > 0)) throw std::invalid_argument("stereo matching: epipolar_band must be > 0");
-  if (!(min_depth > 0 && max_depth > min_depth))
-    throw std::invalid_argument("stereo matching: need 0 < min_depth < max_depth");
-  if (!(ratio > 0 && ratio <= 1)) throw std::invalid_argument("stereo matching: ratio must be in (0, 1]");
-  if (zncc_half_window < 1 || zncc_half_window > 15)
-    throw std::invalid_argument("stereo matching: zncc_half_window in [1, 15]");
-  if (!(min_zncc >= -1 && min_zncc <= 1)) throw std::invalid_argument("stereo matching: min_zncc in [-1, 1]");
-  if (!(min_half_peak_margin >= 0 && min_half_peak_margin < 2))
-    throw std::invalid_argument("stereo matching: min_half_peak_margin in [0, 2)");
-  if (!(half_peak_distance > 0 && half_peak_distance <= 3))
-    throw std::invalid_argument("stereo matching: half_peak_distance in (0, 3]");
-  if (!(max_reprojection_error > 0)) throw std::invalid_argument("stereo matching: max_reprojection_error must be > 0");
-  if (min_support < 0) throw std::invalid_argument("stereo matching: min_support must be >= 0");
-  if (!(support_radius > 0)) throw std::invalid_argument("stereo matching: support_radius must be > 0");
-  if (!(disparity_gradient_limit > 0))
-    throw std::invalid_argument("stereo matching: disparity_gradient_limit must be > 0");
+  CheckRanges(*this, "stereo matching: ");
+  if (!(max_depth > min_depth)) throw std::invalid_argument("stereo matching: need 0 < min_depth < max_depth");
 }
 
-StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
-                              const StereoMatchOptions& options) {
-  options.Check();
-  const auto t0 = Clock::now();
-  StereoMatchReport report;
-  report.left_points = static_cast<int>(left.keypoints.size());
-  report.right_points = static_cast<int>(right.keypoints.size());
-  if (left.keypoints.empty() || right.keypoints.empty()) return report;
+namespace {
+
+void CheckImageSizes(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g) {
   const CameraIntrinsics& kr = g.right.intrinsics();
   const CameraIntrinsics& kl = g.left.intrinsics();
   if (left.gray.cols != kl.width || left.gray.rows != kl.height || right.gray.cols != kr.width ||
@@ -201,203 +181,304 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
                                 std::to_string(right.gray.rows) + " does not fit the calibration (" +
                                 std::to_string(kl.width) + "x" + std::to_string(kl.height) + ")");
   }
+}
 
-  // Undistorted positions: normalised in the left image, undistorted pixels in the right one.
-  std::vector<Eigen::Vector2d> left_n(left.keypoints.size());
-  for (size_t i = 0; i < left.keypoints.size(); ++i) {
-    left_n[i] = g.left.PixelToNormalized({left.keypoints[i].pt.x, left.keypoints[i].pt.y});
-  }
-  std::vector<Eigen::Vector2d> right_u(right.keypoints.size());
+/// Undistorted positions: normalised in the left image, undistorted pixels in the right one (and
+/// the right points sorted by row, to find those near an epipolar segment).
+struct Undistorted {
+  std::vector<Eigen::Vector2d> left_n, right_u;
+  std::vector<int> by_y;         ///< right points by undistorted row
+  std::vector<double> sorted_y;  ///< their rows
+};
+
+Undistorted Undistort(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g) {
+  const CameraIntrinsics& kr = g.right.intrinsics();
+  Undistorted u;
+  u.left_n.resize(left.keypoints.size());
+  for (size_t i = 0; i < left.keypoints.size(); ++i)
+    u.left_n[i] = g.left.PixelToNormalized({left.keypoints[i].pt.x, left.keypoints[i].pt.y});
+  u.right_u.resize(right.keypoints.size());
   for (size_t j = 0; j < right.keypoints.size(); ++j) {
     const Eigen::Vector2d n = g.right.PixelToNormalized({right.keypoints[j].pt.x, right.keypoints[j].pt.y});
-    right_u[j] = {kr.fx * n.x() + kr.cx, kr.fy * n.y() + kr.cy};
+    u.right_u[j] = {kr.fx * n.x() + kr.cx, kr.fy * n.y() + kr.cy};
   }
-  std::vector<int> by_y(right.keypoints.size());
-  std::iota(by_y.begin(), by_y.end(), 0);
-  std::sort(by_y.begin(), by_y.end(), [&](int a, int b) { return right_u[a].y() < right_u[b].y(); });
-  std::vector<double> sorted_y(by_y.size());
-  for (size_t k = 0; k < by_y.size(); ++k) sorted_y[k] = right_u[static_cast<size_t>(by_y[k])].y();
+  u.by_y.resize(right.keypoints.size());
+  std::iota(u.by_y.begin(), u.by_y.end(), 0);
+  std::sort(u.by_y.begin(), u.by_y.end(), [&](int a, int b) { return u.right_u[a].y() < u.right_u[b].y(); });
+  u.sorted_y.resize(u.by_y.size());
+  for (size_t k = 0; k < u.by_y.size(); ++k) u.sorted_y[k] = u.right_u[static_cast<size_t>(u.by_y[k])].y();
+  return u;
+}
 
+/// A left point's best and second-best right candidates along its epipolar segment.
+struct Best {
+  int index = -1;
+  float d1 = std::numeric_limits<float>::max(), d2 = std::numeric_limits<float>::max();
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  // epipolar direction in the right image
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();      // a point of the epipolar line (undistorted)
+};
+
+/// Per right point, the best descriptor distance of a left point and which (for the mutual check).
+struct RightBest {
+  std::vector<float> distance;
+  std::vector<int> left;
+};
+
+/// The search of left point `i` along its epipolar segment of depths [min, max] (clipped in front
+/// of the right camera); false when it has no candidate.
+bool SearchSegment(size_t i, const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
+                   const Undistorted& u, const StereoMatchOptions& options, Best& bi, RightBest& right_best) {
+  const CameraIntrinsics& kr = g.right.intrinsics();
   auto project_right = [&](const Eigen::Vector3d& p_left) -> Eigen::Vector2d {
     const Eigen::Vector3d p = g.right_from_left * p_left;
     return {kr.fx * p.x() / p.z() + kr.cx, kr.fy * p.y() / p.z() + kr.cy};
   };
+  const Eigen::Vector3d ray(u.left_n[i].x(), u.left_n[i].y(), 1.0);
+  double near_d = options.min_depth, far_d = options.max_depth;
+  if ((g.right_from_left * (ray * near_d)).z() <= 1e-6) return false;
+  while ((g.right_from_left * (ray * far_d)).z() <= 1e-6 && far_d > near_d) far_d *= 0.5;
+  const Eigen::Vector2d a = project_right(ray * near_d), b = project_right(ray * far_d);
+  const Eigen::Vector2d ab = b - a;
+  const double len = ab.norm();
+  const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d(ab / len) : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d normal(-dir.y(), dir.x());
+  const double ylo = std::min(a.y(), b.y()) - options.epipolar_band,
+               yhi = std::max(a.y(), b.y()) + options.epipolar_band;
+  const auto lo = std::lower_bound(u.sorted_y.begin(), u.sorted_y.end(), ylo);
+  const auto hi = std::upper_bound(u.sorted_y.begin(), u.sorted_y.end(), yhi);
+  bi.direction = dir;
+  bi.origin = a;
+  bool any = false;
+  const float* dl = left.descriptors.ptr<float>(static_cast<int>(i));
+  for (auto it = lo; it != hi; ++it) {
+    const int j = u.by_y[static_cast<size_t>(it - u.sorted_y.begin())];
+    const Eigen::Vector2d c = u.right_u[static_cast<size_t>(j)] - a;
+    if (std::abs(c.dot(normal)) > options.epipolar_band) continue;
+    const double along = c.dot(dir);
+    if (along < -options.epipolar_band || along > len + options.epipolar_band) continue;
+    any = true;
+    const float d = DescriptorDistance(dl, right.descriptors.ptr<float>(j));
+    if (d < bi.d1) {
+      bi.d2 = bi.d1;
+      bi.d1 = d;
+      bi.index = j;
+    } else if (d < bi.d2) {
+      bi.d2 = d;
+    }
+    if (d < right_best.distance[static_cast<size_t>(j)]) {
+      right_best.distance[static_cast<size_t>(j)] = d;
+      right_best.left[static_cast<size_t>(j)] = static_cast<int>(i);
+    }
+  }
+  return any;
+}
 
-  struct Best {
-    int index = -1;
-    float d1 = std::numeric_limits<float>::max(), d2 = std::numeric_limits<float>::max();
-    Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  // epipolar direction in the right image
-    Eigen::Vector2d origin = Eigen::Vector2d::Zero();      // a point of the epipolar line (undistorted)
-  };
-  std::vector<Best> best(left.keypoints.size());
-  // The search along each left point's epipolar segment, in two halves of the left points on two
-  // threads; each half keeps its own best left point per right point (for the mutual check), and
-  // the halves are merged so that the result is the sequential one (ties go to the lower index).
+/// The search along every left point's epipolar segment, in two halves of the left points on two
+/// threads; each half keeps its own best left point per right point (for the mutual check), and
+/// the halves are merged so that the result is the sequential one (ties go to the lower index).
+RightBest SearchAll(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g, const Undistorted& u,
+                    const StereoMatchOptions& options, std::vector<Best>& best, int* with_candidates) {
   constexpr int kParts = 2;
-  std::array<std::vector<float>, kParts> part_best;
-  std::array<std::vector<int>, kParts> part_best_left;
+  std::array<RightBest, kParts> parts;
   std::array<int, kParts> part_with_candidates{};
   const size_t n_left = left.keypoints.size();
-  auto search = [&](int part) {
-    std::vector<float>& right_best = part_best[static_cast<size_t>(part)];
-    std::vector<int>& right_best_left = part_best_left[static_cast<size_t>(part)];
-    right_best.assign(right.keypoints.size(), std::numeric_limits<float>::max());
-    right_best_left.assign(right.keypoints.size(), -1);
-    for (size_t i = n_left * static_cast<size_t>(part) / kParts; i < n_left * static_cast<size_t>(part + 1) / kParts;
-         ++i) {
-      const Eigen::Vector3d ray(left_n[i].x(), left_n[i].y(), 1.0);
-      // The segment of depths [min, max] seen from the right camera (clipped in front of it).
-      double near_d = options.min_depth, far_d = options.max_depth;
-      if ((g.right_from_left * (ray * near_d)).z() <= 1e-6) continue;
-      while ((g.right_from_left * (ray * far_d)).z() <= 1e-6 && far_d > near_d) far_d *= 0.5;
-      const Eigen::Vector2d a = project_right(ray * near_d), b = project_right(ray * far_d);
-      const Eigen::Vector2d ab = b - a;
-      const double len = ab.norm();
-      const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d(ab / len) : Eigen::Vector2d::UnitX();
-      const Eigen::Vector2d normal(-dir.y(), dir.x());
-      const double ylo = std::min(a.y(), b.y()) - options.epipolar_band,
-                   yhi = std::max(a.y(), b.y()) + options.epipolar_band;
-      const auto lo = std::lower_bound(sorted_y.begin(), sorted_y.end(), ylo);
-      const auto hi = std::upper_bound(sorted_y.begin(), sorted_y.end(), yhi);
-      Best& bi = best[i];
-      bi.direction = dir;
-      bi.origin = a;
-      bool any = false;
-      const float* dl = left.descriptors.ptr<float>(static_cast<int>(i));
-      for (auto it = lo; it != hi; ++it) {
-        const int j = by_y[static_cast<size_t>(it - sorted_y.begin())];
-        const Eigen::Vector2d c = right_u[static_cast<size_t>(j)] - a;
-        if (std::abs(c.dot(normal)) > options.epipolar_band) continue;
-        const double along = c.dot(dir);
-        if (along < -options.epipolar_band || along > len + options.epipolar_band) continue;
-        any = true;
-        const float d = DescriptorDistance(dl, right.descriptors.ptr<float>(j));
-        if (d < bi.d1) {
-          bi.d2 = bi.d1;
-          bi.d1 = d;
-          bi.index = j;
-        } else if (d < bi.d2) {
-          bi.d2 = d;
-        }
-        if (d < right_best[static_cast<size_t>(j)]) {
-          right_best[static_cast<size_t>(j)] = d;
-          right_best_left[static_cast<size_t>(j)] = static_cast<int>(i);
-        }
-      }
-      part_with_candidates[static_cast<size_t>(part)] += any;
-    }
-  };
   cv::parallel_for_(cv::Range(0, kParts), [&](const cv::Range& r) {
-    for (int part = r.start; part < r.end; ++part) search(part);
+    for (int part = r.start; part < r.end; ++part) {
+      RightBest& rb = parts[static_cast<size_t>(part)];
+      rb.distance.assign(right.keypoints.size(), std::numeric_limits<float>::max());
+      rb.left.assign(right.keypoints.size(), -1);
+      for (size_t i = n_left * static_cast<size_t>(part) / kParts; i < n_left * static_cast<size_t>(part + 1) / kParts;
+           ++i)
+        part_with_candidates[static_cast<size_t>(part)] += SearchSegment(i, left, right, g, u, options, best[i], rb);
+    }
   });
-  std::vector<float> right_best = std::move(part_best[0]);
-  std::vector<int> right_best_left = std::move(part_best_left[0]);
+  RightBest merged = std::move(parts[0]);
   for (int part = 1; part < kParts; ++part) {
-    for (size_t j = 0; j < right_best.size(); ++j) {
-      if (part_best[static_cast<size_t>(part)][j] < right_best[j]) {  // strictly: a lower part wins ties
-        right_best[j] = part_best[static_cast<size_t>(part)][j];
-        right_best_left[j] = part_best_left[static_cast<size_t>(part)][j];
+    const RightBest& p = parts[static_cast<size_t>(part)];
+    for (size_t j = 0; j < merged.distance.size(); ++j) {
+      if (p.distance[j] < merged.distance[j]) {  // strictly: a lower part wins ties
+        merged.distance[j] = p.distance[j];
+        merged.left[j] = p.left[j];
       }
     }
   }
-  for (int c : part_with_candidates) report.with_candidates += c;
+  for (int c : part_with_candidates) *with_candidates += c;
+  return merged;
+}
 
+/// ZNCC along the epipolar direction at half-pixel steps, then a parabola through the peak (with
+/// `subpixel`); false when a patch cannot be sampled or the correlation is too low.
+bool CorrelateAlongLine(const FeatureSet& left, const FeatureSet& right, const Best& bi,
+                        const StereoMatchOptions& options, StereoMatch& m) {
   const int h = options.zncc_half_window;
+  const int n = (2 * h + 1) * (2 * h + 1);
+  thread_local std::vector<float> lp, rp;
+  lp.resize(static_cast<size_t>(n));
+  rp.resize(static_cast<size_t>(n));
+  if (!SamplePatch(left.gray, m.left_px, h, lp.data())) return false;
+  const cv::Point2f step(static_cast<float>(bi.direction.x() * 0.5), static_cast<float>(bi.direction.y() * 0.5));
+  constexpr int kSteps = 4;
+  std::array<double, 2 * kSteps + 1> score{};
+  int peak = kSteps;
+  for (int s = -kSteps; s <= kSteps; ++s) {
+    const int k = s + kSteps;
+    score[static_cast<size_t>(k)] =
+        (options.subpixel || s == 0) && SamplePatch(right.gray, m.right_px + s * step, h, rp.data())
+            ? Zncc(lp.data(), rp.data(), n)
+            : -1;
+    if (score[static_cast<size_t>(k)] > score[static_cast<size_t>(peak)]) peak = k;
+  }
+  if (!options.subpixel) peak = kSteps;
+  double offset = peak - kSteps;
+  if (options.subpixel && peak > 0 && peak < 2 * kSteps) {
+    const double l = score[static_cast<size_t>(peak - 1)], c = score[static_cast<size_t>(peak)],
+                 r = score[static_cast<size_t>(peak + 1)];
+    const double denom = l - 2 * c + r;
+    if (denom < 0) offset += std::clamp(0.5 * (l - r) / denom, -0.5, 0.5);
+  }
+  m.zncc = static_cast<float>(score[static_cast<size_t>(peak)]);
+  if (options.zncc_check && m.zncc < options.min_zncc) return false;
+  if (options.subpixel) m.right_px += static_cast<float>(offset) * step;
+  return true;
+}
+
+/// Halves on either side of a depth edge follow different surfaces: the patch split both along
+/// the epipolar line (for an edge across it, like an object's side) and across it must agree.
+bool AgreesAcrossDepthEdges(const FeatureSet& left, const FeatureSet& right, const Best& bi,
+                            const StereoMatchOptions& options, const StereoMatch& m) {
+  const cv::Point2f dir(static_cast<float>(bi.direction.x()), static_cast<float>(bi.direction.y()));
+  const int hw = options.edge_half_window;
+  for (bool split_across : {false, true}) {
+    const auto halves = HalfPatchOffsets(left.gray, m.left_px, right.gray, m.right_px, dir, hw, split_across, 3.0,
+                                         options.half_peak_distance);
+    const HalfPatch &a = halves[0], &b = halves[1];
+    // A half whose correlation has no distinct peak along the line (an edge parallel to it, or
+    // no texture: the aperture problem) cannot vouch for the disparity; at a T-junction of an
+    // object's outline with a background edge it is the background half.
+    // At a silhouette the background half finds its match far away (or nowhere): it neither
+    // agrees on the offset nor correlates well nearby.
+    if (std::min(a.margin, b.margin) < options.min_half_peak_margin ||
+        std::abs(a.offset - b.offset) > options.max_half_disagreement ||
+        std::min(a.zncc, b.zncc) < options.min_half_zncc)
+      return false;
+  }
+  return true;
+}
+
+/// Triangulates `m` and checks its depth and reprojection; false when it fails.
+bool Triangulate(const FeatureSet& left, const StereoGeometry& g, const Eigen::Vector2d& left_n,
+                 const StereoMatchOptions& options, StereoMatch& m) {
+  const Eigen::Vector2d rn = g.right.PixelToNormalized({m.right_px.x, m.right_px.y});
+  const auto p = TriangulateMidpoint(left_n, rn, g.right_from_left);
+  if (!p || p->z() < options.min_depth || p->z() > options.max_depth) return false;
+  const auto pl = g.left.Project(*p);
+  const auto pr = g.right.Project(g.right_from_left * *p);
+  if (!pl || !pr) return false;
+  if ((*pl - Eigen::Vector2d(m.left_px.x, m.left_px.y)).norm() > options.max_reprojection_error ||
+      (*pr - Eigen::Vector2d(m.right_px.x, m.right_px.y)).norm() > options.max_reprojection_error)
+    return false;
+  m.point_in_left = *p;
+  m.point_in_world = g.world_from_left * *p;
+  if (!left.color.empty()) {
+    m.color = left.color.at<cv::Vec3b>(static_cast<int>(std::lround(m.left_px.y)),
+                                       static_cast<int>(std::lround(m.left_px.x)));
+  }
+  return true;
+}
+
+/// The stage a left point reached: 0 none, 1 ratio, 2 mutual, 3 ZNCC and half-patch checks,
+/// 4 triangulated (then `m` is its match).
+uint8_t Refine(size_t i, const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g, const Undistorted& u,
+               const Best& bi, const RightBest& right_best, const StereoMatchOptions& options, StereoMatch& m) {
+  if (bi.index < 0 || bi.d1 > options.max_descriptor_distance) return 0;
+  if (bi.d2 < std::numeric_limits<float>::max() && bi.d1 >= options.ratio * bi.d2) return 0;
+  if (options.mutual && right_best.left[static_cast<size_t>(bi.index)] != static_cast<int>(i)) return 1;
+  m.left = static_cast<int>(i);
+  m.right = bi.index;
+  m.left_px = left.keypoints[i].pt;
+  m.right_px = right.keypoints[static_cast<size_t>(bi.index)].pt;
+  if (options.snap_to_epipolar) {
+    // The right point as detected lies up to epipolar_band off the line; only points on the line
+    // are images of the left point's ray, so the refinement starts from the foot of the perpendicular.
+    const CameraIntrinsics& kr = g.right.intrinsics();
+    const Eigen::Vector2d& ru = u.right_u[static_cast<size_t>(bi.index)];
+    const Eigen::Vector2d foot = bi.origin + bi.direction * (ru - bi.origin).dot(bi.direction);
+    const auto px = g.right.Project({(foot.x() - kr.cx) / kr.fx, (foot.y() - kr.cy) / kr.fy, 1.0});
+    if (px) m.right_px = cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()));
+  }
+  m.descriptor_distance = bi.d1;
+  if ((options.zncc_check || options.subpixel) && !CorrelateAlongLine(left, right, bi, options, m)) return 2;
+  if (options.max_half_disagreement > 0 && options.edge_half_window > 0 &&
+      !AgreesAcrossDepthEdges(left, right, bi, options, m))
+    return 2;
+  return Triangulate(left, g, u.left_n[i], options, m) ? 4 : 3;
+}
+
+/// The matches with at least `min_support` neighbours (by cyclopean position, within
+/// `support_radius`) whose disparity gradient to them is within the limit.
+std::vector<StereoMatch> Supported(const std::vector<StereoMatch>& matches, const StereoMatchOptions& options) {
+  const size_t n = matches.size();
+  std::vector<cv::Point2f> centre(n), disparity(n);
+  for (size_t k = 0; k < n; ++k) {
+    centre[k] = 0.5f * (matches[k].left_px + matches[k].right_px);
+    disparity[k] = matches[k].right_px - matches[k].left_px;
+  }
+  // Neighbours through a grid of support_radius-sized cells.
+  const float cell = static_cast<float>(options.support_radius);
+  std::unordered_map<int64_t, std::vector<int>> grid;
+  auto key = [](int cx, int cy) { return (static_cast<int64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); };
+  for (size_t k = 0; k < n; ++k) {
+    grid[key(static_cast<int>(std::floor(centre[k].x / cell)), static_cast<int>(std::floor(centre[k].y / cell)))]
+        .push_back(static_cast<int>(k));
+  }
+  const double r2 = options.support_radius * options.support_radius;
+  std::vector<StereoMatch> kept;
+  for (size_t k = 0; k < n; ++k) {
+    const int cx = static_cast<int>(std::floor(centre[k].x / cell)),
+              cy = static_cast<int>(std::floor(centre[k].y / cell));
+    int support = 0;
+    for (int dy = -1; dy <= 1 && support < options.min_support; ++dy) {
+      for (int dx = -1; dx <= 1 && support < options.min_support; ++dx) {
+        auto it = grid.find(key(cx + dx, cy + dy));
+        if (it == grid.end()) continue;
+        for (int j : it->second) {
+          if (static_cast<size_t>(j) == k) continue;
+          const cv::Point2f dc = centre[static_cast<size_t>(j)] - centre[k];
+          const double dist2 = dc.dot(dc);
+          if (dist2 > r2 || dist2 < 1e-6) continue;
+          const cv::Point2f dd = disparity[static_cast<size_t>(j)] - disparity[k];
+          if (dd.dot(dd) <= options.disparity_gradient_limit * options.disparity_gradient_limit * dist2) ++support;
+        }
+      }
+    }
+    if (support >= options.min_support) kept.push_back(matches[k]);
+  }
+  return kept;
+}
+
+}  // namespace
+
+StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
+                              const StereoMatchOptions& options) {
+  options.Check();
+  const auto t0 = SteadyClock::now();
+  StereoMatchReport report;
+  report.left_points = static_cast<int>(left.keypoints.size());
+  report.right_points = static_cast<int>(right.keypoints.size());
+  if (left.keypoints.empty() || right.keypoints.empty()) return report;
+  CheckImageSizes(left, right, g);
+  const Undistorted u = Undistort(left, right, g);
+  std::vector<Best> best(left.keypoints.size());
+  const RightBest right_best = SearchAll(left, right, g, u, options, best, &report.with_candidates);
   // Each left point is refined on its own (in parallel; collected in order, so the result does not
-  // depend on the threads). The stage a point reached: 0 none, 1 ratio, 2 mutual, 3 ZNCC and
-  // half-patch checks, 4 triangulated.
+  // depend on the threads).
   std::vector<StereoMatch> refined(left.keypoints.size());
   std::vector<uint8_t> stage(left.keypoints.size(), 0);
-  auto refine = [&](size_t i) -> uint8_t {
-    const Best& bi = best[i];
-    if (bi.index < 0 || bi.d1 > options.max_descriptor_distance) return 0;
-    if (bi.d2 < std::numeric_limits<float>::max() && bi.d1 >= options.ratio * bi.d2) return 0;
-    if (options.mutual && right_best_left[static_cast<size_t>(bi.index)] != static_cast<int>(i)) return 1;
-    StereoMatch& m = refined[i];
-    m.left = static_cast<int>(i);
-    m.right = bi.index;
-    m.left_px = left.keypoints[i].pt;
-    m.right_px = right.keypoints[static_cast<size_t>(bi.index)].pt;
-    if (options.snap_to_epipolar) {
-      // The right point as detected lies up to epipolar_band off the line; only points on the line
-      // are images of the left point's ray, so the refinement starts from the foot of the perpendicular.
-      const Eigen::Vector2d& ru = right_u[static_cast<size_t>(bi.index)];
-      const Eigen::Vector2d foot = bi.origin + bi.direction * (ru - bi.origin).dot(bi.direction);
-      const auto px = g.right.Project({(foot.x() - kr.cx) / kr.fx, (foot.y() - kr.cy) / kr.fy, 1.0});
-      if (px) m.right_px = cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()));
-    }
-    m.descriptor_distance = bi.d1;
-    if (options.zncc_check || options.subpixel) {
-      const int n = (2 * h + 1) * (2 * h + 1);
-      thread_local std::vector<float> lp, rp;
-      lp.resize(static_cast<size_t>(n));
-      rp.resize(static_cast<size_t>(n));
-      if (!SamplePatch(left.gray, m.left_px, h, lp.data())) return 2;
-      // ZNCC along the epipolar direction, at half-pixel steps, then a parabola through the peak.
-      const cv::Point2f step(static_cast<float>(bi.direction.x() * 0.5), static_cast<float>(bi.direction.y() * 0.5));
-      constexpr int kSteps = 4;
-      std::array<double, 2 * kSteps + 1> score{};
-      int peak = kSteps;
-      for (int s = -kSteps; s <= kSteps; ++s) {
-        const int k = s + kSteps;
-        score[static_cast<size_t>(k)] =
-            (options.subpixel || s == 0) && SamplePatch(right.gray, m.right_px + s * step, h, rp.data())
-                ? Zncc(lp.data(), rp.data(), n)
-                : -1;
-        if (score[static_cast<size_t>(k)] > score[static_cast<size_t>(peak)]) peak = k;
-      }
-      if (!options.subpixel) peak = kSteps;
-      double offset = peak - kSteps;
-      if (options.subpixel && peak > 0 && peak < 2 * kSteps) {
-        const double l = score[static_cast<size_t>(peak - 1)], c = score[static_cast<size_t>(peak)],
-                     r = score[static_cast<size_t>(peak + 1)];
-        const double denom = l - 2 * c + r;
-        if (denom < 0) offset += std::clamp(0.5 * (l - r) / denom, -0.5, 0.5);
-      }
-      m.zncc = static_cast<float>(score[static_cast<size_t>(peak)]);
-      if (options.zncc_check && m.zncc < options.min_zncc) return 2;
-      if (options.subpixel) m.right_px += static_cast<float>(offset) * step;
-    }
-    if (options.max_half_disagreement > 0 && options.edge_half_window > 0) {
-      const cv::Point2f dir(static_cast<float>(bi.direction.x()), static_cast<float>(bi.direction.y()));
-      // Halves on either side of a depth edge follow different surfaces: split the patch both
-      // along the epipolar line (for an edge across it, like an object's side) and across it.
-      const int hw = options.edge_half_window;
-      for (bool split_across : {false, true}) {
-        const auto halves = HalfPatchOffsets(left.gray, m.left_px, right.gray, m.right_px, dir, hw, split_across, 3.0,
-                                             options.half_peak_distance);
-        const HalfPatch &a = halves[0], &b = halves[1];
-        // A half whose correlation has no distinct peak along the line (an edge parallel to it, or
-        // no texture: the aperture problem) cannot vouch for the disparity; at a T-junction of an
-        // object's outline with a background edge it is the background half.
-        // At a silhouette the background half finds its match far away (or nowhere): it neither
-        // agrees on the offset nor correlates well nearby.
-        if (std::min(a.margin, b.margin) < options.min_half_peak_margin ||
-            std::abs(a.offset - b.offset) > options.max_half_disagreement ||
-            std::min(a.zncc, b.zncc) < options.min_half_zncc)
-          return 2;
-      }
-    }
-    const Eigen::Vector2d rn = g.right.PixelToNormalized({m.right_px.x, m.right_px.y});
-    const auto p = TriangulateMidpoint(left_n[i], rn, g.right_from_left);
-    if (!p || p->z() < options.min_depth || p->z() > options.max_depth) return 3;
-    const auto pl = g.left.Project(*p);
-    const auto pr = g.right.Project(g.right_from_left * *p);
-    if (!pl || !pr) return 3;
-    if ((*pl - Eigen::Vector2d(m.left_px.x, m.left_px.y)).norm() > options.max_reprojection_error ||
-        (*pr - Eigen::Vector2d(m.right_px.x, m.right_px.y)).norm() > options.max_reprojection_error) {
-      return 3;
-    }
-    m.point_in_left = *p;
-    m.point_in_world = g.world_from_left * *p;
-    if (!left.color.empty()) {
-      m.color = left.color.at<cv::Vec3b>(static_cast<int>(std::lround(m.left_px.y)),
-                                         static_cast<int>(std::lround(m.left_px.x)));
-    }
-    return 4;
-  };
   cv::parallel_for_(cv::Range(0, static_cast<int>(left.keypoints.size())), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i) stage[static_cast<size_t>(i)] = refine(static_cast<size_t>(i));
+    for (int i = r.start; i < r.end; ++i) {
+      const auto k = static_cast<size_t>(i);
+      stage[k] = Refine(k, left, right, g, u, best[k], right_best, options, refined[k]);
+    }
   });
   for (size_t i = 0; i < stage.size(); ++i) {
     report.after_ratio += stage[i] >= 1;
@@ -406,47 +487,9 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     if (stage[i] == 4) report.matches.push_back(refined[i]);
   }
   report.triangulated = static_cast<int>(report.matches.size());
-  if (options.min_support > 0) {
-    // Neighbours by cyclopean position, through a grid of support_radius-sized cells.
-    const size_t n = report.matches.size();
-    std::vector<cv::Point2f> centre(n), disparity(n);
-    for (size_t k = 0; k < n; ++k) {
-      centre[k] = 0.5f * (report.matches[k].left_px + report.matches[k].right_px);
-      disparity[k] = report.matches[k].right_px - report.matches[k].left_px;
-    }
-    const float cell = static_cast<float>(options.support_radius);
-    std::unordered_map<int64_t, std::vector<int>> grid;
-    auto key = [](int cx, int cy) { return (static_cast<int64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); };
-    for (size_t k = 0; k < n; ++k) {
-      grid[key(static_cast<int>(std::floor(centre[k].x / cell)), static_cast<int>(std::floor(centre[k].y / cell)))]
-          .push_back(static_cast<int>(k));
-    }
-    const double r2 = options.support_radius * options.support_radius;
-    std::vector<StereoMatch> kept;
-    for (size_t k = 0; k < n; ++k) {
-      const int cx = static_cast<int>(std::floor(centre[k].x / cell)),
-                cy = static_cast<int>(std::floor(centre[k].y / cell));
-      int support = 0;
-      for (int dy = -1; dy <= 1 && support < options.min_support; ++dy) {
-        for (int dx = -1; dx <= 1 && support < options.min_support; ++dx) {
-          auto it = grid.find(key(cx + dx, cy + dy));
-          if (it == grid.end()) continue;
-          for (int j : it->second) {
-            if (static_cast<size_t>(j) == k) continue;
-            const cv::Point2f dc = centre[static_cast<size_t>(j)] - centre[k];
-            const double dist2 = dc.dot(dc);
-            if (dist2 > r2 || dist2 < 1e-6) continue;
-            const cv::Point2f dd = disparity[static_cast<size_t>(j)] - disparity[k];
-            if (dd.dot(dd) <= options.disparity_gradient_limit * options.disparity_gradient_limit * dist2) ++support;
-          }
-        }
-      }
-      if (support >= options.min_support) kept.push_back(report.matches[k]);
-    }
-    report.matches = std::move(kept);
-  }
+  if (options.min_support > 0) report.matches = Supported(report.matches, options);
   report.supported = static_cast<int>(report.matches.size());
-  report.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  report.ms = MsSince(t0);
   return report;
 }
 

@@ -19,6 +19,7 @@
 
 #include "engine/features/features.h"
 #include "engine/geometry/stereo.h"
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -58,6 +59,36 @@ struct StereoMatchOptions {
   double support_radius = 40;  ///< pixels
   double disparity_gradient_limit = 0.2;
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("epipolar_band", o.epipolar_band, Range::Above(0), "pixels from the epipolar line");
+    v.Field("min_depth", o.min_depth, Range::Above(0), "metres along the left camera's axis");
+    v.Field("max_depth", o.max_depth, "metres along the left camera's axis");
+    v.Field("ratio", o.ratio, Range{0, 1, true, false}, "Lowe's ratio");
+    v.Field("max_descriptor_distance", o.max_descriptor_distance, "SIFT L2 distance above which nothing matches");
+    v.Field("mutual", o.mutual, "keep a match only if each point is the other's best candidate");
+    v.Field("zncc_check", o.zncc_check, "verify matches by patch correlation");
+    v.Field("zncc_half_window", o.zncc_half_window, Range{1, 15}, "patch of (2h+1)^2 pixels");
+    v.Field("min_zncc", o.min_zncc, Range{-1, 1}, "smallest accepted correlation");
+    v.Field("subpixel", o.subpixel, "refine the right point along the epipolar line");
+    v.Field("snap_to_epipolar", o.snap_to_epipolar, "start that refinement on the line, not at the detected point");
+    v.Field("edge_half_window", o.edge_half_window, "half window of the depth-edge check (pixels)");
+    v.Field("max_half_disagreement", o.max_half_disagreement,
+            "depth-edge check: largest disparity disagreement of the two half windows");
+    v.Field("min_half_zncc", o.min_half_zncc, "and each half must correlate at least this well near the match");
+    v.Field("min_half_peak_margin", o.min_half_peak_margin, Range{0, 2, false, true},
+            "depth-edge check: margin of each half's correlation peak");
+    v.Field("half_peak_distance", o.half_peak_distance, Range{0, 3, true, false},
+            "depth-edge check: pixels from the peak of a rival peak");
+    v.Field("max_reprojection_error", o.max_reprojection_error, Range::Above(0),
+            "pixels, in either image, after triangulation");
+    v.Field("min_support", o.min_support, Range::AtLeast(0),
+            "disparity-gradient support a match needs (Pollard, Mayhew & Frisby)");
+    v.Field("support_radius", o.support_radius, Range::Above(0), "disparity-gradient support: pixels");
+    v.Field("disparity_gradient_limit", o.disparity_gradient_limit, Range::Above(0),
+            "disparity-gradient support: largest gradient");
+  }
 };
 
 struct StereoMatch {

@@ -44,10 +44,6 @@ double CameraIntrinsics::HorizontalFov() const {
   return std::atan((cx + 0.5) / fx) + std::atan((width - 0.5 - cx) / fx);
 }
 
-double CameraIntrinsics::VerticalFov() const {
-  return std::atan((cy + 0.5) / fy) + std::atan((height - 0.5 - cy) / fy);
-}
-
 PinholeCamera::PinholeCamera(CameraIntrinsics intrinsics) : k_(std::move(intrinsics)) { k_.Check(); }
 
 Eigen::Vector2d PinholeCamera::Distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* jacobian) const {

@@ -29,9 +29,8 @@ struct CameraIntrinsics {
   /// Throws std::invalid_argument with Problem() when the intrinsics are unusable.
   void Check() const;
   bool HasDistortion() const;
-  /// Horizontal and vertical field of view in radians (of the undistorted pinhole).
+  /// Horizontal field of view in radians (of the undistorted pinhole).
   double HorizontalFov() const;
-  double VerticalFov() const;
 };
 
 /// A calibrated camera: projection of points in its frame and back-projection of pixels.

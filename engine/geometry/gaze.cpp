@@ -1,4 +1,5 @@
 #include "engine/geometry/gaze.h"
+#include "engine/util/timing.h"
 
 #include <Eigen/Dense>
 #include <chrono>
@@ -9,7 +10,6 @@
 namespace saccade {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr int kUnknowns = kNumJoints + 2;  // seven joints, two virtual prismatic joints
 using Vector9d = Eigen::Matrix<double, kUnknowns, 1>;
 using Matrix69d = Eigen::Matrix<double, 6, kUnknowns>;
@@ -31,15 +31,8 @@ double ResidualPx(const Head& head, CameraId camera, const Isometry3d& frame_fro
 }  // namespace
 
 void GazeOptions::Check() const {
-  if (max_iterations < 1) throw std::invalid_argument("gaze: max_iterations must be >= 1");
-  if (!(damping >= 0)) throw std::invalid_argument("gaze: damping must be >= 0");
-  if (!(tolerance_px > 0) || !(tolerance_rad > 0)) throw std::invalid_argument("gaze: tolerances must be > 0");
+  CheckRanges(*this, "gaze: ");
   if (!(reachable_px >= tolerance_px)) throw std::invalid_argument("gaze: reachable_px must be >= tolerance_px");
-  if (!(min_distance > 0)) throw std::invalid_argument("gaze: min_distance must be > 0");
-  if (!(max_step > 0)) throw std::invalid_argument("gaze: max_step must be > 0");
-  for (double w : posture_weight)
-    if (!(w > 0)) throw std::invalid_argument("gaze: every posture weight must be > 0");
-  if (!(virtual_weight > 0)) throw std::invalid_argument("gaze: virtual_weight must be > 0");
 }
 
 double FovealResidualPx(const Head& head, CameraId camera, const JointState& q, const Eigen::Vector3d& point_in_world) {
@@ -51,7 +44,7 @@ GazeSolution SolveGaze(const Head& head, const JointState& start, const Eigen::V
   options.Check();
   head.model.CheckJointState(start);
   if (!target_in_world.allFinite()) throw std::invalid_argument("gaze: the target is not a finite point");
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   const auto& limits = head.model.limits();
   const Eigen::Vector3d target = head.world_from_base.inverse() * target_in_world;  // base frame
 
@@ -188,7 +181,7 @@ GazeSolution SolveGaze(const Head& head, const JointState& start, const Eigen::V
     }
     out.message = why.str();
   }
-  out.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  out.ms = MsSince(t0);
   return out;
 }
 

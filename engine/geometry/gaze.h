@@ -21,6 +21,7 @@
 #include <string>
 
 #include "engine/geometry/head_model.h"
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -39,6 +40,19 @@ struct GazeOptions {
   std::array<double, kNumJoints> posture_weight = {1, 1, 1, 1, 0.3, 0.3, 0.3};
   double virtual_weight = 0.01;  ///< per metre squared: the virtual joints' lengths are nearly free
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("max_iterations", o.max_iterations, Range::AtLeast(1), "iterations of the gaze solution");
+    v.Field("damping", o.damping, Range::AtLeast(0), "damped least squares lambda (the task is in metres)");
+    v.Field("tolerance_px", o.tolerance_px, Range::Above(0), "stop when both foveal residuals are below this");
+    v.Field("tolerance_rad", o.tolerance_rad, Range::Above(0), "and the posture step is below this (radians)");
+    v.Field("reachable_px", o.reachable_px, "largest residual of a solution called reachable");
+    v.Field("min_distance", o.min_distance, Range::Above(0), "metres: a nearer target is refused");
+    v.Field("max_step", o.max_step, Range::Above(0), "radians per iteration");
+    v.Field("posture_weight", o.posture_weight, Range::Above(0), "per joint: the pull towards the natural posture");
+    v.Field("virtual_weight", o.virtual_weight, Range::Above(0), "weight of the virtual joints, per metre squared");
+  }
 };
 
 struct GazeSolution {

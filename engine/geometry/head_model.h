@@ -1,7 +1,7 @@
 #pragma once
 // Kinematic model of a Karlsruhe-style foveated stereo head, read from URDF (urdfdom).
 //
-// Seven revolute joints in a fixed order (DESIGN.md, "Frames, names, numbers"):
+// Seven revolute joints in a fixed order (docs/architecture.md, "Frames and units"):
 //   neck_pitch, neck_roll, neck_yaw, head_tilt, eyes_tilt (common), left_eye_pan, right_eye_pan
 // and four camera optical frames (OpenCV convention: x right, y down, z forward) named
 //   peripheral_left_optical, peripheral_right_optical, foveal_left_optical, foveal_right_optical.

@@ -18,7 +18,6 @@ struct StereoGeometry {
   Isometry3d world_from_left = Isometry3d::Identity();
 
   static StereoGeometry FromCalibration(const StereoCalibration& calibration);
-  double Baseline() const { return right_from_left.translation().norm(); }
 };
 
 /// The peripheral or foveal pair of a head at joint state q (poses from forward kinematics).

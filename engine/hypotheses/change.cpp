@@ -7,11 +7,7 @@
 
 namespace saccade {
 
-void ChangeOptions::Check() const {
-  if (threshold < 1 || threshold > 254) throw std::invalid_argument("change: threshold must be in [1, 254]");
-  if (opening < 1) throw std::invalid_argument("change: opening must be >= 1");
-  if (min_area < 1) throw std::invalid_argument("change: min_area must be >= 1");
-}
+void ChangeOptions::Check() const { CheckRanges(*this, "change: "); }
 
 std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
   options.Check();

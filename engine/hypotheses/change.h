@@ -17,6 +17,7 @@
 
 #include "engine/geometry/stereo.h"
 #include "engine/hypotheses/surfaces.h"
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -25,6 +26,13 @@ struct ChangeOptions {
   int opening = 3;     ///< pixels: the structuring element of the opening (1: none)
   int min_area = 40;   ///< pixels: a smaller region is no change
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("threshold", o.threshold, Range{1, 254}, "grey levels of a changed pixel");
+    v.Field("opening", o.opening, Range::AtLeast(1), "pixels of the morphological opening");
+    v.Field("min_area", o.min_area, Range::AtLeast(1), "pixels of the smallest changed region");
+  }
 };
 
 struct ChangedRegion {

@@ -1,4 +1,5 @@
 #include "engine/hypotheses/hypotheses.h"
+#include "engine/util/timing.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -25,16 +26,7 @@ const char* SurfaceName(SurfaceKind kind) {
 
 void HypothesisOptions::Check() const {
   if (!(up.norm() > 0.5)) throw std::invalid_argument("hypotheses: up must be a direction");
-  if (!(surface_threshold > 0) || !(table_threshold > 0))
-    throw std::invalid_argument("hypotheses: thresholds must be > 0");
-  if (min_surface_points < 3 || min_table_points < 1)
-    throw std::invalid_argument("hypotheses: point minimums too small");
-  if (ransac_trials < 1) throw std::invalid_argument("hypotheses: ransac_trials must be >= 1");
-  if (!(connect_radius > 0)) throw std::invalid_argument("hypotheses: connect_radius must be > 0");
-  if (min_cluster_points < 1 || min_part_points < 1)
-    throw std::invalid_argument("hypotheses: point minimums must be >= 1");
-  if (min_cluster_density < 0) throw std::invalid_argument("hypotheses: min_cluster_density must be >= 0");
-  if (!(min_table_extent >= 0)) throw std::invalid_argument("hypotheses: min_table_extent must be >= 0");
+  CheckRanges(*this, "hypotheses: ");
   xmeans.Check();
 }
 
@@ -110,7 +102,7 @@ RansacReport<typename Estimator::Model> Fit(const Estimator& e, const std::vecto
 
 HypothesisReport GenerateHypotheses(const std::vector<Eigen::Vector3d>& cloud, const HypothesisOptions& options) {
   options.Check();
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   HypothesisReport report;
   const Eigen::Vector3d up = options.up.normalized();
   std::vector<int> active(cloud.size());
@@ -279,7 +271,7 @@ HypothesisReport GenerateHypotheses(const std::vector<Eigen::Vector3d>& cloud, c
   }
   std::sort(report.unassigned.begin(), report.unassigned.end());
   report.hypotheses = std::move(all);
-  report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  report.ms = MsSince(t0);
   return report;
 }
 

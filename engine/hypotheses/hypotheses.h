@@ -22,6 +22,7 @@
 #include "engine/hypotheses/ransac.h"
 #include "engine/hypotheses/surfaces.h"
 #include "engine/hypotheses/xmeans.h"
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -60,6 +61,30 @@ struct HypothesisOptions {
   bool split_surfaces = true;
   uint64_t seed = 1;
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("up", o.up, "the world's vertical");
+    v.Field("surface_threshold", o.surface_threshold, Range::Above(0), "metres from a surface of its inliers");
+    v.Field("min_surface_points", o.min_surface_points, Range::AtLeast(3),
+            "a surface with fewer inliers is no hypothesis");
+    v.Field("ransac_trials", o.ransac_trials, Range::AtLeast(1), "per model and round");
+    v.Field("connect_radius", o.connect_radius, Range::Above(0),
+            "a surface keeps its largest group of inliers connected by steps of at most this (metres)");
+    v.Field("table_threshold", o.table_threshold, Range::Above(0), "metres above the table of a point on it");
+    v.Field("min_table_points", o.min_table_points, Range::AtLeast(1), "fewer and no table is assumed");
+    v.Field("min_table_extent", o.min_table_extent, Range::AtLeast(0),
+            "metres the table's inliers must span along both horizontal axes");
+    v.Field("below_table_margin", o.below_table_margin, "points this far below the table are dropped");
+    v.Group("xmeans", o.xmeans);
+    v.Field("min_cluster_points", o.min_cluster_points, Range::AtLeast(1), "smallest cluster that is a hypothesis");
+    v.Field("min_cluster_density", o.min_cluster_density, Range::AtLeast(0),
+            "points per cubic metre of the cluster's bounding box");
+    v.Field("min_part_points", o.min_part_points, Range::AtLeast(1),
+            "a part of a split surface smaller than this is dropped");
+    v.Field("split_surfaces", o.split_surfaces, "split every hypothesis again by X-means where the BIC says so");
+    v.Field("seed", o.seed, "the random stream of the fits");
+  }
 };
 
 struct SupportPlane {

@@ -20,6 +20,7 @@
 
 #include "engine/geometry/stereo.h"
 #include "engine/hypotheses/surfaces.h"
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -40,6 +41,26 @@ struct ParallaxOptions {
   int min_area = 400;              ///< pixels (full resolution): a smaller region is no object
   double max_fraction = 0.7;       ///< of the image: a larger region is no object
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("downsample", o.downsample, "works on the images shrunk by this factor (1, 2 or 4)");
+    v.Field("patch", o.patch, "patch side, pixels (working resolution)");
+    v.Field("min_texture", o.min_texture, Range::AtLeast(0), "grey levels of contrast a patch needs");
+    v.Field("height_step", o.height_step, Range::Above(0), "metres between the swept planes parallel to the table");
+    v.Field("max_height", o.max_height, "metres: the highest swept plane");
+    v.Field("table_tolerance", o.table_tolerance, Range::AtLeast(0), "metres around the table of what is the table");
+    v.Field("min_height", o.min_height, "metres above the table of what stands on it");
+    v.Field("margin", o.margin, Range::AtLeast(1), "a plane above must explain a patch this many times better");
+    v.Field("object_radius", o.object_radius, Range::Above(0), "metres around the fixation of the object");
+    v.Field("interior_reach", o.interior_reach, Range::Above(0), "pixels (full resolution) inward of the interior");
+    v.Field("min_above", o.min_above, Range{0, 1}, "share of the region above the table");
+    v.Field("opening", o.opening, Range::AtLeast(1), "pixels (working resolution) of the opening");
+    v.Field("search_radius", o.search_radius, Range::AtLeast(0),
+            "pixels (full resolution) around the fixation of the segment");
+    v.Field("min_area", o.min_area, Range::AtLeast(1), "pixels (full resolution) of the smallest segment");
+    v.Field("max_fraction", o.max_fraction, Range{0, 1, true, false}, "largest share of the image of a segment");
+  }
 };
 
 struct ParallaxSegment {

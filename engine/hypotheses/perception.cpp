@@ -1,15 +1,10 @@
 #include "engine/hypotheses/perception.h"
+#include "engine/util/timing.h"
 
 #include <chrono>
 #include <future>
 
 namespace saccade {
-namespace {
-double Since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
-
 void PerceptionOptions::Check() const {
   points.Check();
   matching.Check();
@@ -26,34 +21,34 @@ std::vector<Eigen::Vector3d> StereoCloud::Points() const {
 StereoCloud ComputeStereoCloud(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& geometry,
                                const PerceptionOptions& options) {
   options.Check();
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   StereoCloud cloud;
   // The two images' features are independent: the right one on a second thread.
   auto right_features = std::async(std::launch::async, [&] { return ExtractFeatures(right, options.points); });
   cloud.left = ExtractFeatures(left, options.points);
   cloud.right = right_features.get();
   cloud.stereo = MatchStereo(cloud.left, cloud.right, geometry, options.matching);
-  cloud.ms = Since(t0);
+  cloud.ms = MsSince(t0);
   return cloud;
 }
 
 PeripheralPerception PerceivePeripheral(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& geometry,
                                         const PerceptionOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   PeripheralPerception p;
   p.cloud = ComputeStereoCloud(left, right, geometry, options);
   p.hypotheses = GenerateHypotheses(p.cloud.Points(), options.hypotheses);
-  p.ms = Since(t0);
+  p.ms = MsSince(t0);
   return p;
 }
 
 FovealPerception PerceiveFoveal(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& geometry,
                                 const PerceptionOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   FovealPerception f;
   f.cloud = ComputeStereoCloud(left, right, geometry, options);
   f.hypothesis = FovealHypothesis(f.cloud.Points());
-  f.ms = Since(t0);
+  f.ms = MsSince(t0);
   return f;
 }
 

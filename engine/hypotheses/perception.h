@@ -15,6 +15,13 @@ struct PerceptionOptions {
   StereoMatchOptions matching;
   HypothesisOptions hypotheses;
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Group("points", o.points);
+    v.Group("matching", o.matching);
+    v.Group("hypotheses", o.hypotheses);
+  }
 };
 
 /// Features of both images, their matches and 3-D points (world frame).

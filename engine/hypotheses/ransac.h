@@ -18,6 +18,8 @@
 #include <random>
 #include <stdexcept>
 #include <vector>
+#include "engine/util/option_fields.h"
+#include "engine/util/timing.h"
 
 namespace saccade {
 
@@ -30,13 +32,20 @@ struct RansacOptions {
   uint64_t seed = 1;                 ///< the random stream: same seed, same result
   int local_optimisation_steps = 4;  ///< refit-and-recollect rounds on each new best model
   void Check() const {
-    if (!(inlier_threshold > 0)) throw std::invalid_argument("ransac: inlier_threshold must be > 0");
-    if (max_trials < 1 || min_trials < 0 || min_trials > max_trials) {
-      throw std::invalid_argument("ransac: need 0 <= min_trials <= max_trials, max_trials >= 1");
-    }
-    if (!(confidence > 0 && confidence < 1)) throw std::invalid_argument("ransac: confidence must be in (0, 1)");
-    if (min_inliers < 1) throw std::invalid_argument("ransac: min_inliers must be >= 1");
-    if (local_optimisation_steps < 0) throw std::invalid_argument("ransac: local_optimisation_steps must be >= 0");
+    CheckRanges(*this, "ransac: ");
+    if (min_trials > max_trials) throw std::invalid_argument("ransac: need min_trials <= max_trials");
+  }
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("inlier_threshold", o.inlier_threshold, Range::Above(0), "metres from the model of an inlier");
+    v.Field("max_trials", o.max_trials, Range::AtLeast(1), "upper bound on random samples");
+    v.Field("min_trials", o.min_trials, Range::AtLeast(0), "lower bound (the adaptive bound can be very small)");
+    v.Field("confidence", o.confidence, Range{0, 1, true, true}, "probability of drawing one outlier-free sample");
+    v.Field("min_inliers", o.min_inliers, Range::AtLeast(1), "fewer inliers than this is no fit");
+    v.Field("seed", o.seed, "the random stream");
+    v.Field("local_optimisation_steps", o.local_optimisation_steps, Range::AtLeast(0),
+            "refit-and-recollect rounds on each new best model");
   }
 };
 
@@ -68,7 +77,7 @@ RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator,
   using Model = typename Estimator::Model;
   using Datum = typename RansacDatum<Estimator>::type;
   constexpr int k = Estimator::kSampleSize;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   RansacReport<Model> report;
   const int n = static_cast<int>(points.size());
   if (n < std::max(k, options.min_inliers)) return report;
@@ -145,7 +154,7 @@ RansacReport<typename Estimator::Model> Ransac(const Estimator& estimator,
   report.success = static_cast<int>(best_inliers.size()) >= options.min_inliers;
   report.model = best;
   report.inliers = std::move(best_inliers);
-  report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  report.ms = MsSince(t0);
   return report;
 }
 

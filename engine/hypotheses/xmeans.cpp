@@ -7,11 +7,7 @@
 
 namespace saccade {
 
-void XMeansOptions::Check() const {
-  if (max_clusters < 1) throw std::invalid_argument("x-means: max_clusters must be >= 1");
-  if (min_cluster_points < 1) throw std::invalid_argument("x-means: min_cluster_points must be >= 1");
-  if (kmeans_iterations < 1) throw std::invalid_argument("x-means: kmeans_iterations must be >= 1");
-}
+void XMeansOptions::Check() const { CheckRanges(*this, "x-means: "); }
 
 double ClusteringBic(const std::vector<Eigen::Vector3d>& points, const Clustering& c) {
   constexpr double kDims = 3;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <vector>
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -16,6 +17,14 @@ struct XMeansOptions {
   int min_cluster_points = 4;  ///< a split needing a child smaller than this is not tried
   int kmeans_iterations = 25;  ///< Lloyd iterations per k-means run
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("max_clusters", o.max_clusters, Range::AtLeast(1), "upper bound on the number of clusters");
+    v.Field("min_cluster_points", o.min_cluster_points, Range::AtLeast(1),
+            "a split needing a child smaller than this is not tried");
+    v.Field("kmeans_iterations", o.kmeans_iterations, Range::AtLeast(1), "Lloyd iterations per k-means run");
+  }
 };
 
 struct Clustering {

@@ -110,12 +110,7 @@ std::vector<float> Vocabulary::Histogram(const cv::Mat& descriptors) const {
   return h;
 }
 
-void HueOptions::Check() const {
-  Require(bins >= 2 && bins <= 360, "HueOptions::bins must be in 2..360");
-  Require(ellipse_sigmas > 0, "HueOptions::ellipse_sigmas must be positive");
-  Require(min_saturation >= 0 && min_saturation < 1, "HueOptions::min_saturation must be in [0, 1)");
-  Require(chroma_bins >= 1 && chroma_bins <= 16, "HueOptions::chroma_bins must be in 1..16");
-}
+void HueOptions::Check() const { CheckRanges(*this, "hue: "); }
 
 bool FeatureEllipse::Contains(double x, double y) const {
   if (a <= 0 || b <= 0) return false;

@@ -25,6 +25,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -72,6 +73,16 @@ struct HueOptions {
   /// The histogram's length: bins x chroma_bins.
   size_t Length() const { return static_cast<size_t>(bins) * static_cast<size_t>(chroma_bins); }
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("bins", o.bins, Range{2, 360}, "over 0-360 degrees");
+    v.Field("ellipse_sigmas", o.ellipse_sigmas, Range::Above(0),
+            "semi-axes of the ellipse, in standard deviations of the points");
+    v.Field("min_saturation", o.min_saturation, Range{0, 1, false, true},
+            "pixels below this chroma (0-1) do not count");
+    v.Field("chroma_bins", o.chroma_bins, Range{1, 16}, "chroma levels per hue bin (1: hue alone)");
+  }
 };
 
 /// The ellipse of a set of image points: centre, semi-axes (pixels) and the angle of the first.

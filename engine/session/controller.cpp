@@ -415,18 +415,13 @@ void SessionController::Save(std::string name) {
       throw std::runtime_error("this session is saved already (as \"" + State()->last_saved + "\")");
     SessionRecord record;
     record.source = devices_ ? devices_->Describe() : "";
-    record.parameters = "{\"pushes\": " + std::to_string(session_options_.pushes) + "}";
-    record.kind = devices_ && devices_->automatic_teacher() ? "simulated" : "devices";
-    const int64_t session_id = store_->AddSession(record);
-    auto views = SessionViewRecords(session_->Object(), session_id);
-    const size_t n = views.size();
+    record.parameters = nlohmann::json{{"options", OptionsJson(session_options_)}}.dump();
+    record.kind = devices_ && devices_->automatic_teacher() ? SessionKind::kSimulated : SessionKind::kDevices;
     // One object per name: more views of it when it exists.
-    if (const auto existing = store_->ObjectNamed(name))
-      store_->AddViews(existing->id, std::move(views));
-    else
-      store_->AddObject(name, std::move(views));
+    const StoredObject stored = StoreLearnedObject(*store_, session_->Object(), name, record);
+    const size_t n = stored.views;
     store_->LearnUnknownThresholds();
-    session_id_ = session_id;
+    session_id_ = stored.session;
     LoadRecogniser();
     Update([&](ControllerState& s) {
       s.unsaved = false;

@@ -1,5 +1,5 @@
 #pragma once
-// The teaching procedure for an interactive front end (DESIGN.md rule 5): a worker thread owns the
+// The teaching procedure for an interactive front end (docs/architecture.md, Rules, 5): a worker thread owns the
 // devices, the learning session and the object database; the front end sends commands, which
 // return at once, and reads an immutable state that the worker publishes after every change (one
 // lock and a shared_ptr copy). The teacher is a person: the session's move request waits on the

@@ -74,4 +74,20 @@ std::vector<ViewRecord> SessionViewRecords(const LearnedObject& object, int64_t 
   return out;
 }
 
+StoredObject StoreLearnedObject(ObjectStore& store, const LearnedObject& object, const std::string& name,
+                                const SessionRecord& record) {
+  StoredObject out;
+  out.session = store.AddSession(record);
+  std::vector<ViewRecord> views = SessionViewRecords(object, out.session);
+  out.views = views.size();
+  if (const auto existing = store.ObjectNamed(name)) {
+    out.existed = true;
+    out.object = existing->id;
+    store.AddViews(existing->id, std::move(views));
+  } else {
+    out.object = store.AddObject(name, std::move(views));
+  }
+  return out;
+}
+
 }  // namespace saccade

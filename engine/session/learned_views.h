@@ -20,4 +20,18 @@ LearnedView AccumulatedView(const LearnedObject& object, Representation r);
 /// accumulated one. `session` is the SessionRecord id they came from.
 std::vector<ViewRecord> SessionViewRecords(const LearnedObject& object, int64_t session);
 
+/// What storing a learned object did.
+struct StoredObject {
+  int64_t session = -1;  ///< the SessionRecord's id
+  int64_t object = -1;
+  size_t views = 0;
+  bool existed = false;  ///< the database had an object of that name: these are more views of it
+};
+
+/// Stores what a session learned of an object as views of the object `name` in `store` (more views
+/// of it when the database has one by that name), from the session `record` (the CLI, the window
+/// and the experiment store through this one function).
+StoredObject StoreLearnedObject(ObjectStore& store, const LearnedObject& object, const std::string& name,
+                                const SessionRecord& record);
+
 }  // namespace saccade

@@ -11,16 +11,15 @@
 //   kHypotheses --Step--> kReady      saccade to its centroid; the foveal hypothesis (the whole
 //                                     foveal cloud) and the peripheral one in the new view;
 //                                     the prompt asks the teacher to move the object
-//   kReady --Step--> kTracked         the teacher moves it; in the same posture the peripheral
-//                                     RBMF validates the hypothesis and, while the object is
-//                                     still in the foveal view, the foveal RBMF finds its motion
-//                                     more precisely (the object's tracking); when neither
-//                                     finds it (it left the foveal view, or has few features),
-//                                     the left peripheral image's change around where it stood
-//                                     (engine/hypotheses/change.h) says where it went, and the
-//                                     saccade goes there (the motion is then only a guess: the
-//                                     foveal validation must find it); a move in which nothing
-//                                     moved returns to kReady, not validated
+//   kReady --Step--> kTracked         the teacher moves it; in the same posture the motion search
+//                                     (engine/session/motion.h) tries its strategies in order: the
+//                                     foveal RBMF of the object's features (while it is still in
+//                                     the foveal view), the peripheral RBMF of the peripheral
+//                                     hypothesis (the paper's tracking), where the left peripheral
+//                                     image changed, a foveal motion too few features follow; the
+//                                     last two only say where it went (the foveal validation there
+//                                     must find the motion); a move that none finds returns to
+//                                     kReady, not validated
 //   kTracked --Step--> kReady|kDone   saccade to where the object went; foveal validation (RBMF,
 //                                     SFF or both); the confirmed features are accumulated for
 //                                     each representation (peripheral, foveal RBMF, foveal SFF)
@@ -31,9 +30,11 @@
 // again), so the session resumes when the device is back. Any other failure (an unreachable
 // object, a teacher who could not move it, no hypothesis) leaves it in kFailed with the error.
 // Either way everything accumulated so far stays. Every step publishes an immutable snapshot
-// that any thread may read while the next step runs.
+// that any thread may read while the next step runs. The stages each step sequences, and the
+// state they hand on, are described in docs/architecture.md ("The session's stages").
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -45,8 +46,14 @@
 #include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/recognition/recognition.h"
+#include "engine/session/learned_object.h"
 #include "engine/session/look.h"
+#include "engine/session/motion.h"
+#include "engine/session/point_sets.h"
 #include "engine/session/ports.h"
+#include "engine/session/stage_time.h"
+#include "engine/session/subject.h"
+#include "engine/util/option_fields.h"
 #include "engine/validation/accumulation.h"
 #include "engine/validation/validation.h"
 
@@ -54,13 +61,6 @@ namespace saccade {
 
 enum class LearningStep { kStart, kHypotheses, kReady, kTracked, kDone, kFailed, kPaused };
 const char* StepName(LearningStep step);
-
-/// The three representations of an object (the paper's Table I).
-enum class Representation { kPeripheral = 0, kFovealRbmf = 1, kFovealSff = 2 };
-constexpr int kNumRepresentations = 3;
-const char* RepresentationName(Representation r);  ///< "peripheral", "foveal_rbmf", "foveal_sff"
-/// The inverse of RepresentationName; nothing for any other name.
-std::optional<Representation> RepresentationFromName(std::string_view name);
 
 struct LearningOptions {
   PerceptionOptions perception;
@@ -101,14 +101,13 @@ struct LearningOptions {
   /// Radians: FindByMotion compares the two views only when no joint moved more than this
   /// between them (a real head's encoders jitter a little).
   double max_posture_change = 1e-3;
-  /// A move whose motion neither the foveal nor the peripheral tracking found: the object is
-  /// looked for where the left peripheral image changed (a region that reaches within this many
-  /// pixels of where the object stood); false: the move is not validated and the head stays.
-  bool find_lost_by_change = true;
-  /// A move that neither view tracked nor the change placed, but whose foveal tracking found a
-  /// motion that too few features follow to validate it: the head looks where that motion puts the
-  /// object, and the foveal validation there decides (as after a change); false: not validated.
-  bool guess_from_weak_tracking = true;
+  /// How the object's motion after a move is found, tried in this order (engine/session/motion.h):
+  /// the foveal and the peripheral tracking (the paper's), then where the left peripheral image
+  /// changed (a region within `lost_change_margin` pixels of where the object stood), then a
+  /// foveal motion too few features follow to validate it. The last two only say where the object
+  /// went: the head looks there and the foveal validation decides. A move none finds is not
+  /// validated and the head stays.
+  std::vector<MotionSource> motion_strategies = DefaultMotionStrategies();
   double lost_change_margin = 20;
   /// The learned views' colour histograms: hue with 3 chroma levels, so that objects of one hue
   /// but of different vividness (a pale wooden block, a yellow sponge, a pear) differ. Photographs
@@ -171,56 +170,64 @@ struct LearningOptions {
   /// Recognises the initial hypothesis and the object after every move (an answer per
   /// representation in the snapshot); none: no recognition.
   std::shared_ptr<const Recogniser> recogniser;
-  void Check() const;
-};
-
-/// What a feature of a view is in the current step.
-enum class FeatureState : uint8_t { kOther = 0, kHypothesis, kConfirmed, kCandidate };
-
-/// A camera pair's point cloud as the snapshot shows it.
-struct ViewState {
-  std::vector<cv::Point2f> left_px;    ///< left image positions
-  std::vector<Eigen::Vector3d> world;  ///< world positions
-  std::vector<FeatureState> state;     ///< per point
-};
-
-struct StageTime {
-  std::string name;
-  double ms = 0;
-  bool device = false;        ///< time spent in a device (teacher, head motion, grabbing or rendering)
-  bool after_result = false;  ///< spent after the step's foveal result was in (the peripheral update)
-};
-
-/// The object in one view of one representation, after a validated move: the features it has
-/// there (what the paper's per-view histograms are made of).
-struct LearnedView {
-  int step = 0;                            ///< the move
-  std::vector<int> feature_ids;            ///< in the representation's AccumulatedObject
-  cv::Mat descriptors;                     ///< CV_32F, one per feature
-  std::vector<cv::Point2f> image;          ///< left image positions
-  std::vector<Eigen::Vector3f> in_object;  ///< positions in the object's frame
-  std::vector<cv::Vec3b> colour;           ///< BGR
-  std::vector<float> hue;                  ///< hue histogram inside the features' ellipse
-  cv::Mat thumbnail;                       ///< BGR
-  /// A plain object's view: the grid of a segment (LearningOptions::segment_plain), not confirmed
-  /// features (feature_ids are -1; in_object lies on the upright plane through the fixation).
-  bool segment = false;
-};
-
-/// The result of a whole session, for each representation.
-struct LearnedObject {
-  std::array<AccumulatedObject, kNumRepresentations> representations;
-  std::array<std::vector<LearnedView>, kNumRepresentations> views;  ///< per validated move
-  /// Per move: whether it was validated (motion found and the foveal validation passed).
-  std::vector<bool> validated;
-  Isometry3d world_from_object = Isometry3d::Identity();  ///< the object's pose now
-  const AccumulatedObject& Get(Representation r) const { return representations[static_cast<size_t>(r)]; }
-  /// Whether any representation has a view (a validated move, or a plain object's segment).
-  bool HasViews() const {
-    for (const auto& v : views)
-      if (!v.empty()) return true;
-    return false;
+  /// Every field, once: its name, valid range and meaning (engine/util/option_fields.h); the
+  /// comments above say why each is what it is.
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Group("perception", o.perception);
+    v.Group("validation", o.validation);
+    v.Group("accumulation", o.accumulation);
+    v.Group("look", o.look);
+    v.Field("pushes", o.pushes, Range{1, 1000}, "teacher moves in a session");
+    v.Field("foveal_rbmf", o.foveal_rbmf, "validate in the foveal view with the rigid body motion filter");
+    v.Field("foveal_sff", o.foveal_sff, "validate in the foveal view with the static feature filter");
+    v.Field("chosen_hypothesis", o.chosen_hypothesis, Range{-1, kAnyCount},
+            "the peripheral hypothesis to learn (-1: chosen)");
+    v.Field("use_target_hint", o.use_target_hint, "choose the hypothesis nearest target_hint");
+    v.Field("target_hint", o.target_hint, "world point on or in the object shown");
+    v.Field("max_hint_distance", o.max_hint_distance, Range{1e-6, 10}, "metres from the hint of the hypothesis chosen");
+    v.Field("peripheral_under_foveal_motion", o.peripheral_under_foveal_motion,
+            "peripheral features matched under the foveal motion when the peripheral RBMF fails");
+    v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
+            "the peripheral RBMF's candidates per hypothesis feature");
+    v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
+    v.Group("transfer", o.transfer);
+    v.Field("min_tracked_features", o.min_tracked_features, Range{1, kAnyCount},
+            "fewer tracked features and the next RBMF hypothesis is the whole foveal view");
+    v.Group("change", o.change);
+    v.Field("min_moved_points", o.min_moved_points, Range{1, kAnyCount}, "points that place a change without a table");
+    v.Field("max_posture_change", o.max_posture_change, Range{0, 3.2}, "radians: views compared for a change");
+    v.Field("motion_strategies", o.motion_strategies, "how the object's motion is found, in order");
+    v.Field("lost_change_margin", o.lost_change_margin, Range{0, 1e4},
+            "pixels: a change this near where the object stood");
+    v.Group("hue", o.hue);
+    v.Field("recognition_radius", o.recognition_radius, Range{1e-6, 1},
+            "metres: the initial foveal hypothesis near the peripheral one");
+    v.Field("recognise_near_hypothesis", o.recognise_near_hypothesis,
+            "the initial foveal hypothesis is near the peripheral one (false: the whole view)");
+    v.Field("recognise_unconfirmed", o.recognise_unconfirmed,
+            "after a move with few confirmed features, recognise what the head looks at");
+    v.Field("recognition_fixation_radius", o.recognition_fixation_radius, Range{1e-6, 1},
+            "metres around the fixation of what the head looks at");
+    v.Field("recognition_fixation_height", o.recognition_fixation_height, Range{1e-6, 10},
+            "metres above the table of what the head looks at");
+    v.Field("recognition_min_points", o.recognition_min_points, Range{1, kAnyCount}, "fewer points are no view");
+    v.Field("recognition_min_confirmed", o.recognition_min_confirmed, Range{0, kAnyCount},
+            "fewer confirmed features are recognised by what the head looks at");
+    v.Field("segment_plain", o.segment_plain, "segment a plain object by plane plus parallax");
+    v.Group("segment", o.segment);
+    v.Field("segment_grid", o.segment_grid, Range{1, 1000}, "pixels between the segment's grid points");
+    v.Field("segment_patch", o.segment_patch, Range{1.000001, 1000}, "pixels: a grid point's SIFT patch");
+    v.Field("segment_max_points", o.segment_max_points, Range{1, kAnyCount}, "grid points of a large segment, about");
+    v.Field("segment_max_hue_distance", o.segment_max_hue_distance, Range{0, 1},
+            "chi-square of the segment's hue to the one before the move");
+    v.Field("corrective_search_radius", o.corrective_search_radius, Range{0, 1e4},
+            "foveal pixels of the corrective saccade's search (0: none)");
+    v.Field("corrective_max_shift", o.corrective_max_shift, Range{1e-6, 10},
+            "metres: a farther correction is not made");
+    v.Input("recogniser", o.recogniser);
   }
+  void Check() const;
 };
 
 /// Everything a front end shows after a step. Immutable once published.
@@ -238,16 +245,20 @@ struct LearningSnapshot {
   int chosen = -1;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< where the head looks (world)
   std::optional<ValidationReport> peripheral_validation, tracking, foveal_rbmf, foveal_sff;
-  std::string motion_source;  ///< "foveal", "peripheral", "change" or "weak tracking": what found where the object went
+  MotionSource motion_source = MotionSource::kNone;    ///< what found where the object went (after a move)
   std::array<int, kNumRepresentations> accumulated{};  ///< features per representation
   /// The accumulated object as it was after the step (a copy: safe to read while the next runs).
   std::shared_ptr<const LearnedObject> object;
   /// With a recogniser: per representation, the answer for the step's view of the object (after
   /// the saccade: the initial hypotheses; after a move: the features tracked on the object).
   std::array<std::optional<RecognitionAnswer>, kNumRepresentations> recognition;
-  /// Per representation: the answer after a move is of the points where the head looks, not of
-  /// confirmed features (LearningOptions::recognise_unconfirmed).
-  std::array<bool, kNumRepresentations> recognition_unconfirmed{};
+  /// Per representation: what the answer is of (after a move, IsUnconfirmed: of what the head
+  /// looks at, not of confirmed features; LearningOptions::recognise_unconfirmed).
+  std::array<RecognisedFrom, kNumRepresentations> recognised_from{};
+  /// After a move, the answer of `r` is of what the head looks at, not of confirmed features.
+  bool Unconfirmed(Representation r) const {
+    return moves > 0 && IsUnconfirmed(recognised_from[static_cast<size_t>(r)]);
+  }
   /// After the saccade (kReady, no move yet): the foveal points (indices into `foveal`) whose
   /// appearance is the initial hypothesis that is recognised.
   std::vector<int> recognised;
@@ -258,13 +269,6 @@ struct LearningSnapshot {
   std::vector<StageTime> timings;  ///< of the last step
   double ResultMs() const;         ///< the same, up to the foveal result (without the peripheral update after it)
 };
-
-/// The points of `cloud` where the head looks at `at`. With a table (normal up): those more than
-/// `table_threshold` and at most `height` above it, within `radius` of the vertical line through
-/// `at` (an object standing there); without one: those within `radius` of `at`.
-std::vector<int> PointsAtFixation(const FeatureCloud& cloud, const Eigen::Vector3d& at,
-                                  const std::optional<PlaneModel>& table, double table_threshold, double radius,
-                                  double height);
 
 class LearningSession {
  public:
@@ -297,19 +301,82 @@ class LearningSession {
   const LearnedObject& Object() const { return object_; }
 
  private:
+  /// Where a paused session resumes.
+  enum class Resume {
+    kStep,           ///< the step it paused in, from its start
+    kGrabAfterMove,  ///< kReady: the teacher moved the object, the grab after it failed
+    kGrabAfterShow   ///< FindByMotion: the grab after the teacher showed the object failed
+  };
+
+  /// The object in the posture of the next move, before it: what the move is compared with.
+  struct BeforeMove {
+    FeatureCloud peripheral, foveal;
+    std::vector<int> peripheral_hypothesis, foveal_hypothesis;
+    Isometry3d world_from_fovea = Isometry3d::Identity();
+  };
+
+  /// The move found, until the saccade that follows it.
+  struct AfterMove {
+    CameraFrames frames;                     ///< the grab right after the move (same posture)
+    std::optional<FeatureCloud> peripheral;  ///< its peripheral cloud, when the search made it
+    MotionEstimate motion;
+    std::optional<ValidationReport> tracking, peripheral_tracking;
+  };
+
+  /// The foveal validation after the saccade to the moved object.
+  struct FovealValidation {
+    std::optional<ValidationReport> rbmf, sff;
+    Isometry3d motion = Isometry3d::Identity();  ///< the object's motion: the RBMF's, else the search's
+    bool where_only = false;                     ///< the motion only says where the object went
+    bool Validated() const { return (!rbmf || rbmf->validated) && (!sff || sff->validated); }
+  };
+
+  /// The plain object's segment at the moved object, and whether it was learned (for the message).
+  struct SegmentOutcome {
+    std::optional<std::optional<LearnedView>> plain;  ///< made at all; found
+    double hue_change = -1;                           ///< against the one before the move
+    bool learned = false;
+  };
+
+  // The steps (the table at the top) and the stages they sequence.
   void StepStart(LearningSnapshot& s);
   void StepLook(LearningSnapshot& s);
   void StepMove(LearningSnapshot& s);
   void StepValidate(LearningSnapshot& s);
   bool StepFindByMotion(LearningSnapshot& s);
-  /// A foveal tracking that found a motion (at least `min_hypothesis_support` features follow it,
-  /// moving the fixation point by `min_motion` to `max_motion`) but was not validated.
-  bool WeakTracking(const ValidationReport& tracking) const;
-  std::optional<Eigen::Vector3d> WhereItWent(const cv::Mat& before_left, const JointState& before_joints,
-                                             std::string* why) const;
+  std::vector<int> PointsAboveTable(const FeatureCloud& cloud, const cv::Mat& mask, const SupportPlane& table) const;
+  bool ShownNothing(const ChangedRegion& region, const std::vector<int>& moved_points, LearningSnapshot& s);
+  const Hypothesis* ChooseHypothesis(LearningSnapshot& s);
+  const Hypothesis* NearestToHint(LearningSnapshot& s);
+  bool LookAtHypothesis(const Hypothesis& chosen, LearningSnapshot& s);
+  RecognitionSubject ChooseInitialSubject(const Hypothesis& chosen, std::optional<LearnedView>* plain,
+                                          std::string* correction, LearningSnapshot& s);
+  void RecogniseInitial(const RecognitionSubject& foveal, LearningSnapshot& s) const;
+  bool AskTheTeacher(LearningSnapshot& s);
+  void MoveNotFollowed(MoveEvidence& evidence, const std::string& why_not, LearningSnapshot& s);
+  FovealValidation ValidateFoveal(const FeatureCloud& after, const Isometry3d& after_from_before,
+                                  LearningSnapshot& s) const;
+  SegmentOutcome AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after, const Eigen::Vector3d& target,
+                                  const Isometry3d& object_from_world_before, LearningSnapshot& s);
+  void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);
+  void NextFovealHypothesis(const FovealValidation& v, const FeatureCloud& after,
+                            const std::function<const std::vector<FeatureMatch>&()>& carried);
+  const ValidationReport& UpdatePeripheral(const FovealValidation& v, const Isometry3d& object_from_world_before,
+                                           LearningSnapshot& s);
+  void TransferPeripheral(LearningSnapshot& s);
+  std::string ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
+                                const SegmentOutcome& segment, const LearningSnapshot& s) const;
+
+  /// Answers `subject` for representation `r` (of `cloud`, whose left image is `bgr`).
+  void Recognise(Representation r, const RecognitionSubject& subject, const FeatureCloud& cloud, const cv::Mat& bgr,
+                 LearningSnapshot& s) const;
+  SubjectOptions Subject() const;
+  MotionFindingOptions MotionSearch() const;
+
+  // Devices and the snapshot.
   void Publish(LearningSnapshot s);
   void Fail(LearningSnapshot& s, const std::string& error);
-  /// A device fault in the step `in`: kPaused, to try `in` again.
+  /// A device fault in the step `in`: kPaused, to try `in` again (from `resume`).
   void Pause(LearningSnapshot& s, LearningStep in, const std::string& error);
   FeatureCloud Cloud(const CameraFrames& frames, bool foveal, const char* stage, LearningSnapshot& s) const;
   /// The points of `cloud` where the head looks at `at` (see recognition_fixation_radius).
@@ -317,46 +384,38 @@ class LearningSession {
   bool GrabInto(CameraFrames* frames, const char* stage, LearningSnapshot& s);
   /// A saccade to `target` and the grab after it, timed (the gaze solution and the wall time).
   LookReport Look(const Eigen::Vector3d& target, LearningSnapshot& s);
-  ValidationOptions PeripheralValidation() const;
   /// The plain object's view where the head looks at `at` in `frames` (segment_plain), timed;
-  /// nothing when there is no table or no segment (the reason in the snapshot).
+  /// nothing when there is no table or no segment (the reason and outline in the snapshot).
+  std::optional<LearnedView> SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
+                                         const Isometry3d& object_from_world, LearningSnapshot& s) const;
   /// Where a corrective saccade looks (LearningOptions::corrective_search_radius): nothing when
   /// the plain object is segmented where the head looks, or no segment is near.
   std::optional<Eigen::Vector3d> CorrectiveTarget(const CameraFrames& frames, const Eigen::Vector3d& at,
                                                   LearningSnapshot& s) const;
-  std::optional<LearnedView> SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
-                                         const Isometry3d& object_from_world, LearningSnapshot& s) const;
 
   const Head& head_;
   HeadActuator& actuator_;
   FrameSource& cameras_;
   Teacher& teacher_;
   LearningOptions options_;
+  ValidationOptions peripheral_validation_;  // options_.validation with the peripheral candidates
   LearningStep step_ = LearningStep::kStart;
   LearningStep paused_in_ = LearningStep::kStart;  // kPaused: the step to try again
-  bool teacher_moved_ = false;                     // kReady: the move was made, the grab after it failed
-  bool paused_in_find_ = false;                    // kPaused by FindByMotion: a grab, then kHypotheses
+  Resume resume_ = Resume::kStep;
   LearnedObject object_;
   int moves_ = 0, validated_moves_ = 0;
 
-  // State between steps.
+  // What the steps hand on.
   CameraFrames frames_;            // the last grab
-  FeatureCloud start_peripheral_;  // the first view, before the saccade
+  FeatureCloud start_peripheral_;  // the first view's peripheral cloud, before the saccade
   std::vector<Hypothesis> hypotheses_;
   int chosen_ = -1;
-  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
-  FeatureCloud peripheral_before_, foveal_before_;  // in the posture of the move, before it
-  std::vector<int> peripheral_hypothesis_, foveal_hypothesis_;
-  Isometry3d world_from_fovea_before_ = Isometry3d::Identity();
-  CameraFrames moved_frames_;      // the grab right after the move (same posture)
-  FeatureCloud peripheral_after_;  // its peripheral cloud
-  bool peripheral_after_computed_ = false;
-  Isometry3d motion_ = Isometry3d::Identity();  // the object's motion found in kTracked
-  std::vector<int> foveal_candidates_;          // RBMF candidates, in the current foveal cloud
-  std::optional<ValidationReport> peripheral_report_, tracking_report_;
-  std::string motion_source_;
-  std::optional<PlaneModel> table_;  // the table seen in the last peripheral perception (world)
-  std::vector<float> segment_hue_;   // the plain object's segment before the move (empty: none)
+  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();  // where the head looks: the object's fixation point
+  std::optional<PlaneModel> table_;                   // the table of the last peripheral perception (world)
+  BeforeMove before_;
+  std::optional<AfterMove> after_;
+  std::vector<int> foveal_candidates_;  // the RBMF's candidates, in before_.foveal
+  std::vector<float> segment_hue_;      // the plain object's segment before the move (empty: none)
 
   mutable std::mutex mutex_;
   std::shared_ptr<const LearningSnapshot> snapshot_;

@@ -18,6 +18,13 @@ struct LookOptions {
   /// target within this many pixels of both foveal centres (inside the foveal images, so the
   /// object is seen there); otherwise stay. 0 never moves for an unreachable target.
   double move_when_unreachable_within_px = 200;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Group("gaze", o.gaze);
+    v.Field("move_when_unreachable_within_px", o.move_when_unreachable_within_px,
+            "pixels: an unreachable target this near both foveal centres is still looked at");
+  }
 };
 
 struct LookReport {

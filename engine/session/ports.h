@@ -1,5 +1,5 @@
 #pragma once
-// The interfaces that devices implement (DESIGN.md rule 2): the session talks to cameras and to
+// The interfaces that devices implement (docs/architecture.md, Rules, 2): the session talks to cameras and to
 // the head only through these, so simulated, real and replayed devices are interchangeable.
 
 #include <array>

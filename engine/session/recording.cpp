@@ -1,5 +1,7 @@
 #include "engine/session/recording.h"
 
+#include "engine/util/name_table.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -149,11 +151,10 @@ TeacherReply RecordingTeacher::Move(const TeacherRequest& request) {
   return r;
 }
 
-Recording ReadRecording(const std::string& directory) {
-  const fs::path dir(directory);
-  Recording rec;
-  rec.directory = directory;
-  const std::string session_path = (dir / "session.json").string();
+namespace {
+
+/// The header of a recording (session.json).
+RecordingHeader ReadHeader(const std::string& directory, const std::string& session_path) {
   std::ifstream session_file(session_path);
   if (!session_file) throw std::runtime_error(session_path + ": not found (is " + directory + " a recording?)");
   json session;
@@ -167,20 +168,79 @@ Recording ReadRecording(const std::string& directory) {
   if (session.value("version", 0) != kVersion)
     throw std::runtime_error(session_path + ": recording version " + session.value("version", json(0)).dump() +
                              " is not supported (this program reads version " + std::to_string(kVersion) + ")");
-  rec.header.initial = ReadJoints(session.value("initial_joints", json()), session_path + ": initial_joints");
-  rec.header.head_directory = session.value("head_directory", "");
-  rec.header.world_from_base = ReadMatrix(session.value("world_from_base", json()), session_path + ": world_from_base");
+  RecordingHeader header;
+  header.initial = ReadJoints(session.value("initial_joints", json()), session_path + ": initial_joints");
+  header.head_directory = session.value("head_directory", "");
+  header.world_from_base = ReadMatrix(session.value("world_from_base", json()), session_path + ": world_from_base");
   const json limits = session.value("limits", json());
   if (!limits.is_array() || limits.size() != kNumJoints)
     throw std::runtime_error(session_path + ": limits: expected 7 joint limits");
   for (size_t i = 0; i < kNumJoints; ++i) {
     try {
-      rec.header.limits[i] = {limits[i].at("lower").get<double>(), limits[i].at("upper").get<double>(),
-                              limits[i].at("velocity").get<double>()};
+      header.limits[i] = {limits[i].at("lower").get<double>(), limits[i].at("upper").get<double>(),
+                          limits[i].at("velocity").get<double>()};
     } catch (const json::exception& e) {
       throw std::runtime_error(session_path + ": limits[" + std::to_string(i) + "]: " + e.what());
     }
   }
+  return header;
+}
+
+constexpr NamedValue<RecordedEvent::Kind> kEventKinds[] = {{RecordedEvent::Kind::kGrab, "grab"},
+                                                           {RecordedEvent::Kind::kMove, "move"},
+                                                           {RecordedEvent::Kind::kTeacher, "teacher"},
+                                                           {RecordedEvent::Kind::kInputs, "inputs"}};
+
+RecordedEvent::Kind EventKind(const std::string& name) {
+  if (const auto kind = ValueIn(kEventKinds, name)) return *kind;
+  throw std::runtime_error("unknown event \"" + name + "\"");
+}
+
+/// One line of events.jsonl (`where` names it in errors); image paths are relative to `dir`.
+RecordedEvent ReadEvent(const json& j, const fs::path& dir, const std::string& where) {
+  RecordedEvent e;
+  e.kind = EventKind(j.at("event").get<std::string>());
+  e.ok = j.at("ok").get<bool>();
+  e.error = j.value("error", "");
+  switch (e.kind) {
+    case RecordedEvent::Kind::kGrab:
+      if (!e.ok) break;
+      for (CameraId c : kAllCameras) {
+        const std::string rel = j.at("images").at(CameraName(c)).get<std::string>();
+        e.images[static_cast<size_t>(Index(c))] = (dir / rel).string();
+      }
+      e.joints = ReadJoints(j.at("joints"), where + ": joints");
+      e.timestamp_s = j.value("timestamp_s", 0.0);
+      break;
+    case RecordedEvent::Kind::kMove:
+      e.target = ReadJoints(j.at("target"), where + ": target");
+      e.move.ok = e.ok;
+      e.move.error = e.error;
+      e.move.reached = ReadJoints(j.at("reached"), where + ": reached");
+      e.move.duration_s = j.value("duration_s", 0.0);
+      e.move.fault = j.value("fault", false);
+      break;
+    case RecordedEvent::Kind::kTeacher:
+      e.push = j.at("push").get<int>();
+      e.note = j.value("note", "");
+      break;
+    case RecordedEvent::Kind::kInputs:
+      e.hypothesis = j.at("hypothesis").get<int>();
+      e.pushes = j.at("pushes").get<int>();
+      e.rbmf = j.at("rbmf").get<bool>();
+      e.sff = j.at("sff").get<bool>();
+      break;
+  }
+  return e;
+}
+
+}  // namespace
+
+Recording ReadRecording(const std::string& directory) {
+  const fs::path dir(directory);
+  Recording rec;
+  rec.directory = directory;
+  rec.header = ReadHeader(directory, (dir / "session.json").string());
   const std::string events_path = (dir / "events.jsonl").string();
   std::ifstream events(events_path);
   if (!events) throw std::runtime_error(events_path + ": not found");
@@ -190,51 +250,15 @@ Recording ReadRecording(const std::string& directory) {
     ++number;
     if (line.empty()) continue;
     const std::string where = events_path + ":" + std::to_string(number);
-    RecordedEvent e;
-    e.line = number;
     try {
-      const json j = json::parse(line);
-      const std::string kind = j.at("event").get<std::string>();
-      e.ok = j.at("ok").get<bool>();
-      e.error = j.value("error", "");
-      if (kind == "grab") {
-        e.kind = RecordedEvent::Kind::kGrab;
-        if (e.ok) {
-          for (CameraId c : kAllCameras) {
-            const std::string rel = j.at("images").at(CameraName(c)).get<std::string>();
-            e.images[static_cast<size_t>(Index(c))] = (dir / rel).string();
-          }
-          e.joints = ReadJoints(j.at("joints"), where + ": joints");
-          e.timestamp_s = j.value("timestamp_s", 0.0);
-        }
-      } else if (kind == "move") {
-        e.kind = RecordedEvent::Kind::kMove;
-        e.target = ReadJoints(j.at("target"), where + ": target");
-        e.move.ok = e.ok;
-        e.move.error = e.error;
-        e.move.reached = ReadJoints(j.at("reached"), where + ": reached");
-        e.move.duration_s = j.value("duration_s", 0.0);
-        e.move.fault = j.value("fault", false);
-      } else if (kind == "teacher") {
-        e.kind = RecordedEvent::Kind::kTeacher;
-        e.push = j.at("push").get<int>();
-        e.note = j.value("note", "");
-      } else if (kind == "inputs") {
-        e.kind = RecordedEvent::Kind::kInputs;
-        e.hypothesis = j.at("hypothesis").get<int>();
-        e.pushes = j.at("pushes").get<int>();
-        e.rbmf = j.at("rbmf").get<bool>();
-        e.sff = j.at("sff").get<bool>();
-      } else {
-        throw std::runtime_error("unknown event \"" + kind + "\"");
-      }
+      rec.events.push_back(ReadEvent(json::parse(line), dir, where));
+      rec.events.back().line = number;
     } catch (const json::exception& ex) {
       throw std::runtime_error(where + ": damaged event: " + ex.what());
     } catch (const std::runtime_error& ex) {
       const std::string what = ex.what();
       throw std::runtime_error(what.rfind(events_path, 0) == 0 ? what : where + ": " + what);
     }
-    rec.events.push_back(std::move(e));
   }
   return rec;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // Recording of a session through its ports, so that any session, real or simulated, can be re-run
-// headlessly (DESIGN.md, devices): the recording devices wrap the real ones and write every
+// headlessly (docs/architecture.md, Ports): the recording devices wrap the real ones and write every
 // grab (the four images as lossless PNG, the joint state, the time), every head move (the target
 // and what the head reported) and every teacher move to a folder:
 //

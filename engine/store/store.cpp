@@ -1,5 +1,7 @@
 #include "engine/store/store.h"
 
+#include "engine/util/name_table.h"
+
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -182,6 +184,20 @@ uint32_t BigEndian32(const unsigned char* p) {
 
 }  // namespace
 
+namespace {
+constexpr NamedValue<SessionKind> kSessionKinds[] = {{SessionKind::kImages, "images"},
+                                                     {SessionKind::kSimulated, "simulated"},
+                                                     {SessionKind::kReplay, "replay"},
+                                                     {SessionKind::kDevices, "devices"}};
+}  // namespace
+
+const char* SessionKindName(SessionKind kind) { return NameIn(kSessionKinds, kind); }
+
+std::optional<SessionKind> SessionKindFromName(std::string_view name) {
+  if (name == "real") return SessionKind::kDevices;
+  return ValueIn(kSessionKinds, name);
+}
+
 bool IsRepresentationName(const std::string& name) {
   return std::any_of(std::begin(kRepresentationNames), std::end(kRepresentationNames),
                      [&](const char* n) { return name == n; });
@@ -336,7 +352,9 @@ ObjectStore::~ObjectStore() {
 
 int64_t ObjectStore::AddSession(SessionRecord session) {
   Stmt s(db_, "INSERT INTO sessions(kind, source, parameters, created) VALUES(?, ?, ?, ?)", path_);
-  s.Bind(1, session.kind).Bind(2, session.source).Bind(3, session.parameters.empty() ? "{}" : session.parameters);
+  s.Bind(1, std::string(SessionKindName(session.kind)))
+      .Bind(2, session.source)
+      .Bind(3, session.parameters.empty() ? "{}" : session.parameters);
   s.Bind(4, NowUtc()).Run();
   return sqlite3_last_insert_rowid(db_);
 }
@@ -510,7 +528,9 @@ std::optional<SessionRecord> ObjectStore::Session(int64_t id) const {
   Stmt s(db_, "SELECT kind, source, parameters, created FROM sessions WHERE id = ?", path_);
   s.Bind(1, id);
   if (!s.Step()) return std::nullopt;
-  return SessionRecord{id, s.Text(0), s.Text(1), s.Text(2), s.Text(3)};
+  const std::optional<SessionKind> kind = SessionKindFromName(s.Text(0));
+  if (!kind) Fail("session " + std::to_string(id) + " has an unknown kind \"" + s.Text(0) + "\"");
+  return SessionRecord{id, *kind, s.Text(1), s.Text(2), s.Text(3)};
 }
 
 void ObjectStore::Rename(int64_t object, const std::string& name) {
@@ -697,8 +717,10 @@ void ObjectStore::Export(const std::vector<int64_t>& objects, const std::string&
                  {"hue", v.appearance.hue}};
       if (v.session >= 0) {
         if (const auto s = Session(v.session))
-          jv["session"] = {
-              {"kind", s->kind}, {"source", s->source}, {"parameters", s->parameters}, {"created", s->created}};
+          jv["session"] = {{"kind", SessionKindName(s->kind)},
+                           {"source", s->source},
+                           {"parameters", s->parameters},
+                           {"created", s->created}};
       }
       std::vector<uint8_t> desc;
       for (int i = 0; i < v.descriptors.rows; ++i) {
@@ -751,7 +773,7 @@ std::vector<int64_t> ObjectStore::Import(const std::string& file) {
   struct Pending {
     std::string name;
     std::vector<ViewRecord> views;
-    std::vector<SessionRecord> sessions;  // per view (kind empty: none)
+    std::vector<std::optional<SessionRecord>> sessions;  // per view
   };
   std::vector<Pending> pending;
   for (size_t oi = 0; oi < in["objects"].size(); ++oi) {
@@ -763,7 +785,7 @@ std::vector<int64_t> ObjectStore::Import(const std::string& file) {
       if (p.name.empty()) throw bad(where + ": empty name");
       for (const json& jv : jo.at("views")) {
         ViewRecord v;
-        SessionRecord s;
+        std::optional<SessionRecord> s;
         v.representation = jv.at("representation").get<std::string>();
         if (!IsRepresentationName(v.representation))
           throw bad(where + ": unknown representation \"" + v.representation + "\"");
@@ -804,9 +826,13 @@ std::vector<int64_t> ObjectStore::Import(const std::string& file) {
         }
         if (jv.contains("session")) {
           const json& js = jv["session"];
-          s.kind = js.at("kind").get<std::string>();
-          s.source = js.at("source").get<std::string>();
-          s.parameters = js.at("parameters").get<std::string>();
+          const std::string kind = js.at("kind").get<std::string>();
+          const std::optional<SessionKind> k = SessionKindFromName(kind);
+          if (!k) throw bad(where + ": unknown session kind \"" + kind + "\"");
+          s = SessionRecord{};
+          s->kind = *k;
+          s->source = js.at("source").get<std::string>();
+          s->parameters = js.at("parameters").get<std::string>();
         }
         p.views.push_back(std::move(v));
         p.sessions.push_back(std::move(s));
@@ -833,9 +859,9 @@ std::vector<int64_t> ObjectStore::Import(const std::string& file) {
     // One session record per distinct exported session.
     std::vector<std::pair<std::string, int64_t>> sessions;
     for (size_t i = 0; i < p.views.size(); ++i) {
-      const auto& sr = p.sessions[i];
-      if (sr.kind.empty()) continue;
-      const std::string key = sr.kind + "\n" + sr.source + "\n" + sr.parameters;
+      if (!p.sessions[i]) continue;
+      const SessionRecord& sr = *p.sessions[i];
+      const std::string key = std::string(SessionKindName(sr.kind)) + "\n" + sr.source + "\n" + sr.parameters;
       auto it = std::find_if(sessions.begin(), sessions.end(), [&](const auto& k) { return k.first == key; });
       if (it == sessions.end()) {
         sessions.emplace_back(key, AddSession(sr));

@@ -1,5 +1,5 @@
 #pragma once
-// The object database (DESIGN.md, "Object database"): one SQLite file holding the learned objects,
+// The object database (docs/architecture.md, Layers): one SQLite file holding the learned objects,
 // their views (per view and accumulated, per representation) with the confirmed features
 // (descriptor, image position, 3-D position in the object's frame, colour), the histograms, a
 // thumbnail, the session that produced each view, the visual vocabulary and settings (the learned
@@ -23,6 +23,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/recognition/recognition.h"
@@ -36,16 +37,29 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What produced views.
+enum class SessionKind {
+  kImages,     ///< photographs (`saccade db learn-images`)
+  kSimulated,  ///< a teaching session on the simulated head
+  kReplay,     ///< a recorded session replayed
+  kDevices     ///< a teaching session on a real head
+};
+/// "images", "simulated", "replay", "devices".
+const char* SessionKindName(SessionKind kind);
+/// The inverse of SessionKindName ("real", as databases of version 0.1 wrote, is kDevices);
+/// nothing for any other name.
+std::optional<SessionKind> SessionKindFromName(std::string_view name);
+
 /// What produced views: a `saccade db learn-images` run, a teaching session.
 struct SessionRecord {
   int64_t id = -1;
-  std::string kind;        ///< "images", "simulated", "replay", "devices"
+  SessionKind kind = SessionKind::kSimulated;
   std::string source;      ///< the folder, scene file or recording
-  std::string parameters;  ///< JSON
+  std::string parameters;  ///< JSON: the session's options whole (LearningOptions), and what the front end adds
   std::string created;     ///< UTC, ISO 8601 (set by the store)
 };
 
-/// Representations (DESIGN.md): photographs, and the three a session learns.
+/// Representations: photographs, and the three a session learns.
 inline constexpr const char* kRepresentationNames[] = {"image", "peripheral", "foveal_rbmf", "foveal_sff"};
 bool IsRepresentationName(const std::string& name);
 

@@ -6,11 +6,7 @@
 
 namespace saccade {
 
-void AccumulationOptions::Check() const {
-  if (!(merge_radius >= 0)) throw std::invalid_argument("accumulation: merge_radius must be >= 0");
-  if (!(merge_descriptor_distance >= 0))
-    throw std::invalid_argument("accumulation: merge_descriptor_distance must be >= 0");
-}
+void AccumulationOptions::Check() const { CheckRanges(*this, "accumulation: "); }
 
 AccumulatedObject::AccumulatedObject(AccumulationOptions options) : options_(options) { options_.Check(); }
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/geometry/rigid.h"
+#include "engine/util/option_fields.h"
 #include "engine/validation/validation.h"
 
 namespace saccade {
@@ -25,6 +26,14 @@ struct AccumulationOptions {
   double merge_radius = 0.005;             ///< metres, in the object's frame
   double merge_descriptor_distance = 250;  ///< SIFT L2 distance
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("merge_radius", o.merge_radius, Range::AtLeast(0),
+            "metres, in the object's frame, of one feature seen again");
+    v.Field("merge_descriptor_distance", o.merge_descriptor_distance, Range::AtLeast(0),
+            "SIFT L2 distance of one feature seen again");
+  }
 };
 
 /// One feature of the object.

@@ -9,13 +9,10 @@
 #include <stdexcept>
 
 #include "engine/hypotheses/perception.h"
+#include "engine/util/timing.h"
 
 namespace saccade {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double Ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
 
 bool UmeyamaFit(const std::vector<const PointPair*>& pairs, Isometry3d* motion) {
   if (pairs.size() < 3) return false;
@@ -142,10 +139,7 @@ FeatureCloud FeatureCloud::FromStereo(const StereoCloud& cloud) {
   return out;
 }
 
-void DescriptorMatchOptions::Check() const {
-  if (!(ratio > 0 && ratio <= 1)) throw std::invalid_argument("feature matching: ratio must be in (0, 1]");
-  if (!(max_descriptor_distance > 0)) throw std::invalid_argument("feature matching: max_descriptor_distance > 0");
-}
+void DescriptorMatchOptions::Check() const { CheckRanges(*this, "feature matching: "); }
 
 std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& after, const std::vector<int>& subset,
                                         const DescriptorMatchOptions& options) {
@@ -201,11 +195,7 @@ std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& af
   return out;
 }
 
-void GuidedMatchOptions::Check() const {
-  if (!(radius > 0)) throw std::invalid_argument("guided matching: radius must be > 0");
-  if (!(max_descriptor_distance > 0)) throw std::invalid_argument("guided matching: max_descriptor_distance > 0");
-  if (!(ratio > 0 && ratio <= 1)) throw std::invalid_argument("guided matching: ratio must be in (0, 1]");
-}
+void GuidedMatchOptions::Check() const { CheckRanges(*this, "guided matching: "); }
 
 std::vector<FeatureMatch> MatchGuided(const FeatureCloud& before, const std::vector<int>& subset,
                                       const FeatureCloud& after, const Isometry3d& motion,
@@ -303,12 +293,12 @@ RansacOptions RigidMotionOptions::DefaultRansac() {
 
 void RigidMotionOptions::Check() const {
   ransac.Check();
-  if (!(min_motion >= 0)) throw std::invalid_argument("rigid motion: min_motion must be >= 0");
+  CheckRanges(*this, "rigid motion: ");
 }
 
 RigidMotionReport EstimateRigidMotion(const std::vector<PointPair>& pairs, const RigidMotionOptions& options) {
   options.Check();
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   RigidMotionEstimator estimator;
   estimator.min_motion = options.min_motion;
   estimator.max_distance_change = 2 * options.ransac.inlier_threshold;
@@ -329,7 +319,7 @@ RigidMotionReport EstimateRigidMotion(const std::vector<PointPair>& pairs, const
     report.inliers = r.inliers;
     report.found = report.mean_displacement >= options.min_motion;
   }
-  report.ms = Ms(t0);
+  report.ms = MsSince(t0);
   return report;
 }
 
@@ -341,13 +331,9 @@ void ValidationOptions::Check() const {
   matching.Check();
   guided.Check();
   rigid.Check();
-  if (!(sff_epsilon > 0)) throw std::invalid_argument("validation: sff_epsilon must be > 0");
+  CheckRanges(*this, "validation: ");
   if (!(max_motion > sff_epsilon) || !(max_motion > rigid.min_motion))
     throw std::invalid_argument("validation: max_motion must exceed sff_epsilon and rigid.min_motion");
-  if (min_confirmed < 1) throw std::invalid_argument("validation: min_confirmed must be >= 1");
-  if (min_hypothesis_support < 1) throw std::invalid_argument("validation: min_hypothesis_support must be >= 1");
-  if (candidates_per_feature < 1 || candidates_per_feature > 20)
-    throw std::invalid_argument("validation: candidates_per_feature must be in 1..20");
 }
 
 ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vector<int>& hypothesis,
@@ -363,7 +349,7 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
     return report;
   }
   const std::vector<char> in_hypothesis = HypothesisMask(before, hypothesis);
-  auto t0 = Clock::now();
+  auto t0 = SteadyClock::now();
   // RBMF: the whole cloud is matched, so that the features of the rest of the cloud that follow
   // the object's motion can become candidates (and an object split over several hypotheses moves
   // as one); SFF: the hypothesis only.
@@ -382,8 +368,8 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
                       filter == ValidationFilter::kRigidBodyMotion ? std::vector<int>{} : hypothesis, options.matching);
   }
   for (const auto& m : matches) report.matched += in_hypothesis[static_cast<size_t>(m.before)];
-  report.match_ms = Ms(t0);
-  t0 = Clock::now();
+  report.match_ms = MsSince(t0);
+  t0 = SteadyClock::now();
   if (filter == ValidationFilter::kRigidBodyMotion) {
     // RANSAC over the hypothesis's matches (the paper's RBMF); the rest of the cloud then tells
     // which other features follow the same motion.
@@ -419,7 +405,7 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
     if (!motion.found) {
       report.reason = "no rigid motion of at least " + std::to_string(options.min_hypothesis_support) + " of the " +
                       std::to_string(own.size()) + " matched features of the hypothesis (did the object move?)";
-      report.filter_ms = Ms(t0);
+      report.filter_ms = MsSince(t0);
       return report;
     }
     if (options.candidates_per_feature > 1) {
@@ -458,7 +444,7 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       report.confirmed.clear();
     }
   }
-  report.filter_ms = Ms(t0);
+  report.filter_ms = MsSince(t0);
   return report;
 }
 
@@ -475,12 +461,12 @@ ValidationReport ValidateUnderMotion(const FeatureCloud& before, const std::vect
     return report;
   }
   const std::vector<char> in_hypothesis = HypothesisMask(before, hypothesis);
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   ValidationOptions guided = options;
   guided.guided.enabled = true;
   ConfirmUnderMotion(before, in_hypothesis, after, {}, motion, guided, &report);
   report.matched = static_cast<int>(report.confirmed.size());  // (all of the hypothesis)
-  report.filter_ms = Ms(t0);
+  report.filter_ms = MsSince(t0);
   return report;
 }
 

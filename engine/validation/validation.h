@@ -24,6 +24,7 @@
 
 #include "engine/geometry/rigid.h"
 #include "engine/hypotheses/ransac.h"
+#include "engine/util/option_fields.h"
 
 namespace saccade {
 
@@ -46,6 +47,14 @@ struct DescriptorMatchOptions {
   bool mutual = true;                    ///< each must be the other's best
   double max_descriptor_distance = 300;  ///< SIFT L2 distance above which nothing matches
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("ratio", o.ratio, Range{0, 1, true, false}, "Lowe's ratio test");
+    v.Field("mutual", o.mutual, "each must be the other's best");
+    v.Field("max_descriptor_distance", o.max_descriptor_distance, Range::Above(0),
+            "SIFT L2 distance above which nothing matches");
+  }
 };
 
 /// Guided matching (Hartley & Zisserman, "guided matching" after a robust fit): once the object's
@@ -61,6 +70,15 @@ struct GuidedMatchOptions {
   double max_descriptor_distance = 300;  ///< SIFT L2 distance above which nothing matches
   double ratio = 0.8;                    ///< against the second-best feature within the radius
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("enabled", o.enabled, "match under the motion found (guided matching)");
+    v.Field("radius", o.radius, Range::Above(0), "metres around the predicted position");
+    v.Field("max_descriptor_distance", o.max_descriptor_distance, Range::Above(0),
+            "SIFT L2 distance above which nothing matches");
+    v.Field("ratio", o.ratio, Range{0, 1, true, false}, "against the second-best feature within the radius");
+  }
 };
 
 struct FeatureMatch {
@@ -103,6 +121,12 @@ struct RigidMotionOptions {
   double min_motion = 0.01;
   void Check() const;
   static RansacOptions DefaultRansac();
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Group("ransac", o.ransac);
+    v.Field("min_motion", o.min_motion, Range::AtLeast(0), "metres: a smaller motion is no move");
+  }
 };
 
 struct RigidMotionReport {
@@ -136,6 +160,21 @@ struct ValidationOptions {
   /// features at low resolution, whose descriptors change with the background behind them.
   int candidates_per_feature = 1;
   void Check() const;
+  /// The fields, once (engine/util/option_fields.h).
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Group("matching", o.matching);
+    v.Group("guided", o.guided);
+    v.Group("rigid", o.rigid);
+    v.Field("sff_epsilon", o.sff_epsilon, Range::Above(0), "metres a static feature may seem to move");
+    v.Field("max_motion", o.max_motion, "metres: a larger motion is no move of the teacher");
+    v.Field("min_confirmed", o.min_confirmed, Range::AtLeast(1),
+            "fewer features following the motion (hypothesis + candidates)");
+    v.Field("min_hypothesis_support", o.min_hypothesis_support, Range::AtLeast(1),
+            "RBMF: hypothesis features a motion needs");
+    v.Field("candidates_per_feature", o.candidates_per_feature, Range{1, 20},
+            "RBMF: candidates per hypothesis feature");
+  }
 };
 
 struct ValidationReport {

@@ -188,6 +188,17 @@ d = json.load(open(sys.argv[1]))
 assert sorted(o["name"] for o in d["objects"]) == ["cereal", "tea"], d
 assert all(o["views"] >= 2 for o in d["objects"])
 PY
+"$saccade" db show --db "$work/objects.db" cereal --json >"$work/show.json" || fail "db show after learn --db"
+python3 - "$work/show.json" <<'PY' || fail "a stored view does not say which session and parameters made it"
+import json, sys
+d = json.load(open(sys.argv[1]))
+s = d["views"][0]["session"]
+assert s["kind"] == "simulated", s["kind"]
+o = s["parameters"]["options"]
+assert o["pushes"] == 2, o["pushes"]
+assert o["motion_strategies"] == ["foveal", "peripheral", "change", "weak tracking"], o["motion_strategies"]
+assert o["validation"]["rigid"]["ransac"]["max_trials"] > 0
+PY
 echo "not a database" >"$work/bad.db"
 if "$saccade" learn --scene "$src/assets/scenes/default.json" --object tea --pushes 1 --out "$work/bad" \
   --db "$work/bad.db" >"$work/err.txt" 2>&1; then

@@ -115,8 +115,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
         push_ms = s->ResultMs();
         const bool motion_found = s->step == LearningStep::kTracked;
         if (motion_found) {
-          from_fovea += s->motion_source == "foveal";
-          from_periphery += s->motion_source == "peripheral";
+          from_fovea += s->motion_source == MotionSource::kFoveal;
+          from_periphery += s->motion_source == MotionSource::kPeripheral;
           const CameraRender peripheral_truth = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)];
           const Isometry3d peripheral_pose =
               setup.head.WorldFromCamera(CameraId::kPeripheralLeft, s->frames.joints).inverse();
@@ -283,8 +283,8 @@ TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLo
       LearningOptions options;
       options.pushes = 1;
       options.validation.min_confirmed = 1000;
-      options.find_lost_by_change = false;
-      options.guess_from_weak_tracking = guess;
+      options.motion_strategies = {MotionSource::kFoveal, MotionSource::kPeripheral};
+      if (guess) options.motion_strategies.push_back(MotionSource::kWeakTracking);
       LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
       std::shared_ptr<const LearningSnapshot> s;
       uint16_t object = 0;
@@ -296,7 +296,7 @@ TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLo
       }
       ++moves;
       if (s->step != LearningStep::kTracked) continue;
-      EXPECT_EQ(s->motion_source, "weak tracking") << s->message;
+      EXPECT_EQ(s->motion_source, MotionSource::kWeakTracking) << s->message;
       ++guessed;
       const TeacherMove& move = teacher.Moves().back();
       const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
@@ -336,14 +336,14 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
   int by_change = 0, refound_by_change = 0, validated_by_change = 0;
   double worst_error = 0, worst_change_error = 0;
   for (uint64_t seed = 410; seed < 418; ++seed) {
-    std::string source;  // with the change
+    MotionSource source = MotionSource::kNone;  // with the change
     for (const bool find_lost : {true, false}) {
       SceneSession sim(setup, seed);
       SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", seed, far);
       LearningOptions options;
       options.pushes = 1;
       options.validation.max_motion = 0.4;
-      options.find_lost_by_change = find_lost;
+      if (!find_lost) options.motion_strategies = Without(options.motion_strategies, MotionSource::kChange);
       LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
       std::shared_ptr<const LearningSnapshot> s;
       uint16_t object = 0;
@@ -351,30 +351,32 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
       if (!target) break;
       if (!find_lost) {
         // The same move without the change: tracked exactly when a view tracked it before.
-        EXPECT_EQ(s->step == LearningStep::kTracked, source == "foveal" || source == "peripheral")
+        EXPECT_EQ(s->step == LearningStep::kTracked,
+                  source == MotionSource::kFoveal || source == MotionSource::kPeripheral)
             << "scene " << seed << ": " << s->message;
         continue;
       }
       ++moves;
       if (s->step != LearningStep::kTracked) continue;
       source = s->motion_source;
-      found_peripheral += source == "peripheral";
-      found_foveal += source == "foveal";
-      by_change += source == "change";
+      found_peripheral += source == MotionSource::kPeripheral;
+      found_foveal += source == MotionSource::kFoveal;
+      by_change += source == MotionSource::kChange;
       // Where the session thinks the object went, against where the teacher put it.
       const TeacherMove& move = teacher.Moves().back();
       const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
       s = session.Step();  // the saccade to it, and the foveal validation
       const double error = ((s->target - *target).head<2>() - truth).norm();
-      double& worst = source == "change" ? worst_change_error : worst_error;
+      double& worst = source == MotionSource::kChange ? worst_change_error : worst_error;
       worst = std::max(worst, error);
       const cv::Mat& ids = sim.cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
       const bool centred = test::IdAt(ids, ids.cols / 2.0, ids.rows / 2.0) == object;
-      refound += centred && source != "change";
-      refound_by_change += centred && source == "change";
-      validated_by_change += source == "change" && s->validated_moves == 1;
+      refound += centred && source != MotionSource::kChange;
+      refound_by_change += centred && source == MotionSource::kChange;
+      validated_by_change += source == MotionSource::kChange && s->validated_moves == 1;
       std::printf("[ far move ] scene %d: moved %.0f cm, found in the %s view, target off by %.1f cm; %s\n",
-                  static_cast<int>(seed), 100 * move.Shift(), source.c_str(), 100 * error, s->message.c_str());
+                  static_cast<int>(seed), 100 * move.Shift(), MotionSourceName(source), 100 * error,
+                  s->message.c_str());
     }
   }
   std::printf(

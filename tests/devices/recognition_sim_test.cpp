@@ -32,7 +32,7 @@ struct FovealAnswers {
       const auto& a = s.recognition[static_cast<size_t>(r)];
       answered += a.has_value();
       right += a && recogniser.Name(a->object) == truth;
-      unconfirmed += s.recognition_unconfirmed[static_cast<size_t>(r)];
+      unconfirmed += s.Unconfirmed(r);
     }
   }
 };
@@ -101,7 +101,7 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   int stored = 0;
   for (const Taught& t : TeachAll(setup, first, 610, 3, nullptr, [](const std::string&, const LearningSnapshot&) {})) {
     if (t.last->validated_moves == 0) continue;
-    const int64_t session = store.AddSession({-1, "simulated", "random scene 610", "{}", ""});
+    const int64_t session = store.AddSession({-1, SessionKind::kSimulated, "random scene 610", "{}", ""});
     const auto views = SessionViewRecords(*t.last->object, session);
     // Per representation: one view per validated move, and the accumulation.
     for (int r = 0; r < kNumRepresentations; ++r) {
@@ -159,7 +159,7 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
       if (!moved) break;
       const int confirmed = static_cast<int>(s.object->Get(r).Tracked().size());
       if (confirmed < min_confirmed) ++few_confirmed;
-      EXPECT_EQ(s.recognition_unconfirmed[static_cast<size_t>(r)], confirmed < min_confirmed)
+      EXPECT_EQ(s.Unconfirmed(r), confirmed < min_confirmed)
           << truth << ", " << RepresentationName(r) << ": " << confirmed << " confirmed features in view";
     }
   });

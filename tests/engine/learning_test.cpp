@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <thread>
+#include <typeinfo>
 
 #include "engine/session/learning.h"
 #include "tests/engine/stand_in_devices.h"
@@ -127,6 +128,128 @@ TEST(PointsAtFixation, AreThoseOfWhatStandsOnTheTableAtTheFixationPoint) {
   // middle, 10 cm up, is outside it).
   const std::vector<int> ball = PointsAtFixation(cloud, foot, std::nullopt, 0.01, 0.08, 0.35);
   EXPECT_EQ(ball, (std::vector<int>{1, 3, 4}));
+}
+
+// ---- Options declared once --------------------------------------------------------------------
+
+template <class... T>
+std::vector<std::string> LeftOut() {
+  std::vector<std::string> out;
+  (
+      [&] {
+        for (const std::string& g : FieldsLeftOut<T>()) out.push_back(std::string(typeid(T).name()) + ": " + g);
+      }(),
+      ...);
+  return out;
+}
+
+TEST(OptionsFields, ListEveryMemberOfEveryOptionsStructOfTheSession) {
+  const std::vector<std::string> left_out =
+      LeftOut<LearningOptions, PerceptionOptions, InterestPointOptions, StereoMatchOptions, HypothesisOptions,
+              XMeansOptions, ValidationOptions, DescriptorMatchOptions, GuidedMatchOptions, RigidMotionOptions,
+              RansacOptions, AccumulationOptions, LookOptions, GazeOptions, ChangeOptions, HueOptions,
+              ParallaxOptions>();
+  EXPECT_EQ(left_out, std::vector<std::string>{});
+}
+
+struct TwoFieldsListedOne {
+  int listed = 1;
+  double forgotten = 2;
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("listed", o.listed, "the one listed");
+  }
+};
+
+TEST(OptionsFields, TellAMemberLeftOutOfTheList) {
+  const std::vector<std::string> gaps = FieldsLeftOut<TwoFieldsListedOne>();
+  ASSERT_EQ(gaps.size(), 1u);
+  EXPECT_NE(gaps[0].find("after listed"), std::string::npos) << gaps[0];
+}
+
+/// Counts the fields and groups of a list (not its inputs).
+struct FieldCounter {
+  size_t* n;
+  template <class T>
+  void Field(const char*, const T&, const char*) {
+    ++*n;
+  }
+  template <class T>
+  void Field(const char*, const T&, Range, const char*) {
+    ++*n;
+  }
+  template <class T>
+  void Group(const char*, const T&) {
+    ++*n;
+  }
+  template <class T>
+  void Input(const char*, const T&) {}
+};
+
+TEST(OptionsFields, GiveTheJsonFormOfEveryFieldAndGroup) {
+  LearningOptions o;
+  o.pushes = 4;
+  o.motion_strategies = {MotionSource::kFoveal, MotionSource::kChange};
+  const nlohmann::json j = OptionsJson(o);
+  EXPECT_EQ(j.at("pushes"), 4);
+  EXPECT_EQ(j.at("motion_strategies"), (nlohmann::json{"foveal", "change"}));
+  EXPECT_EQ(j.at("validation").at("rigid").at("ransac").at("max_trials"), o.validation.rigid.ransac.max_trials);
+  EXPECT_EQ(j.at("perception").at("matching").at("ratio"), o.perception.matching.ratio);
+  EXPECT_EQ(j.at("hue").at("chroma_bins"), 3);
+  EXPECT_FALSE(j.contains("recogniser"));  // an input, not a parameter
+  // Every listed field of the session is in the form (the inputs aside).
+  size_t fields = 0;
+  FieldCounter count{&fields};
+  LearningOptions::Fields(o, count);
+  EXPECT_EQ(j.size(), fields);
+}
+
+TEST(OptionsFields, CheckTheRangesTheyDeclare) {
+  LearningOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.pushes = 0;
+  try {
+    o.Check();
+    ADD_FAILURE() << "pushes = 0 was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("learning: pushes must be in [1, 1000]"), std::string::npos) << e.what();
+  }
+  o = LearningOptions{};
+  o.peripheral_candidates = 0;  // a field no check looked at before the list
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+  o = LearningOptions{};
+  o.segment_max_hue_distance = 1.5;
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+  o = LearningOptions{};
+  o.motion_strategies = {MotionSource::kNone};
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+}
+
+TEST(OptionsFields, EveryStageChecksTheRangesItsListDeclares) {
+  auto message = [](const auto& options) -> std::string {
+    try {
+      options.Check();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  StereoMatchOptions matching;
+  matching.ratio = 0;
+  EXPECT_EQ(message(matching), "stereo matching: ratio must be in (0, 1] (it is 0)");
+  GazeOptions gaze;
+  gaze.posture_weight[3] = 0;
+  EXPECT_EQ(message(gaze), "gaze: posture_weight must be > 0 (it is 0)");
+  RansacOptions ransac;
+  ransac.min_trials = ransac.max_trials + 1;  // each in range, not together
+  EXPECT_EQ(message(ransac), "ransac: need min_trials <= max_trials");
+  HueOptions hue;
+  hue.min_saturation = 1;
+  EXPECT_EQ(message(hue), "hue: min_saturation must be in [0, 1) (it is 1)");
+  ParallaxOptions parallax;
+  parallax.max_fraction = 0;
+  EXPECT_EQ(message(parallax), "parallax: max_fraction must be in (0, 1] (it is 0)");
+  EXPECT_EQ(message(LearningOptions{}), "accepted");
 }
 
 }  // namespace

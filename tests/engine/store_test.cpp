@@ -75,7 +75,7 @@ TEST(ObjectStore, KeepsObjectsViewsFeaturesAndSessionsAcrossReopening) {
   int64_t id, session;
   {
     ObjectStore store(path, ObjectStore::Mode::kCreate);
-    session = store.AddSession({-1, "simulated", "scene.json", R"({"pushes":3})", ""});
+    session = store.AddSession({-1, SessionKind::kSimulated, "scene.json", R"({"pushes":3})", ""});
     ViewRecord a2 = a;
     a2.session = session;
     id = store.AddObject("mug", {a2, b});
@@ -105,6 +105,18 @@ TEST(ObjectStore, KeepsObjectsViewsFeaturesAndSessionsAcrossReopening) {
   EXPECT_EQ(v.thumbnail.at<cv::Vec3b>(5, 5), cv::Vec3b(10, 200, 30));
   EXPECT_EQ(store.Session(session)->source, "scene.json");
   EXPECT_THROW(store.AddObject("cup", {}), StoreError);  // read-only
+}
+
+TEST(SessionKind, EachHasOneNameThatReadsBackAndTheStoreKeepsIt) {
+  const std::string path = Scratch("kinds.db");
+  ObjectStore store(path, ObjectStore::Mode::kCreate);
+  for (SessionKind k : {SessionKind::kImages, SessionKind::kSimulated, SessionKind::kReplay, SessionKind::kDevices}) {
+    EXPECT_EQ(SessionKindFromName(SessionKindName(k)), k);
+    const int64_t id = store.AddSession({-1, k, "source", "{}", ""});
+    EXPECT_EQ(store.Session(id)->kind, k);
+  }
+  EXPECT_EQ(SessionKindFromName("real"), SessionKind::kDevices);  // as 0.1's CLI wrote a real head's
+  EXPECT_FALSE(SessionKindFromName("robot"));
 }
 
 TEST(ObjectStore, ComputesBagsOfFeaturesUnderItsVocabularyAndRecomputesThemWhenItChanges) {
@@ -236,7 +248,7 @@ TEST(ObjectStore, ExportsAndImportsObjectsAsAPortableFile) {
   const std::string src_path = Scratch("export_src.db"), dst_path = Scratch("export_dst.db");
   const std::string file = Scratch("objects.json");
   ObjectStore src(src_path, ObjectStore::Mode::kCreate);
-  const int64_t s = src.AddSession({-1, "images", "/photos", "{}", ""});
+  const int64_t s = src.AddSession({-1, SessionKind::kImages, "/photos", "{}", ""});
   ViewRecord v1 = RandomView(rng, 12);
   v1.session = s;
   ViewRecord v2 = RandomView(rng, 3, "image");
@@ -359,7 +371,7 @@ TEST(RecheckRecognition, LeavesEachSessionOutAndCountsTheAnswers) {
   for (int o = 0; o < 3; ++o) {
     int64_t id = -1;
     for (int session = 0; session < 2; ++session) {
-      const int64_t sid = store.AddSession({-1, "simulated", names[o], "{}", ""});
+      const int64_t sid = store.AddSession({-1, SessionKind::kSimulated, names[o], "{}", ""});
       std::vector<ViewRecord> views;
       for (int move = 0; move < 3; ++move) {
         views.push_back(HueView(rng, 8 * o, move == 2));
@@ -373,7 +385,7 @@ TEST(RecheckRecognition, LeavesEachSessionOutAndCountsTheAnswers) {
   }
   // One more of the red's colour from one session only: it cannot be checked, and it is what the
   // red's views may be taken for.
-  const int64_t sid = store.AddSession({-1, "simulated", "lookalike", "{}", ""});
+  const int64_t sid = store.AddSession({-1, SessionKind::kSimulated, "lookalike", "{}", ""});
   std::vector<ViewRecord> views{HueView(rng, 0, false), HueView(rng, 0, false)};
   for (auto& v : views) v.session = sid;
   store.AddObject("lookalike", std::move(views));

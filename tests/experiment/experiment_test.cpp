@@ -184,8 +184,7 @@ TEST(Method, ThePaperTurnsEveryAdditionOffAndEachSwitchOne) {
   EXPECT_EQ(lo.recognition_min_confirmed, 0);
   EXPECT_FALSE(lo.segment_plain);
   EXPECT_EQ(lo.corrective_search_radius, 0);
-  EXPECT_FALSE(lo.guess_from_weak_tracking);
-  EXPECT_FALSE(lo.find_lost_by_change);
+  EXPECT_EQ(lo.motion_strategies, (std::vector<MotionSource>{MotionSource::kFoveal, MotionSource::kPeripheral}));
   EXPECT_FALSE(lo.peripheral_under_foveal_motion);
   EXPECT_EQ(lo.hue.chroma_bins, 1);
   EXPECT_EQ(to.min_visible_shown, 0);

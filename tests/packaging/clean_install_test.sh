@@ -5,7 +5,8 @@
 # /usr/share/saccade/assets and ~/.local/share/saccade/data, `saccade move` reads the installed head and scene, `saccade render`
 # without a display says so with status 1, and dpkg lists the desktop entry, icon, udev rule and
 # manual. Then apt removes it and nothing of it is left. Needs root and the Debian archive;
-# without root it is skipped (status 77).
+# without root, or with an archive too slow to fetch what the machine's cache lacks, it is
+# skipped (status 77).
 #   tests/packaging/clean_install_test.sh DEB SCRATCH
 # SACCADE_DEBIAN_MIRROR overrides the archive (default: the first URI of the machine's sources).
 set -euo pipefail
@@ -29,9 +30,29 @@ trap cleanup EXIT
 cleanup
 rm -rf "$scratch"
 mkdir -p "$scratch"
+# The build machine's package cache (packaging/install-deps.sh filled it with much of what the
+# package depends on) seeds the clean system's: debootstrap and apt check every cached .deb
+# against the archive's index and download only the rest. A download slower than its deadline is
+# the archive's, not the package's: the test is skipped (77) and says so.
+seed_cache() {
+  mkdir -p "$1"
+  find /var/cache/apt/archives -maxdepth 1 -name '*.deb' -exec cp -l -t "$1" {} + 2>/dev/null ||
+    find /var/cache/apt/archives -maxdepth 1 -name '*.deb' -exec cp -t "$1" {} + 2>/dev/null || true
+}
+skip_slow() {  # STATUS WHAT SECONDS
+  [[ $1 -eq 124 ]] || return 0
+  echo "SKIP: $2 did not finish in $3 s: the Debian archive at $mirror is too slow here"
+  exit 77
+}
+seed_cache "$scratch/debs"
 start=$SECONDS
-debootstrap --variant=minbase bookworm "$root" "$mirror" >"$scratch/debootstrap.log" 2>&1 \
-  || { tail -20 "$scratch/debootstrap.log"; fail "debootstrap from $mirror"; }
+set +e
+timeout 300 debootstrap --variant=minbase --cache-dir="$scratch/debs" bookworm "$root" "$mirror" \
+  >"$scratch/debootstrap.log" 2>&1
+rc=$?
+set -e
+skip_slow $rc debootstrap 300
+[[ $rc -eq 0 ]] || { tail -20 "$scratch/debootstrap.log"; fail "debootstrap from $mirror"; }
 echo "debootstrap: $((SECONDS - start)) s"
 mount -t proc proc "$root/proc"
 in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root DEBIAN_FRONTEND=noninteractive "$@"; }
@@ -40,6 +61,14 @@ in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HO
 cp "$deb" "$root/tmp/saccade.deb"
 start=$SECONDS
 in_root apt-get update -qq >"$scratch/apt.log" 2>&1 || { cat "$scratch/apt.log"; fail "apt-get update"; }
+seed_cache "$root/var/cache/apt/archives"
+set +e
+timeout 300 chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root DEBIAN_FRONTEND=noninteractive \
+  apt-get install -y -q --no-install-recommends --download-only /tmp/saccade.deb >>"$scratch/apt.log" 2>&1
+rc=$?
+set -e
+skip_slow $rc "downloading the package's dependencies" 300
+[[ $rc -eq 0 ]] || { tail -30 "$scratch/apt.log"; fail "apt-get could not fetch the dependencies of ./saccade.deb"; }
 in_root apt-get install -y -q --no-install-recommends /tmp/saccade.deb >>"$scratch/apt.log" 2>&1 \
   || { tail -30 "$scratch/apt.log"; fail "apt-get install ./saccade.deb on a clean bookworm"; }
 echo "apt-get install: $((SECONDS - start)) s, $(grep -c '^Setting up' "$scratch/apt.log") packages set up"

@@ -1,0 +1,132 @@
+#include "engine/session/object_views.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/features/features.h"
+#include "engine/hypotheses/parallax.h"
+#include "engine/recognition/image_views.h"
+
+namespace saccade {
+namespace {
+
+cv::Vec3b ColourAt(const cv::Mat& bgr, const cv::Point2f& p) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) return {};
+  const int x = std::clamp(static_cast<int>(p.x + 0.5f), 0, bgr.cols - 1);
+  const int y = std::clamp(static_cast<int>(p.y + 0.5f), 0, bgr.rows - 1);
+  return bgr.at<cv::Vec3b>(y, x);
+}
+
+/// The largest outer contour of `mask`, simplified to within 1.5 pixels.
+std::vector<cv::Point2f> Outline(const cv::Mat& mask) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+    return cv::contourArea(a) < cv::contourArea(b);
+  });
+  std::vector<cv::Point2f> out;
+  if (largest == contours.end()) return out;
+  std::vector<cv::Point> simple;
+  cv::approxPolyDP(*largest, simple, 1.5, true);
+  for (const cv::Point& p : simple) out.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+  return out;
+}
+
+/// The segment's view: SIFT on a grid inside it (a large segment's grid is sparser: at most about
+/// `segment_max_points` points), each placed on the upright plane through the fixation that faces
+/// the camera (the segment has no depth of its own).
+LearnedView GridView(const cv::Mat& left, const ParallaxSegment& segment, const StereoGeometry& g,
+                     const PlaneModel& table, const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
+                     const LearningOptions& options) {
+  const int grid_step =
+      std::max(options.segment_grid,
+               static_cast<int>(std::ceil(std::sqrt(static_cast<double>(segment.area) / options.segment_max_points))));
+  const FeatureSet grid = DescribeGrid(left, segment.mask, grid_step, options.segment_patch);
+  LearnedView v;
+  v.step = step;
+  v.segment = true;
+  v.descriptors = grid.descriptors;
+  for (const cv::KeyPoint& k : grid.keypoints) {
+    const Eigen::Vector3d x = OnUprightPlane(g, table.normal, at, k.pt).value_or(at);
+    v.feature_ids.push_back(-1);
+    v.image.push_back(k.pt);
+    v.in_object.push_back((object_from_world * x).cast<float>());
+    v.colour.push_back(ColourAt(left, k.pt));
+  }
+  v.hue = HueHistogram(left, segment.mask, options.hue);
+  if (v.image.size() >= 3) v.thumbnail = Thumbnail(left, v.image, options.hue.ellipse_sigmas);
+  return v;
+}
+
+}  // namespace
+
+LearnedView MakeLearnedView(const AccumulatedObject& rep, const FeatureCloud& cloud, const cv::Mat& bgr,
+                            const Isometry3d& object_from_world, int step, const HueOptions& hue) {
+  LearnedView v;
+  v.step = step;
+  v.descriptors.create(0, cloud.descriptors.cols > 0 ? cloud.descriptors.cols : 128, CV_32F);
+  for (const auto& [point, id] : rep.Tracked()) {
+    const auto p = static_cast<size_t>(point);
+    v.feature_ids.push_back(id);
+    v.descriptors.push_back(cloud.descriptors.row(point));
+    v.image.push_back(cloud.image[p]);
+    v.in_object.push_back((object_from_world * cloud.world[p]).cast<float>());
+    v.colour.push_back(ColourAt(bgr, cloud.image[p]));
+  }
+  if (!bgr.empty() && bgr.type() == CV_8UC3) {
+    v.hue = HueHistogram(bgr, v.image, hue);
+    v.thumbnail = Thumbnail(bgr, v.image, hue.ellipse_sigmas);
+  }
+  return v;
+}
+
+Appearance DescribePoints(const Recogniser& recogniser, const FeatureCloud& cloud, const std::vector<int>& points,
+                          const cv::Mat& bgr, const HueOptions& hue) {
+  cv::Mat descriptors(0, cloud.descriptors.cols > 0 ? cloud.descriptors.cols : 128, CV_32F);
+  std::vector<cv::Point2f> image;
+  for (int p : points) {
+    descriptors.push_back(cloud.descriptors.row(p));
+    image.push_back(cloud.image[static_cast<size_t>(p)]);
+  }
+  std::vector<float> h;
+  if (!bgr.empty() && bgr.type() == CV_8UC3) h = HueHistogram(bgr, image, hue);
+  return Describe(recogniser.vocabulary, descriptors, std::move(h));
+}
+
+ViewState MakeView(const FeatureCloud& cloud, const std::vector<int>& hypothesis, const ValidationReport* report) {
+  ViewState v;
+  v.left_px = cloud.image;
+  v.world = cloud.world;
+  v.state.assign(cloud.size(), FeatureState::kOther);
+  for (int i : hypothesis) v.state[static_cast<size_t>(i)] = FeatureState::kHypothesis;
+  if (report) {
+    for (const auto& m : report->candidates) v.state[static_cast<size_t>(m.after)] = FeatureState::kCandidate;
+    for (const auto& m : report->confirmed) v.state[static_cast<size_t>(m.after)] = FeatureState::kConfirmed;
+  }
+  return v;
+}
+
+bool HasColourFovealPair(const CameraFrames& frames) {
+  const cv::Mat& left = frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
+  const cv::Mat& right = frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  return !left.empty() && !right.empty() && left.type() == CV_8UC3 && right.type() == CV_8UC3;
+}
+
+PlainSegment SegmentPlainObject(const CameraFrames& frames, const StereoGeometry& foveal, const PlaneModel& table,
+                                const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
+                                const LearningOptions& options) {
+  const cv::Mat& left = frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
+  const cv::Mat& right = frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  const ParallaxSegment segment = SegmentAbovePlane(left, right, foveal, table, at, options.segment);
+  PlainSegment out;
+  if (!segment.found) {
+    out.reason = segment.reason;
+    return out;
+  }
+  out.outline = Outline(segment.mask);
+  out.view = GridView(left, segment, foveal, table, at, object_from_world, step, options);
+  return out;
+}
+
+}  // namespace saccade

@@ -1,0 +1,44 @@
+#pragma once
+// The views a session makes of the object: what it learns after a move (the features it tracks
+// there, or a plain object's segment), what it recognises, and what the snapshot shows.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/stereo.h"
+#include "engine/recognition/recognition.h"
+#include "engine/session/learning.h"
+
+namespace saccade {
+
+/// The object's features tracked in `cloud` (`bgr` is the cloud's left image).
+LearnedView MakeLearnedView(const AccumulatedObject& rep, const FeatureCloud& cloud, const cv::Mat& bgr,
+                            const Isometry3d& object_from_world, int step, const HueOptions& hue);
+
+/// The appearance of `points` of `cloud` (`bgr` its left image).
+Appearance DescribePoints(const Recogniser& recogniser, const FeatureCloud& cloud, const std::vector<int>& points,
+                          const cv::Mat& bgr, const HueOptions& hue);
+
+/// The view of a cloud with the hypothesis marked, and (when given) the confirmed and candidate
+/// features of a validation whose "after" side is this cloud.
+ViewState MakeView(const FeatureCloud& cloud, const std::vector<int>& hypothesis,
+                   const ValidationReport* report = nullptr);
+
+/// A plain object segmented where the head looks (LearningOptions::segment_plain).
+struct PlainSegment {
+  std::optional<LearnedView> view;   ///< the segment's grid of SIFT features and its hue
+  std::vector<cv::Point2f> outline;  ///< the segment's outer contour (left foveal pixels)
+  std::string reason;                ///< why there is none
+};
+
+/// The plain object where the head looks at `at` in the foveal pair of `frames` (colour images),
+/// against `table`, as the view of move `step`.
+PlainSegment SegmentPlainObject(const CameraFrames& frames, const StereoGeometry& foveal, const PlaneModel& table,
+                                const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
+                                const LearningOptions& options);
+
+/// Whether both foveal images of `frames` are colour images (what segmenting needs).
+bool HasColourFovealPair(const CameraFrames& frames);
+
+}  // namespace saccade

@@ -1,0 +1,90 @@
+#include "engine/session/point_sets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+namespace saccade {
+
+std::vector<int> AllPoints(const FeatureCloud& cloud) {
+  std::vector<int> out(cloud.size());
+  std::iota(out.begin(), out.end(), 0);
+  return out;
+}
+
+std::vector<int> Carry(const std::vector<int>& points, const std::vector<FeatureMatch>& matches) {
+  std::unordered_map<int, int> to;
+  for (const auto& m : matches) to.emplace(m.before, m.after);
+  std::vector<int> out;
+  for (int p : points) {
+    if (const auto it = to.find(p); it != to.end()) out.push_back(it->second);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<int> NearPoints(const FeatureCloud& cloud, const FeatureCloud& from, const std::vector<int>& points,
+                            const Isometry3d& motion, double radius) {
+  std::vector<Eigen::Vector3d> moved;
+  moved.reserve(points.size());
+  for (int p : points) moved.push_back(motion * from.world[static_cast<size_t>(p)]);
+  std::vector<int> out;
+  const double r2 = radius * radius;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    for (const auto& m : moved) {
+      if ((cloud.world[i] - m).squaredNorm() <= r2) {
+        out.push_back(static_cast<int>(i));
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches) {
+  std::vector<int> out;
+  for (const auto& m : matches) out.push_back(m.after);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<int> Union(std::vector<int> a, const std::vector<int>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  return a;
+}
+
+std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask) {
+  std::vector<int> out;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const int u = static_cast<int>(std::lround(cloud.image[i].x)), v = static_cast<int>(std::lround(cloud.image[i].y));
+    if (u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<uchar>(v, u)) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+std::vector<int> PointsAtFixation(const FeatureCloud& cloud, const Eigen::Vector3d& at,
+                                  const std::optional<PlaneModel>& table, double table_threshold, double radius,
+                                  double height) {
+  std::vector<int> near;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d& x = cloud.world[i];
+    if (table) {
+      const Eigen::Vector3d& up = table->normal;
+      const double above = up.dot(x) - table->offset;
+      if (above < table_threshold || above > height) continue;
+      const Eigen::Vector3d d = x - at;
+      if ((d - up.dot(d) * up).norm() > radius) continue;
+    } else if ((x - at).norm() > radius) {
+      continue;
+    }
+    near.push_back(static_cast<int>(i));
+  }
+  return near;
+}
+
+}  // namespace saccade
