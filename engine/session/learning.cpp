@@ -28,8 +28,6 @@ constexpr NamedValue<Representation> kRepresentations[] = {{Representation::kPer
                                                            {Representation::kFovealRbmf, "foveal_rbmf"},
                                                            {Representation::kFovealSff, "foveal_sff"}};
 
-const cv::Mat& Image(const CameraFrames& frames, CameraId id) { return frames.images[static_cast<size_t>(Index(id))]; }
-
 }  // namespace
 
 const char* StepName(LearningStep step) { return NameIn(kSteps, step); }
@@ -189,14 +187,14 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
     Fail(s, "the teacher could not move the object: " + reply.error);
     return false;
   }
-  const cv::Mat before_left = Image(frames_, CameraId::kPeripheralLeft).clone();
+  const cv::Mat before_left = frames_.Image(CameraId::kPeripheralLeft).clone();
   const JointState before_joints = frames_.joints;
   resume_ = Resume::kGrabAfterShow;
   if (!GrabInto(&frames_, "grab", s)) return false;
   resume_ = Resume::kStep;
   s.frames = frames_;
   const double posture_change = PostureChange(before_joints, frames_.joints);
-  if (!SameShape(before_left, Image(frames_, CameraId::kPeripheralLeft)) ||
+  if (!SameShape(before_left, frames_.Image(CameraId::kPeripheralLeft)) ||
       posture_change > options_.max_posture_change) {
     Fail(s, "the view before the teacher's move cannot be compared with the view after it (the head moved by up to " +
                 std::to_string(posture_change) + " rad, or the images differ in size)");
@@ -205,13 +203,13 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   t0 = SteadyClock::now();
   const StereoGeometry peripheral = HeadStereo(head_, frames_.joints, false);
   PeripheralPerception p =
-      PerceivePeripheral(Image(frames_, CameraId::kPeripheralLeft), Image(frames_, CameraId::kPeripheralRight),
+      PerceivePeripheral(frames_.Image(CameraId::kPeripheralLeft), frames_.Image(CameraId::kPeripheralRight),
                          peripheral, options_.perception);
   FeatureCloud after = FeatureCloud::FromStereo(p.cloud);
   // What changed in the left image (the head has not moved): the region the object left and
   // the one it went to. The hypothesis: the points there above the table; it stands where the
   // region meets the table.
-  const ChangedRegion region = LargestChange(before_left, Image(frames_, CameraId::kPeripheralLeft), options_.change);
+  const ChangedRegion region = LargestChange(before_left, frames_.Image(CameraId::kPeripheralLeft), options_.change);
   const std::vector<int> moved_points = PointsAboveTable(after, region.mask, p.hypotheses.table);
   table_.reset();
   if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
@@ -277,7 +275,7 @@ void LearningSession::StepStart(LearningSnapshot& s) {
   if (!GrabInto(&frames_, "grab", s)) return;
   const auto t0 = SteadyClock::now();
   const PeripheralPerception p =
-      PerceivePeripheral(Image(frames_, CameraId::kPeripheralLeft), Image(frames_, CameraId::kPeripheralRight),
+      PerceivePeripheral(frames_.Image(CameraId::kPeripheralLeft), frames_.Image(CameraId::kPeripheralRight),
                          HeadStereo(head_, frames_.joints, false), options_.perception);
   start_peripheral_ = FeatureCloud::FromStereo(p.cloud);
   hypotheses_ = p.hypotheses.hypotheses;
@@ -415,9 +413,9 @@ RecognitionSubject LearningSession::ChooseInitialSubject(const Hypothesis& chose
 void LearningSession::RecogniseInitial(const RecognitionSubject& foveal, LearningSnapshot& s) const {
   const auto t0 = SteadyClock::now();
   for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff})
-    Recognise(r, foveal, before_.foveal, Image(frames_, CameraId::kFovealLeft), s);
+    Recognise(r, foveal, before_.foveal, frames_.Image(CameraId::kFovealLeft), s);
   Recognise(Representation::kPeripheral, {RecognisedFrom::kHypothesis, before_.peripheral_hypothesis, nullptr},
-            before_.peripheral, Image(frames_, CameraId::kPeripheralLeft), s);
+            before_.peripheral, frames_.Image(CameraId::kPeripheralLeft), s);
   s.timings.push_back({"recognition", MsSince(t0), false});
 }
 
@@ -524,7 +522,7 @@ void LearningSession::MoveNotFollowed(MoveEvidence& evidence, const std::string&
   const RecognitionSubject subject = ChooseSubjectAfterMove(
       false, nullptr, [&] { return FixationPoints(cloud, target_); }, segment, Subject());
   for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff})
-    Recognise(r, subject, cloud, Image(frames_, CameraId::kFovealLeft), s);
+    Recognise(r, subject, cloud, frames_.Image(CameraId::kFovealLeft), s);
 }
 
 // ---- Validate and accumulate (after the saccade to where the object went) ------------------------
@@ -615,7 +613,7 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
                              : MatchGuided(before_.foveal, {}, after, v.motion, options_.validation.guided);
     return *carried;
   };
-  const cv::Mat& image = Image(frames_, CameraId::kFovealLeft);
+  const cv::Mat& image = frames_.Image(CameraId::kFovealLeft);
   // A plain object (few features in the view): its segment where the head looks, made once.
   SegmentOutcome segment;
   const SegmentSource plain = [&]() -> const std::optional<LearnedView>& {
@@ -711,8 +709,8 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
                     : MatchGuided(before_.peripheral, rep.TrackedPoints(), after, v.motion, options_.transfer));
   }
   before_.peripheral_hypothesis = hypothesis;
-  LearnedView view = MakeLearnedView(rep, after, Image(moved.frames, CameraId::kPeripheralLeft),
-                                     object_from_world_after, moves_, options_.hue);
+  LearnedView view = MakeLearnedView(rep, after, moved.frames.Image(CameraId::kPeripheralLeft), object_from_world_after,
+                                     moves_, options_.hue);
   // The peripheral answer is of the tracked features, however few.
   if (options_.recogniser)
     Recognise(Representation::kPeripheral, {RecognisedFrom::kConfirmed, {}, &view}, after, {}, s);
@@ -822,9 +820,8 @@ FeatureCloud LearningSession::Cloud(const CameraFrames& frames, bool foveal, con
   const auto t0 = SteadyClock::now();
   const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
   const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
-  const StereoCloud cloud =
-      ComputeStereoCloud(frames.images[static_cast<size_t>(Index(l))], frames.images[static_cast<size_t>(Index(r))],
-                         HeadStereo(head_, frames.joints, foveal), options_.perception);
+  const StereoCloud cloud = ComputeStereoCloud(frames.Image(l), frames.Image(r),
+                                               HeadStereo(head_, frames.joints, foveal), options_.perception);
   FeatureCloud out = FeatureCloud::FromStereo(cloud);
   s.timings.push_back({stage, MsSince(t0), false});
   return out;
@@ -840,8 +837,8 @@ std::optional<Eigen::Vector3d> LearningSession::CorrectiveTarget(const CameraFra
   if (!options_.segment_plain || !table_ || options_.corrective_search_radius <= options_.segment.search_radius)
     return std::nullopt;
   if (!HasColourFovealPair(frames)) return std::nullopt;
-  const cv::Mat& left = Image(frames, CameraId::kFovealLeft);
-  const cv::Mat& right = Image(frames, CameraId::kFovealRight);
+  const cv::Mat& left = frames.Image(CameraId::kFovealLeft);
+  const cv::Mat& right = frames.Image(CameraId::kFovealRight);
   const auto t0 = SteadyClock::now();
   ParallaxOptions wide = options_.segment;
   wide.search_radius = options_.corrective_search_radius;

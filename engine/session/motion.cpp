@@ -81,8 +81,8 @@ class ImageChange final : public MotionStrategy {
  private:
   static std::optional<Eigen::Vector3d> WhereItWent(MoveEvidence& e, const MotionFindingOptions& options,
                                                     std::string* why) {
-    const cv::Mat& before_left = e.before.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))];
-    const cv::Mat& after_left = e.after.images[static_cast<size_t>(Index(CameraId::kPeripheralLeft))];
+    const cv::Mat& before_left = e.before.Image(CameraId::kPeripheralLeft);
+    const cv::Mat& after_left = e.after.Image(CameraId::kPeripheralLeft);
     if (!SameShape(before_left, after_left) ||
         PostureChange(e.before.joints, e.after.joints) > options.max_posture_change) {
       *why = "the views before and after the move cannot be compared";

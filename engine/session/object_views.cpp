@@ -108,16 +108,16 @@ ViewState MakeView(const FeatureCloud& cloud, const std::vector<int>& hypothesis
 }
 
 bool HasColourFovealPair(const CameraFrames& frames) {
-  const cv::Mat& left = frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
-  const cv::Mat& right = frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  const cv::Mat& left = frames.Image(CameraId::kFovealLeft);
+  const cv::Mat& right = frames.Image(CameraId::kFovealRight);
   return !left.empty() && !right.empty() && left.type() == CV_8UC3 && right.type() == CV_8UC3;
 }
 
 PlainSegment SegmentPlainObject(const CameraFrames& frames, const StereoGeometry& foveal, const PlaneModel& table,
                                 const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
                                 const LearningOptions& options) {
-  const cv::Mat& left = frames.images[static_cast<size_t>(Index(CameraId::kFovealLeft))];
-  const cv::Mat& right = frames.images[static_cast<size_t>(Index(CameraId::kFovealRight))];
+  const cv::Mat& left = frames.Image(CameraId::kFovealLeft);
+  const cv::Mat& right = frames.Image(CameraId::kFovealRight);
   const ParallaxSegment segment = SegmentAbovePlane(left, right, foveal, table, at, options.segment);
   PlainSegment out;
   if (!segment.found) {

@@ -6,6 +6,16 @@
 #include <unordered_map>
 
 namespace saccade {
+namespace {
+
+/// Point sets are sorted and hold each point once.
+std::vector<int> SortedUnique(std::vector<int> points) {
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  return points;
+}
+
+}  // namespace
 
 std::vector<int> AllPoints(const FeatureCloud& cloud) {
   std::vector<int> out(cloud.size());
@@ -20,9 +30,7 @@ std::vector<int> Carry(const std::vector<int>& points, const std::vector<Feature
   for (int p : points) {
     if (const auto it = to.find(p); it != to.end()) out.push_back(it->second);
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+  return SortedUnique(std::move(out));
 }
 
 std::vector<int> NearPoints(const FeatureCloud& cloud, const FeatureCloud& from, const std::vector<int>& points,
@@ -46,16 +54,12 @@ std::vector<int> NearPoints(const FeatureCloud& cloud, const FeatureCloud& from,
 std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches) {
   std::vector<int> out;
   for (const auto& m : matches) out.push_back(m.after);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+  return SortedUnique(std::move(out));
 }
 
 std::vector<int> Union(std::vector<int> a, const std::vector<int>& b) {
   a.insert(a.end(), b.begin(), b.end());
-  std::sort(a.begin(), a.end());
-  a.erase(std::unique(a.begin(), a.end()), a.end());
-  return a;
+  return SortedUnique(std::move(a));
 }
 
 std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask) {

@@ -38,6 +38,7 @@ struct CameraFrames {
   std::array<cv::Mat, kNumCameras> images;  ///< BGR, indexed by CameraId
   JointState joints{};                      ///< joint state when the images were taken
   double timestamp_s = 0.0;                 ///< capture time (device clock)
+  const cv::Mat& Image(CameraId id) const { return images[static_cast<size_t>(Index(id))]; }
 };
 
 /// Outcome of a frame request.

@@ -42,21 +42,14 @@ Isometry3d ReadMatrix(const json& j, const std::string& where) {
   return t;
 }
 
+constexpr NamedValue<RecordedEvent::Kind> kEventKinds[] = {{RecordedEvent::Kind::kGrab, "grab"},
+                                                           {RecordedEvent::Kind::kMove, "move"},
+                                                           {RecordedEvent::Kind::kTeacher, "teacher"},
+                                                           {RecordedEvent::Kind::kInputs, "inputs"}};
+
 }  // namespace
 
-const char* EventName(RecordedEvent::Kind kind) {
-  switch (kind) {
-    case RecordedEvent::Kind::kGrab:
-      return "grab";
-    case RecordedEvent::Kind::kMove:
-      return "move";
-    case RecordedEvent::Kind::kTeacher:
-      return "teacher";
-    case RecordedEvent::Kind::kInputs:
-      return "inputs";
-  }
-  return "?";
-}
+const char* EventName(RecordedEvent::Kind kind) { return NameIn(kEventKinds, kind); }
 
 SessionRecorder::SessionRecorder(const std::string& directory, const RecordingHeader& header) : directory_(directory) {
   const fs::path dir(directory);
@@ -87,7 +80,7 @@ void SessionRecorder::Write(const std::string& line) {
 }
 
 void SessionRecorder::Grab(const FrameResult& result) {
-  json e = {{"event", "grab"}, {"ok", result.ok}, {"error", result.error}};
+  json e = {{"event", EventName(RecordedEvent::Kind::kGrab)}, {"ok", result.ok}, {"error", result.error}};
   if (result.ok) {
     ++grabs_;
     json images = json::object();
@@ -107,7 +100,7 @@ void SessionRecorder::Grab(const FrameResult& result) {
 }
 
 void SessionRecorder::Move(const JointState& target, const HeadMoveResult& result) {
-  Write(json{{"event", "move"},
+  Write(json{{"event", EventName(RecordedEvent::Kind::kMove)},
              {"target", Joints(target)},
              {"ok", result.ok},
              {"error", result.error},
@@ -118,7 +111,7 @@ void SessionRecorder::Move(const JointState& target, const HeadMoveResult& resul
 }
 
 void SessionRecorder::Teach(const TeacherRequest& request, const TeacherReply& reply) {
-  Write(json{{"event", "teacher"},
+  Write(json{{"event", EventName(RecordedEvent::Kind::kTeacher)},
              {"push", request.push},
              {"target", {request.target.x(), request.target.y(), request.target.z()}},
              {"ok", reply.ok},
@@ -129,8 +122,13 @@ void SessionRecorder::Teach(const TeacherRequest& request, const TeacherReply& r
 
 void SessionRecorder::Inputs(int hypothesis, int pushes, bool rbmf, bool sff) {
   Write(json{
-      {"event", "inputs"}, {"ok", true}, {"hypothesis", hypothesis}, {"pushes", pushes}, {"rbmf", rbmf}, {"sff", sff}}
-            .dump());
+      {"event", EventName(RecordedEvent::Kind::kInputs)},
+      {"ok", true},
+      {"hypothesis", hypothesis},
+      {"pushes", pushes},
+      {"rbmf", rbmf},
+      {"sff",
+       sff}}.dump());
 }
 
 FrameResult RecordingFrameSource::Grab() {
@@ -185,11 +183,6 @@ RecordingHeader ReadHeader(const std::string& directory, const std::string& sess
   }
   return header;
 }
-
-constexpr NamedValue<RecordedEvent::Kind> kEventKinds[] = {{RecordedEvent::Kind::kGrab, "grab"},
-                                                           {RecordedEvent::Kind::kMove, "move"},
-                                                           {RecordedEvent::Kind::kTeacher, "teacher"},
-                                                           {RecordedEvent::Kind::kInputs, "inputs"}};
 
 RecordedEvent::Kind EventKind(const std::string& name) {
   if (const auto kind = ValueIn(kEventKinds, name)) return *kind;
