@@ -548,7 +548,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   const SegmentOutcome segment = AccumulateFoveal(v, foveal_after, target, object_from_world_before, s);
   // The foveal result is in. The peripheral representation is updated after it.
   const ValidationReport& peripheral = UpdatePeripheral(v, object_from_world_before, s);
-  TransferPeripheral(s);
+  TransferPeripheral(!v.where_only, s);
   const bool validated = v.Validated();
   object_.validated.push_back(validated);
   validated_moves_ += validated;
@@ -632,6 +632,7 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
       rep.Add(before_.foveal, after, (*report)->confirmed, object_from_world_before, object_from_world_after, moves_);
     else
       rep.Reindex(Carried());
+    if (!v.where_only) rep.Reacquire(after, object_.world_from_object, options_.foveal_reacquire, moves_);
     LearnedView view = MakeLearnedView(rep, after, image, object_from_world_after, moves_, options_.hue);
     // A plain object (too few of its features in the view, the move not validated): its segment
     // is the view, learned when it shows the object seen before the move (its hue).
@@ -708,6 +709,7 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
                     ? std::vector<FeatureMatch>{}
                     : MatchGuided(before_.peripheral, rep.TrackedPoints(), after, v.motion, options_.transfer));
   }
+  if (!v.where_only) rep.Reacquire(after, object_.world_from_object, options_.peripheral_reacquire, moves_);
   before_.peripheral_hypothesis = hypothesis;
   LearnedView view = MakeLearnedView(rep, after, moved.frames.Image(CameraId::kPeripheralLeft), object_from_world_after,
                                      moves_, options_.hue);
@@ -719,7 +721,7 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   return peripheral;
 }
 
-void LearningSession::TransferPeripheral(LearningSnapshot& s) {
+void LearningSession::TransferPeripheral(bool pose_known, LearningSnapshot& s) {
   // The object's features carried into the peripheral view of the new posture (the scene did not
   // move: only the head).
   const FeatureCloud peripheral_new = Cloud(frames_, false, "peripheral cloud (new posture)", s);
@@ -728,6 +730,7 @@ void LearningSession::TransferPeripheral(LearningSnapshot& s) {
   AccumulatedObject& rep = object_.representations[static_cast<size_t>(Representation::kPeripheral)];
   const FeatureCloud& moved = *after_->peripheral;
   rep.Reindex(MatchGuided(moved, rep.TrackedPoints(), peripheral_new, Isometry3d::Identity(), options_.transfer));
+  if (pose_known) rep.Reacquire(peripheral_new, object_.world_from_object, options_.peripheral_reacquire, moves_);
   before_.peripheral_hypothesis = NearPoints(peripheral_new, moved, before_.peripheral_hypothesis,
                                              Isometry3d::Identity(), options_.transfer_radius);
   s.timings.push_back({"peripheral transfer", MsSince(t0), false, true});

@@ -91,6 +91,19 @@ struct LearningOptions {
   /// The peripheral object features are followed into the view after a saccade by guided
   /// matching (same scene, another viewpoint: descriptors differ more than between two frames).
   GuidedMatchOptions transfer{true, 0.015, 380, 0.9};
+  /// The object's features are followed from view to view as a model, not only as the matches of
+  /// the last move: after every view whose object pose is known (a move whose motion was found,
+  /// the saccade after it), each feature of the representation that no point of the new view
+  /// carries is looked for where the pose puts it (AccumulatedObject::Reacquire). A feature that
+  /// the ratio test or a saccade lost, or that left the view and came back, is the object's again,
+  /// and the next move's hypothesis holds it. The foveal depth is precise to a few millimetres, and
+  /// a found feature joins the next RBMF hypothesis: the gate is 5 mm, the descriptor as near as
+  /// the accumulation's "same feature" (AccumulationOptions::merge_descriptor_distance) and the
+  /// ratio the matching's: with a wider gate (8 mm, 300, 0.9) the robot's estimate of where the
+  /// object is drifted in the soak's scene of built-in boxes until no move validated. The
+  /// peripheral depth is precise to about 1.5 cm, as the transfer's.
+  GuidedMatchOptions foveal_reacquire{true, 0.005, 250, 0.8};
+  GuidedMatchOptions peripheral_reacquire{true, 0.015, 380, 0.9};
   /// Fewer tracked object features than this in the foveal view and the RBMF hypothesis of the
   /// next move is the whole foveal cloud again (as for the first move).
   int min_tracked_features = 10;
@@ -192,6 +205,8 @@ struct LearningOptions {
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
     v.Group("transfer", o.transfer);
+    v.Group("foveal_reacquire", o.foveal_reacquire);
+    v.Group("peripheral_reacquire", o.peripheral_reacquire);
     v.Field("min_tracked_features", o.min_tracked_features, Range{1, kAnyCount},
             "fewer tracked features and the next RBMF hypothesis is the whole foveal view");
     v.Group("change", o.change);
@@ -363,7 +378,7 @@ class LearningSession {
                             const std::function<const std::vector<FeatureMatch>&()>& carried);
   const ValidationReport& UpdatePeripheral(const FovealValidation& v, const Isometry3d& object_from_world_before,
                                            LearningSnapshot& s);
-  void TransferPeripheral(LearningSnapshot& s);
+  void TransferPeripheral(bool pose_known, LearningSnapshot& s);
   std::string ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
                                 const SegmentOutcome& segment, const LearningSnapshot& s) const;
 

@@ -84,6 +84,41 @@ void AccumulatedObject::Reindex(const std::vector<FeatureMatch>& matches) {
   tracked_ = std::move(next);
 }
 
+int AccumulatedObject::Reacquire(const FeatureCloud& cloud, const Isometry3d& world_from_object,
+                                 const GuidedMatchOptions& options, int view) {
+  if (!options.enabled || features_.empty() || cloud.size() == 0) return 0;
+  std::vector<char> feature_tracked(features_.size(), 0), point_taken(cloud.size(), 0);
+  for (const auto& [point, id] : tracked_) {
+    if (point < 0 || static_cast<size_t>(point) >= cloud.size())
+      throw std::out_of_range("accumulation: tracked point outside the cloud");
+    point_taken[static_cast<size_t>(point)] = 1;
+    feature_tracked[static_cast<size_t>(id)] = 1;
+  }
+  // The lost features as a cloud where the object's pose puts them.
+  FeatureCloud lost;
+  std::vector<int> ids;
+  for (size_t f = 0; f < features_.size(); ++f) {
+    if (feature_tracked[f] || features_[f].descriptor.empty()) continue;
+    ids.push_back(static_cast<int>(f));
+    lost.world.push_back(world_from_object * features_[f].in_object);
+    lost.descriptors.push_back(features_[f].descriptor);
+  }
+  if (ids.empty()) return 0;
+  int found = 0;
+  for (const FeatureMatch& m : MatchGuided(lost, {}, cloud, Isometry3d::Identity(), options)) {
+    if (point_taken[static_cast<size_t>(m.after)]) continue;
+    point_taken[static_cast<size_t>(m.after)] = 1;
+    const int id = ids[static_cast<size_t>(m.before)];
+    ObjectFeature& f = features_[static_cast<size_t>(id)];
+    f.image = cloud.image[static_cast<size_t>(m.after)];
+    f.last_view = std::max(f.last_view, view);
+    ++f.observations;
+    tracked_.emplace_back(m.after, id);
+    ++found;
+  }
+  return found;
+}
+
 std::vector<int> AccumulatedObject::TrackedPoints() const {
   std::vector<int> out;
   out.reserve(tracked_.size());

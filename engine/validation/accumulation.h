@@ -10,7 +10,9 @@
 // unless a feature of the object stands within `merge_radius` of it (in the object's frame) with
 // a similar descriptor (the same point, found again after its track was lost). Positions are kept
 // in the object's frame, that is the world frame of the first view moved by the object's
-// estimated motions since.
+// estimated motions since. A feature that no point of a new view carries is looked for where the
+// object's pose puts it (`Reacquire`): the representation is a model followed from view to view,
+// not only the matches of the last move.
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -63,6 +65,15 @@ class AccumulatedObject {
   /// The same object seen in a new cloud without having moved (after a saccade): `matches` maps
   /// points of the cloud the features are tracked in to points of the new one.
   void Reindex(const std::vector<FeatureMatch>& matches);
+
+  /// The object's features that no point of the current cloud carries, looked for in `cloud` (the
+  /// new current cloud, whose points `Add` or `Reindex` already placed) where `world_from_object`
+  /// puts them: guided matching, a looser descriptor test under a tight geometric gate
+  /// (`options`), one feature per point. A feature lost by a move (its match refused by the ratio
+  /// test or the RBMF's sample), by a saccade or by leaving the view is found again when it comes
+  /// back, instead of a new feature starting in its place. Returns how many were found.
+  int Reacquire(const FeatureCloud& cloud, const Isometry3d& world_from_object, const GuidedMatchOptions& options,
+                int view);
 
   /// Points of the current cloud that carry a feature of the object.
   std::vector<int> TrackedPoints() const;

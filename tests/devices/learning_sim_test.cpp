@@ -57,7 +57,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   const int scenes = std::getenv("SACCADE_LEARNING_SCENES") ? std::atoi(std::getenv("SACCADE_LEARNING_SCENES")) : 10;
   constexpr int kObjectsPerScene = 5;
   constexpr int kPushes = 3;
-  std::array<Score, kNumRepresentations> score;
+  std::array<Score, kNumRepresentations> score, tracked;
   score[0].depth_tolerance = 0.02;  // peripheral depth is about 3 times less precise (baseline x focal length)
   int sessions = 0, moves = 0, validated = 0, textured_moves = 0, textured_validated = 0;
   int peripheral_alone = 0, from_fovea = 0, from_periphery = 0;
@@ -145,6 +145,16 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
             std::printf("[ imprecise ] %s move %d: %d of %d\n", r == 1 ? "rbmf" : "sff", s->moves, one.correct,
                         one.confirmed);
         }
+        // The object's features in the view after the move: those the representation tracks
+        // there (confirmed by the move, carried by its motion or found again where it put them).
+        for (int r : {1, 2}) {
+          if (!motion_found) continue;
+          ViewState view = s->foveal;
+          std::fill(view.state.begin(), view.state.end(), FeatureState::kOther);
+          for (int p : session.Object().Get(static_cast<Representation>(r)).TrackedPoints())
+            view.state[static_cast<size_t>(p)] = FeatureState::kConfirmed;
+          tracked[static_cast<size_t>(r)].Add(view, truth, fovea_pose, object);
+        }
         if (motion_found && s->foveal_rbmf) {
           if (s->foveal_rbmf->validated) {
             candidates += static_cast<int>(pending.size());
@@ -190,6 +200,12 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
         RepresentationName(static_cast<Representation>(r)), 100 * sc.Precision(), sc.correct, sc.confirmed,
         100 * sc.Recall(), kPushes, sc.MeanAccumulated());
   }
+  for (int r : {1, 2}) {
+    const Score& sc = tracked[static_cast<size_t>(r)];
+    std::printf("[ measured ] %-12s tracked in the view after a move: precision %.2f %% (%d of %d), recall %.1f %%\n",
+                RepresentationName(static_cast<Representation>(r)), 100 * sc.Precision(), sc.correct, sc.confirmed,
+                100 * sc.Recall());
+  }
   if (!engine_ms.empty())
     std::printf("[ measured ] engine time per move (teacher done -> foveal result): median %.0f ms, max %.0f ms\n",
                 engine_ms[engine_ms.size() / 2], engine_ms.back());
@@ -199,6 +215,12 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GT(candidates_confirmed, 0) << "candidates never join the object";
   EXPECT_GE(score[1].Precision(), 0.99);
   EXPECT_GE(score[2].Precision(), 0.95);
+  // What the object's model follows into the view after a move is as precise as what the move
+  // confirmed, and holds more of the object (its lost features found again).
+  EXPECT_GE(tracked[1].Precision(), 0.99);
+  EXPECT_GE(tracked[2].Precision(), 0.95);
+  EXPECT_GT(tracked[1].Recall(), score[1].Recall());
+  EXPECT_GT(tracked[2].Recall(), score[2].Recall());
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
   EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());
 }

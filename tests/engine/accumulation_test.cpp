@@ -1,5 +1,6 @@
 // Accumulation of confirmed features over moves: tracks continue by index, lost features found
-// again merge by position and descriptor, views record what each move contributed.
+// again merge by position and descriptor or are looked for where the object's pose puts them,
+// views record what each move contributed.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -64,6 +65,63 @@ TEST(Accumulation, PositionsAreKeptInTheObjectsFrameAndLostFeaturesMergeWhenFoun
   object.Reindex({});
   object.Add(other, other, ab, motion.inverse(), motion.inverse(), 3);
   EXPECT_EQ(object.size(), 10u);
+}
+
+/// `cloud` with its points spread 3 cm apart (a guided match's gate is a few millimetres).
+FeatureCloud Spread(FeatureCloud cloud) {
+  for (auto& p : cloud.world) p = Eigen::Vector3d(p.x(), 3 * p.y(), p.z());
+  return cloud;
+}
+
+TEST(Accumulation, LostFeaturesAreFoundAgainWhereTheObjectsPosePutsThem) {
+  const FeatureCloud a = Spread(RandomCloud(10, 5));
+  Isometry3d motion = Isometry3d::Identity();
+  motion.translation() = Eigen::Vector3d(0.02, 0.06, 0);
+  motion.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  // After the move: features 0-8 of the object where the motion put them (3 mm of depth noise,
+  // descriptors a little changed), in another order; feature 9 left the view, and at its place
+  // stands something else; a look-alike of feature 5 stands 5 cm from it.
+  FeatureCloud b;
+  b.descriptors.create(0, 128, CV_32F);
+  auto add = [&b](const Eigen::Vector3d& p, const cv::Mat& d) {
+    b.world.push_back(p);
+    b.in_camera.push_back(p);
+    b.image.emplace_back(static_cast<float>(b.image.size()), 1.f);
+    b.descriptors.push_back(d);
+  };
+  const FeatureCloud noise = RandomCloud(12, 6);
+  for (int i = 8; i >= 0; --i) {
+    cv::Mat d = a.descriptors.row(i) + 0.15 * noise.descriptors.row(i);
+    add(motion * a.world[static_cast<size_t>(i)] + Eigen::Vector3d(0, 0, 0.003), d);
+  }
+  add(motion * a.world[9], noise.descriptors.row(9).clone());
+  add(motion * a.world[5] + Eigen::Vector3d(0.05, 0, 0), a.descriptors.row(5).clone());
+  // The move confirmed features 0-3 only (the others' matches were refused).
+  std::vector<FeatureMatch> all, first_four;
+  for (int i = 0; i < 10; ++i) all.push_back({i, i, 0});
+  AccumulatedObject object;
+  object.Add(a, a, all, Isometry3d::Identity(), Isometry3d::Identity(), 1);  // the object's ten features
+  for (int i = 0; i < 4; ++i) first_four.push_back({i, 8 - i, 0});
+  object.Add(a, b, first_four, Isometry3d::Identity(), motion.inverse(), 2);
+  ASSERT_EQ(object.Tracked().size(), 4u);
+
+  const GuidedMatchOptions gate{true, 0.008, 300, 0.9};
+  EXPECT_EQ(object.Reacquire(b, motion, gate, 2), 5) << "features 4-8: feature 9 is not in the view";
+  EXPECT_EQ(object.size(), 10u) << "found again, not new";
+  for (const auto& [point, id] : object.Tracked())
+    EXPECT_EQ(point, 8 - id) << "feature " << id << " found at the point of another feature";
+  EXPECT_EQ(object.Reacquire(b, motion, gate, 2), 0) << "every feature in the view is tracked already";
+  // Under a wrong pose (20 cm off) nothing is where the features are looked for.
+  AccumulatedObject other;
+  other.Add(a, a, all, Isometry3d::Identity(), Isometry3d::Identity(), 1);
+  other.Reindex({});
+  Isometry3d off = motion;
+  off.translation() += Eigen::Vector3d(0.2, 0, 0);
+  EXPECT_EQ(other.Reacquire(b, off, gate, 1), 0);
+  // Disabled: nothing.
+  other.Reindex({});
+  EXPECT_EQ(other.Reacquire(b, motion, {false, 0.008, 300, 0.9}, 1), 0);
+  EXPECT_EQ(other.Reacquire(b, motion, gate, 1), 9) << "the nine in the view (the look-alike is 5 cm off)";
 }
 
 TEST(Accumulation, RejectsMatchesOutsideTheClouds) {
