@@ -79,8 +79,15 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.render_and_move PROPERTIES LABELS display)
+  # Under the sanitizers one seed runs (four runs there take three minutes); the release build
+  # checks the aggregate, the paper's method and determinism.
+  if(SACCADE_SANITIZE OR SACCADE_TSAN)
+    set(experiment_runs once)
+  else()
+    set(experiment_runs all)
+  endif()
   add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_experiment_test.sh
-                                       $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
+                                       $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}" ${experiment_runs})
   set_tests_properties(cli.experiment PROPERTIES LABELS display)
 endif()
 

@@ -3,31 +3,40 @@
 # move): two seeds run as an aggregate (each in its own process, two at a time), one seed alone,
 # and the paper's method. The outputs exist and hold together, the aggregate pools what the seeds
 # wrote with Wilson intervals, a seed gives the same results alone as in the aggregate, the robot
-# chooses, bad input is refused.
-# Usage: cli_experiment_test.sh SACCADE_BINARY DATA_DIR (skipped without the data)
+# chooses, bad input is refused. With `once` (the sanitizer builds: the experiment's code under
+# ASan, its figures checked by the release build) one seed alone runs, and bad input.
+# Usage: cli_experiment_test.sh SACCADE_BINARY DATA_DIR [once] (skipped without the data)
 set -u
 saccade="$1"
 data="${SACCADE_DATA_DIR:-$2}"
+once=0
+[ "${3:-}" = once ] && once=1
 source "$(dirname "$0")/cli_common.sh"
 ycb="$data/ycb"
 skip_without "$ycb/003_cracker_box/textured.obj"
 objects=003_cracker_box,004_sugar_box,005_tomato_soup_can,006_mustard_bottle
 small=(--objects "$ycb" --select "$objects" --set-size 2 --learn-pushes 2 --test-pushes 1)
-"$saccade" experiment "${small[@]}" --seeds 3,4 --jobs 2 --out "$work/agg" >"$work/agg.txt" 2>&1 ||
-  fail "experiment --seeds: $(tail -5 "$work/agg.txt")"
 "$saccade" experiment "${small[@]}" --seed 3 --out "$work/one" >"$work/one.txt" 2>&1 ||
   fail "experiment --seed 3: $(tail -5 "$work/one.txt")"
+for f in results.json table.md recognition.png confusion_peripheral.csv confusion_foveal_rbmf.csv \
+  confusion_foveal_sff.csv objects.db scenes/learn_set_1.json scenes/test_set_2.json; do
+  [ -s "$work/one/$f" ] || fail "experiment: missing $f"
+done
+grep -q "^learn  set 1/2" "$work/one.txt" || fail "no progress lines: $(head -3 "$work/one.txt")"
+python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert d["tested"] == 4 and len(d["trials"]) == 24' \
+  "$work/one/results.json" || fail "results.json of one seed is wrong"
+if [ $once -eq 0 ]; then
+"$saccade" experiment "${small[@]}" --seeds 3,4 --jobs 2 --out "$work/agg" >"$work/agg.txt" 2>&1 ||
+  fail "experiment --seeds: $(tail -5 "$work/agg.txt")"
 "$saccade" experiment "${small[@]}" --seed 3 --paper --out "$work/paper" >"$work/paper.txt" 2>&1 ||
   fail "experiment --paper: $(tail -5 "$work/paper.txt")"
 for f in results.json table.md recognition.png confusion_peripheral.csv confusion_foveal_rbmf.csv \
   confusion_foveal_sff.csv objects.db scenes/learn_set_1.json scenes/test_set_2.json; do
-  [ -s "$work/one/$f" ] || fail "experiment: missing $f"
   [ -s "$work/agg/seed-4/$f" ] || fail "experiment --seeds: missing seed-4/$f"
 done
 for f in aggregate.json table.md recognition.png; do
   [ -s "$work/agg/$f" ] || fail "experiment --seeds: missing $f"
 done
-grep -q "^learn  set 1/2" "$work/one.txt" || fail "no progress lines: $(head -3 "$work/one.txt")"
 grep -q "^seed 4 *recognise set 2/2" "$work/agg.txt" || fail "no progress lines per seed: $(head -3 "$work/agg.txt")"
 python3 - "$work" <<'PY' || fail "results.json or aggregate.json is wrong, or a seed is not deterministic"
 import json, math, sys
@@ -85,6 +94,7 @@ assert set(agg["per_object"]) == set(one["protocol"]["objects"])
 PY
 head -1 "$work/one/table.md" | grep -q "initial hypothesis | push 1" || fail "table.md: $(head -2 "$work/one/table.md")"
 grep -q "| paper: foveal (RBMF) | 60 % | 95 %" "$work/agg/table.md" || fail "aggregate table.md: $(head -12 "$work/agg/table.md")"
+fi
 expect_error "unknown object" "no object folder 'teapot'" "$saccade" experiment --objects "$ycb" --select teapot --out "$work/c"
 expect_error "objects folder missing" "not a folder" "$saccade" experiment --objects "$work/nothing" --out "$work/c"
 expect_error "bad seed list" "'x' is not a seed" "$saccade" experiment "${small[@]}" --seeds 1,x --out "$work/c"
