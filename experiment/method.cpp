@@ -25,6 +25,11 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
       {Addition::kChromaLevels, "chroma-levels", "the views' hue histograms have 3 chroma levels (paper: hue alone)"},
       {Addition::kTeacherShows, "teacher-shows",
        "the simulated teacher moves a half-hidden object to where the camera sees it in full"},
+      {Addition::kWholeViewHypothesis, "whole-view-hypothesis",
+       "every move's foveal RBMF hypothesis is the whole foveal view (paper: the first move's only; then the tracked "
+       "features and the candidates)"},
+      {Addition::kPeripheralNearFoveal, "peripheral-near-foveal",
+       "after a move, the peripheral hypothesis also holds the peripheral points near the object's foveal features"},
   }};
   return table;
 }
@@ -63,6 +68,8 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   if (!Has(Addition::kPeripheralUnderFovealMotion)) learning.peripheral_under_foveal_motion = false;
   if (!Has(Addition::kChromaLevels)) learning.hue.chroma_bins = 1;
   if (!Has(Addition::kTeacherShows)) teacher.min_visible_shown = 0;
+  if (!Has(Addition::kWholeViewHypothesis)) learning.foveal_whole_view_hypothesis = false;
+  if (!Has(Addition::kPeripheralNearFoveal)) learning.peripheral_near_foveal = false;
 }
 
 }  // namespace saccade::experiment

@@ -27,8 +27,10 @@ enum class Addition {
   kPeripheralUnderFovealMotion,  ///< LearningOptions::peripheral_under_foveal_motion
   kChromaLevels,                 ///< LearningOptions::hue.chroma_bins
   kTeacherShows,                 ///< sim::TeacherOptions::min_visible_shown
+  kWholeViewHypothesis,          ///< LearningOptions::foveal_whole_view_hypothesis
+  kPeripheralNearFoveal,         ///< LearningOptions::peripheral_near_foveal
 };
-inline constexpr size_t kNumAdditions = 10;
+inline constexpr size_t kNumAdditions = 12;
 
 struct AdditionInfo {
   Addition addition;

@@ -41,6 +41,9 @@ void LearningOptions::Check() const {
   validation.Check();
   accumulation.Check();
   transfer.Check();
+  foveal_reacquire.Check();
+  peripheral_reacquire.Check();
+  peripheral_under_motion.Check();
   hue.Check();
   change.Check();
   segment.Check();
@@ -63,6 +66,11 @@ LearningSession::LearningSession(const Head& head, HeadActuator& actuator, Frame
   options_.Check();
   peripheral_validation_ = options_.validation;
   peripheral_validation_.candidates_per_feature = options_.peripheral_candidates;
+  peripheral_under_motion_ = options_.validation;
+  peripheral_under_motion_.guided = options_.peripheral_under_motion;
+  peripheral_under_motion_.rigid.ransac.inlier_threshold = options_.peripheral_under_motion.radius;
+  peripheral_under_motion_.min_confirmed = options_.peripheral_under_motion_min_features;
+  peripheral_under_motion_.min_hypothesis_support = options_.peripheral_under_motion_min_features;
   for (auto& r : object_.representations) r = AccumulatedObject(options_.accumulation);
   LearningSnapshot s;
   s.pushes = options_.pushes;
@@ -545,10 +553,11 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   const FovealValidation v = ValidateFoveal(foveal_after, world_from_fovea.inverse() * before_.world_from_fovea, s);
   const Isometry3d object_from_world_before = object_.world_from_object.inverse();
   object_.world_from_object = v.motion * object_.world_from_object;
+  const std::vector<int> foveal_object_before = FovealObjectPointsBefore(v);
   const SegmentOutcome segment = AccumulateFoveal(v, foveal_after, target, object_from_world_before, s);
   // The foveal result is in. The peripheral representation is updated after it.
-  const ValidationReport& peripheral = UpdatePeripheral(v, object_from_world_before, s);
-  TransferPeripheral(!v.where_only, s);
+  const ValidationReport& peripheral = UpdatePeripheral(v, foveal_object_before, object_from_world_before, s);
+  TransferPeripheral(!v.where_only, foveal_after, s);
   const bool validated = v.Validated();
   object_.validated.push_back(validated);
   validated_moves_ += validated;
@@ -663,8 +672,9 @@ void LearningSession::LearnSegment(Representation r, const LearnedView& plain, S
 
 void LearningSession::NextFovealHypothesis(const FovealValidation& v, const FeatureCloud& after,
                                            const std::function<const std::vector<FeatureMatch>&()>& carried) {
-  // The next RBMF hypothesis: the object's tracked features and its candidates.
-  if (!v.rbmf) {
+  // The next RBMF hypothesis: the whole view (foveal_whole_view_hypothesis), else the object's
+  // tracked features and its candidates.
+  if (!v.rbmf || options_.foveal_whole_view_hypothesis) {
     before_.foveal_hypothesis = AllPoints(after);
     return;
   }
@@ -676,6 +686,7 @@ void LearningSession::NextFovealHypothesis(const FovealValidation& v, const Feat
 }
 
 const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation& v,
+                                                          const std::vector<int>& foveal_object_before,
                                                           const Isometry3d& object_from_world_before,
                                                           LearningSnapshot& s) {
   // The peripheral RBMF of the move (in the posture of the move) when the search did not make it,
@@ -691,9 +702,16 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
     moved.peripheral_tracking =
         ValidateHypothesis(before_.peripheral, before_.peripheral_hypothesis, after, ValidationFilter::kRigidBodyMotion,
                            Isometry3d::Identity(), peripheral_validation_);
+  // Under the foveal motion the hypothesis holds what the fovea knows of the object before the
+  // move as well: the first move's peripheral hypothesis is the peripheral one of the first view
+  // alone, often a few points, or none when the object shown had no hypothesis of its own.
+  if (options_.peripheral_near_foveal && !v.where_only)
+    before_.peripheral_hypothesis =
+        Union(before_.peripheral_hypothesis, NearPoints(before_.peripheral, before_.foveal, foveal_object_before,
+                                                        Isometry3d::Identity(), options_.transfer_radius));
   if (!moved.peripheral_tracking->validated && options_.peripheral_under_foveal_motion && !v.where_only)
-    moved.peripheral_tracking =
-        ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion, options_.validation);
+    moved.peripheral_tracking = ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion,
+                                                    peripheral_under_motion_);
   const ValidationReport& peripheral = *moved.peripheral_tracking;
   AccumulatedObject& rep = object_.representations[static_cast<size_t>(Representation::kPeripheral)];
   const Isometry3d object_from_world_after = object_.world_from_object.inverse();
@@ -721,7 +739,7 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   return peripheral;
 }
 
-void LearningSession::TransferPeripheral(bool pose_known, LearningSnapshot& s) {
+void LearningSession::TransferPeripheral(bool pose_known, const FeatureCloud& foveal, LearningSnapshot& s) {
   // The object's features carried into the peripheral view of the new posture (the scene did not
   // move: only the head).
   const FeatureCloud peripheral_new = Cloud(frames_, false, "peripheral cloud (new posture)", s);
@@ -733,8 +751,27 @@ void LearningSession::TransferPeripheral(bool pose_known, LearningSnapshot& s) {
   if (pose_known) rep.Reacquire(peripheral_new, object_.world_from_object, options_.peripheral_reacquire, moves_);
   before_.peripheral_hypothesis = NearPoints(peripheral_new, moved, before_.peripheral_hypothesis,
                                              Isometry3d::Identity(), options_.transfer_radius);
+  if (pose_known && options_.peripheral_near_foveal)
+    before_.peripheral_hypothesis = Union(
+        before_.peripheral_hypothesis,
+        NearPoints(peripheral_new, foveal, FovealObjectPoints(), Isometry3d::Identity(), options_.transfer_radius));
   s.timings.push_back({"peripheral transfer", MsSince(t0), false, true});
   before_.peripheral = peripheral_new;
+}
+
+std::vector<int> LearningSession::FovealObjectPoints() const {
+  // The RBMF's features when it runs (its precision is the higher), else the SFF's.
+  const Representation r = options_.foveal_rbmf ? Representation::kFovealRbmf : Representation::kFovealSff;
+  return object_.Get(r).TrackedPoints();
+}
+
+std::vector<int> LearningSession::FovealObjectPointsBefore(const FovealValidation& v) const {
+  // What the object's model tracked in the view before the move, and what the move confirmed
+  // there (at the first move the model is still empty).
+  std::vector<int> points = FovealObjectPoints();
+  const std::optional<ValidationReport>& report = options_.foveal_rbmf ? v.rbmf : v.sff;
+  if (report && report->validated) points = Union(std::move(points), BeforePoints(report->confirmed));
+  return points;
 }
 
 std::string LearningSession::ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,

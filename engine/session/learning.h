@@ -81,6 +81,14 @@ struct LearningOptions {
   /// When the peripheral RBMF does not validate but the object's motion was found in the foveal
   /// view, the peripheral features are matched under that motion (guided matching).
   bool peripheral_under_foveal_motion = true;
+  /// Under the foveal motion the peripheral features are matched within `radius` of where it puts
+  /// them, and that is also the residual they may keep; `peripheral_under_motion_min_features` of
+  /// them that follow it validate the peripheral view. The motion is the fovea's, known to a few
+  /// millimetres and validated by its own features, so each peripheral feature is tested against it
+  /// alone rather than voting for a motion; the gate is the peripheral depth's precision (about
+  /// 1.2 cm at a metre).
+  GuidedMatchOptions peripheral_under_motion{true, 0.012, 380, 0.9};
+  int peripheral_under_motion_min_features = 1;
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -107,6 +115,19 @@ struct LearningOptions {
   /// Fewer tracked object features than this in the foveal view and the RBMF hypothesis of the
   /// next move is the whole foveal cloud again (as for the first move).
   int min_tracked_features = 10;
+  /// Every move's foveal RBMF hypothesis is the whole foveal view, as the first move's (the paper
+  /// assumes all foveal points are the object's, and after each saccade the head fixates the
+  /// object again). False: the object's tracked features and the last move's candidates (the
+  /// paper's peripheral procedure), which the first move cannot give candidates to: nothing new
+  /// joins the object at the second move.
+  bool foveal_whole_view_hypothesis = true;
+  /// At each move whose motion is known, the peripheral hypothesis also holds the peripheral
+  /// points within `transfer_radius` of the object's foveal features (precise to millimetres, and
+  /// many more): those before the move, matched under the foveal motion, and those after the
+  /// saccade, for the next move. The peripheral tracking is seeded again by the fovea when its own
+  /// hypothesis was small or lost (a move the peripheral view did not follow leaves it empty, and
+  /// it would stay empty).
+  bool peripheral_near_foveal = true;
   /// FindByMotion: what changed in the left peripheral image (the head has not moved); without a
   /// table to place it on, the changed points' centroid when there are at least `min_moved_points`.
   ChangeOptions change;
@@ -201,6 +222,9 @@ struct LearningOptions {
     v.Field("max_hint_distance", o.max_hint_distance, Range{1e-6, 10}, "metres from the hint of the hypothesis chosen");
     v.Field("peripheral_under_foveal_motion", o.peripheral_under_foveal_motion,
             "peripheral features matched under the foveal motion when the peripheral RBMF fails");
+    v.Group("peripheral_under_motion", o.peripheral_under_motion);
+    v.Field("peripheral_under_motion_min_features", o.peripheral_under_motion_min_features, Range{1, kAnyCount},
+            "peripheral features following the foveal motion that validate the peripheral view");
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
@@ -209,6 +233,10 @@ struct LearningOptions {
     v.Group("peripheral_reacquire", o.peripheral_reacquire);
     v.Field("min_tracked_features", o.min_tracked_features, Range{1, kAnyCount},
             "fewer tracked features and the next RBMF hypothesis is the whole foveal view");
+    v.Field("foveal_whole_view_hypothesis", o.foveal_whole_view_hypothesis,
+            "every move's foveal RBMF hypothesis is the whole foveal view");
+    v.Field("peripheral_near_foveal", o.peripheral_near_foveal,
+            "the peripheral hypothesis holds the peripheral points near the object's foveal features");
     v.Group("change", o.change);
     v.Field("min_moved_points", o.min_moved_points, Range{1, kAnyCount}, "points that place a change without a table");
     v.Field("max_posture_change", o.max_posture_change, Range{0, 3.2}, "radians: views compared for a change");
@@ -376,9 +404,17 @@ class LearningSession {
   void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);
   void NextFovealHypothesis(const FovealValidation& v, const FeatureCloud& after,
                             const std::function<const std::vector<FeatureMatch>&()>& carried);
-  const ValidationReport& UpdatePeripheral(const FovealValidation& v, const Isometry3d& object_from_world_before,
-                                           LearningSnapshot& s);
-  void TransferPeripheral(bool pose_known, LearningSnapshot& s);
+  /// The peripheral tracking of the move; `foveal_object_before` are the object's points in the
+  /// foveal view before it (FovealObjectPointsBefore).
+  const ValidationReport& UpdatePeripheral(const FovealValidation& v, const std::vector<int>& foveal_object_before,
+                                           const Isometry3d& object_from_world_before, LearningSnapshot& s);
+  /// After the saccade: the peripheral view of the new posture, the object's features and its
+  /// hypothesis carried into it; `foveal` is the foveal view of that posture.
+  void TransferPeripheral(bool pose_known, const FeatureCloud& foveal, LearningSnapshot& s);
+  /// The object's features tracked in the current foveal view (indices into it).
+  std::vector<int> FovealObjectPoints() const;
+  /// Before the accumulation of the move: the object's points in the foveal view before it.
+  std::vector<int> FovealObjectPointsBefore(const FovealValidation& v) const;
   std::string ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
                                 const SegmentOutcome& segment, const LearningSnapshot& s) const;
 
@@ -413,7 +449,8 @@ class LearningSession {
   FrameSource& cameras_;
   Teacher& teacher_;
   LearningOptions options_;
-  ValidationOptions peripheral_validation_;  // options_.validation with the peripheral candidates
+  ValidationOptions peripheral_validation_;    // options_.validation with the peripheral candidates
+  ValidationOptions peripheral_under_motion_;  // and under the foveal motion, with its gate
   LearningStep step_ = LearningStep::kStart;
   LearningStep paused_in_ = LearningStep::kStart;  // kPaused: the step to try again
   Resume resume_ = Resume::kStep;

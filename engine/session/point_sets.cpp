@@ -57,6 +57,12 @@ std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches) {
   return SortedUnique(std::move(out));
 }
 
+std::vector<int> BeforePoints(const std::vector<FeatureMatch>& matches) {
+  std::vector<int> out;
+  for (const auto& m : matches) out.push_back(m.before);
+  return SortedUnique(std::move(out));
+}
+
 std::vector<int> Union(std::vector<int> a, const std::vector<int>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return SortedUnique(std::move(a));

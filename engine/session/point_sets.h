@@ -21,6 +21,8 @@ std::vector<int> NearPoints(const FeatureCloud& cloud, const FeatureCloud& from,
                             const Isometry3d& motion, double radius);
 /// The "after" side of `matches`, sorted, unique.
 std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches);
+/// The "before" side of `matches`, sorted, unique.
+std::vector<int> BeforePoints(const std::vector<FeatureMatch>& matches);
 /// Sorted, unique union.
 std::vector<int> Union(std::vector<int> a, const std::vector<int>& b);
 /// The points of `cloud` whose left image position lies in `mask` (CV_8U, non-zero inside).

@@ -60,8 +60,10 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   std::array<Score, kNumRepresentations> score, tracked;
   score[0].depth_tolerance = 0.02;  // peripheral depth is about 3 times less precise (baseline x focal length)
   int sessions = 0, moves = 0, validated = 0, textured_moves = 0, textured_validated = 0;
-  int peripheral_alone = 0, from_fovea = 0, from_periphery = 0;
-  int candidates = 0, candidates_confirmed = 0;  // foveal RBMF candidates, and of them confirmed by the next move
+  int peripheral_validated = 0, peripheral_alone = 0, from_fovea = 0, from_periphery = 0;
+  // The RBMF representation's features after the first and the second move, summed over the
+  // sessions whose two moves were validated: the object grows at every move, not only at the first.
+  int after_first_move = 0, after_second_move = 0;
   std::vector<double> engine_ms;
   std::set<std::string> objects_taught;
   // Every YCB object once: the sorted objects in sets of five, each set a random scene.
@@ -109,7 +111,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       for (const auto& p : s->foveal.left_px) foveal_on_object += test::IdAt(fovea_ids, p) == object;
       const bool textured = foveal_on_object >= 50;
       double push_ms = 0;
-      std::set<int> pending;  // the last move's RBMF candidates, as points of the current foveal cloud
+      int after_first = -1;
       while (session.Current() == LearningStep::kReady) {
         s = session.Step();  // the teacher moves it, the peripheral view validates
         push_ms = s->ResultMs();
@@ -123,6 +125,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
           s = session.Step();  // saccade, foveal validation, accumulation
           if (s->peripheral_validation && s->peripheral_validation->validated) {
             score[0].Add(s->peripheral, peripheral_truth, peripheral_pose, object);
+            ++peripheral_validated;
             peripheral_alone += !s->peripheral_validation->under_known_motion;
           }
           push_ms += s->ResultMs();
@@ -155,17 +158,13 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
             view.state[static_cast<size_t>(p)] = FeatureState::kConfirmed;
           tracked[static_cast<size_t>(r)].Add(view, truth, fovea_pose, object);
         }
-        if (motion_found && s->foveal_rbmf) {
-          if (s->foveal_rbmf->validated) {
-            candidates += static_cast<int>(pending.size());
-            for (const auto& m : s->foveal_rbmf->confirmed) candidates_confirmed += pending.count(m.before) > 0;
-            pending.clear();
-            for (const auto& m : s->foveal_rbmf->candidates) pending.insert(m.after);
-          } else {
-            pending.clear();
-          }
-        }
         const bool ok = session.Object().validated.back();
+        const int rbmf_features = s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)];
+        if (s->moves == 1 && ok) after_first = rbmf_features;
+        if (s->moves == 2 && ok && after_first >= 0) {
+          after_first_move += after_first;
+          after_second_move += rbmf_features;
+        }
         ++moves;
         validated += ok;
         textured_moves += textured;
@@ -188,10 +187,10 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       textured_moves, 100.0 * textured_validated / std::max(1, textured_moves));
   std::printf(
       "[ measured ] object's motion found in the foveal view %d, only in the peripheral view %d; "
-      "peripheral RBMF alone validated %d\n",
-      from_fovea, from_periphery, peripheral_alone);
-  std::printf("[ measured ] foveal RBMF candidates confirmed by the next move: %d of %d\n", candidates_confirmed,
-              candidates);
+      "peripheral view validated %d, by its RBMF alone %d\n",
+      from_fovea, from_periphery, peripheral_validated, peripheral_alone);
+  std::printf("[ measured ] foveal RBMF features after the first move %d, after the second %d\n", after_first_move,
+              after_second_move);
   for (int r = 0; r < kNumRepresentations; ++r) {
     const Score& sc = score[static_cast<size_t>(r)];
     std::printf(
@@ -212,9 +211,13 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GE(sessions, std::min(20, 2 * scenes));
   EXPECT_GE(static_cast<int>(objects_taught.size()), std::min(12, scenes));
   EXPECT_GE(textured_validated, 0.95 * textured_moves);
-  EXPECT_GT(candidates_confirmed, 0) << "candidates never join the object";
+  EXPECT_GT(after_second_move, 1.2 * after_first_move) << "the second move adds few features to the object";
+  EXPECT_GE(score[0].Precision(), 0.99);
   EXPECT_GE(score[1].Precision(), 0.99);
   EXPECT_GE(score[2].Precision(), 0.95);
+  // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
+  // (the fovea's motion and its features seed it).
+  EXPECT_GE(peripheral_validated, 0.95 * validated);
   // What the object's model follows into the view after a move is as precise as what the move
   // confirmed, and holds more of the object (its lost features found again).
   EXPECT_GE(tracked[1].Precision(), 0.99);

@@ -186,6 +186,8 @@ TEST(Method, ThePaperTurnsEveryAdditionOffAndEachSwitchOne) {
   EXPECT_EQ(lo.corrective_search_radius, 0);
   EXPECT_EQ(lo.motion_strategies, (std::vector<MotionSource>{MotionSource::kFoveal, MotionSource::kPeripheral}));
   EXPECT_FALSE(lo.peripheral_under_foveal_motion);
+  EXPECT_FALSE(lo.foveal_whole_view_hypothesis);
+  EXPECT_FALSE(lo.peripheral_near_foveal);
   EXPECT_EQ(lo.hue.chroma_bins, 1);
   EXPECT_EQ(to.min_visible_shown, 0);
   EXPECT_NO_THROW(lo.Check());
