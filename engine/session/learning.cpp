@@ -706,9 +706,8 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   // move as well: the first move's peripheral hypothesis is the peripheral one of the first view
   // alone, often a few points, or none when the object shown had no hypothesis of its own.
   if (options_.peripheral_near_foveal && !v.where_only)
-    before_.peripheral_hypothesis =
-        Union(before_.peripheral_hypothesis, NearPoints(before_.peripheral, before_.foveal, foveal_object_before,
-                                                        Isometry3d::Identity(), options_.transfer_radius));
+    before_.peripheral_hypothesis = Union(
+        before_.peripheral_hypothesis, PeripheralNearFoveal(before_.peripheral, before_.foveal, foveal_object_before));
   if (!moved.peripheral_tracking->validated && options_.peripheral_under_foveal_motion && !v.where_only)
     moved.peripheral_tracking = ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion,
                                                     peripheral_under_motion_);
@@ -752,9 +751,8 @@ void LearningSession::TransferPeripheral(bool pose_known, const FeatureCloud& fo
   before_.peripheral_hypothesis = NearPoints(peripheral_new, moved, before_.peripheral_hypothesis,
                                              Isometry3d::Identity(), options_.transfer_radius);
   if (pose_known && options_.peripheral_near_foveal)
-    before_.peripheral_hypothesis = Union(
-        before_.peripheral_hypothesis,
-        NearPoints(peripheral_new, foveal, FovealObjectPoints(), Isometry3d::Identity(), options_.transfer_radius));
+    before_.peripheral_hypothesis =
+        Union(before_.peripheral_hypothesis, PeripheralNearFoveal(peripheral_new, foveal, FovealObjectPoints()));
   s.timings.push_back({"peripheral transfer", MsSince(t0), false, true});
   before_.peripheral = peripheral_new;
 }
@@ -763,6 +761,12 @@ std::vector<int> LearningSession::FovealObjectPoints() const {
   // The RBMF's features when it runs (its precision is the higher), else the SFF's.
   const Representation r = options_.foveal_rbmf ? Representation::kFovealRbmf : Representation::kFovealSff;
   return object_.Get(r).TrackedPoints();
+}
+
+std::vector<int> LearningSession::PeripheralNearFoveal(const FeatureCloud& peripheral, const FeatureCloud& foveal,
+                                                       const std::vector<int>& foveal_points) const {
+  // Both clouds are of one posture: no motion between them.
+  return NearPoints(peripheral, foveal, foveal_points, Isometry3d::Identity(), options_.transfer_radius);
 }
 
 std::vector<int> LearningSession::FovealObjectPointsBefore(const FovealValidation& v) const {

@@ -415,6 +415,10 @@ class LearningSession {
   std::vector<int> FovealObjectPoints() const;
   /// Before the accumulation of the move: the object's points in the foveal view before it.
   std::vector<int> FovealObjectPointsBefore(const FovealValidation& v) const;
+  /// The points of `peripheral` within `transfer_radius` of `foveal_points` of `foveal` (the two
+  /// views of one posture): the object's peripheral points by what the fovea knows of it.
+  std::vector<int> PeripheralNearFoveal(const FeatureCloud& peripheral, const FeatureCloud& foveal,
+                                        const std::vector<int>& foveal_points) const;
   std::string ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
                                 const SegmentOutcome& segment, const LearningSnapshot& s) const;
 

@@ -51,17 +51,21 @@ std::vector<int> NearPoints(const FeatureCloud& cloud, const FeatureCloud& from,
   return out;
 }
 
-std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches) {
+namespace {
+
+/// One side of `matches` (`&FeatureMatch::before` or `after`), sorted, unique.
+std::vector<int> Side(const std::vector<FeatureMatch>& matches, int FeatureMatch::*side) {
   std::vector<int> out;
-  for (const auto& m : matches) out.push_back(m.after);
+  out.reserve(matches.size());
+  for (const auto& m : matches) out.push_back(m.*side);
   return SortedUnique(std::move(out));
 }
 
-std::vector<int> BeforePoints(const std::vector<FeatureMatch>& matches) {
-  std::vector<int> out;
-  for (const auto& m : matches) out.push_back(m.before);
-  return SortedUnique(std::move(out));
-}
+}  // namespace
+
+std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches) { return Side(matches, &FeatureMatch::after); }
+
+std::vector<int> BeforePoints(const std::vector<FeatureMatch>& matches) { return Side(matches, &FeatureMatch::before); }
 
 std::vector<int> Union(std::vector<int> a, const std::vector<int>& b) {
   a.insert(a.end(), b.begin(), b.end());
