@@ -29,8 +29,9 @@ enum class Addition {
   kTeacherShows,                 ///< sim::TeacherOptions::min_visible_shown
   kWholeViewHypothesis,          ///< LearningOptions::foveal_whole_view_hypothesis
   kPeripheralNearFoveal,         ///< LearningOptions::peripheral_near_foveal
+  kGuidedMatching,               ///< LearningOptions::foveal_guided
 };
-inline constexpr size_t kNumAdditions = 12;
+inline constexpr size_t kNumAdditions = 13;
 
 struct AdditionInfo {
   Addition addition;

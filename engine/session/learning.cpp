@@ -44,6 +44,7 @@ void LearningOptions::Check() const {
   foveal_reacquire.Check();
   peripheral_reacquire.Check();
   peripheral_under_motion.Check();
+  foveal_guided.Check();
   hue.Check();
   change.Check();
   segment.Check();
@@ -64,6 +65,8 @@ LearningSession::LearningSession(const Head& head, HeadActuator& actuator, Frame
                                  LearningOptions options)
     : head_(head), actuator_(actuator), cameras_(cameras), teacher_(teacher), options_(std::move(options)) {
   options_.Check();
+  foveal_validation_ = options_.validation;
+  foveal_validation_.guided = options_.foveal_guided;
   peripheral_validation_ = options_.validation;
   peripheral_validation_.candidates_per_feature = options_.peripheral_candidates;
   peripheral_under_motion_ = options_.validation;
@@ -591,7 +594,7 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(const FeatureC
   if (options_.foveal_rbmf) {
     t0 = SteadyClock::now();
     out.rbmf = ValidateHypothesis(before_.foveal, before_.foveal_hypothesis, after, ValidationFilter::kRigidBodyMotion,
-                                  after_from_before, v, &matches);
+                                  after_from_before, foveal_validation_, &matches);
     if (out.rbmf->validated) {
       out.motion = out.rbmf->motion;
       out.where_only = false;

@@ -89,6 +89,14 @@ struct LearningOptions {
   /// 1.2 cm at a metre).
   GuidedMatchOptions peripheral_under_motion{true, 0.012, 380, 0.9};
   int peripheral_under_motion_min_features = 1;
+  /// The foveal RBMF matches the features again under the motion it found (guided matching,
+  /// ValidationOptions::guided), then refines the motion on them: each feature is looked for only
+  /// within `radius` of where the motion puts it, so a looser descriptor test than the global
+  /// matching's finds the features that lost its ratio test to look-alikes elsewhere in the view
+  /// (a box's repeated print, the table's grain). The gate is the foveal depth's precision, a few
+  /// millimetres: with it the confirmed features' precision holds (the table's grain near small
+  /// objects is what a centimetre's gate confirmed). Off: the descriptor matches alone (the paper's).
+  GuidedMatchOptions foveal_guided{true, 0.004, 350, 0.9};
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -225,6 +233,7 @@ struct LearningOptions {
     v.Group("peripheral_under_motion", o.peripheral_under_motion);
     v.Field("peripheral_under_motion_min_features", o.peripheral_under_motion_min_features, Range{1, kAnyCount},
             "peripheral features following the foveal motion that validate the peripheral view");
+    v.Group("foveal_guided", o.foveal_guided);
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
@@ -453,6 +462,7 @@ class LearningSession {
   FrameSource& cameras_;
   Teacher& teacher_;
   LearningOptions options_;
+  ValidationOptions foveal_validation_;        // options_.validation with the foveal guided matching
   ValidationOptions peripheral_validation_;    // options_.validation with the peripheral candidates
   ValidationOptions peripheral_under_motion_;  // and under the foveal motion, with its gate
   LearningStep step_ = LearningStep::kStart;
