@@ -45,6 +45,7 @@ void LearningOptions::Check() const {
   peripheral_reacquire.Check();
   peripheral_under_motion.Check();
   foveal_guided.Check();
+  peripheral_guided.Check();
   hue.Check();
   change.Check();
   segment.Check();
@@ -66,9 +67,10 @@ LearningSession::LearningSession(const Head& head, HeadActuator& actuator, Frame
     : head_(head), actuator_(actuator), cameras_(cameras), teacher_(teacher), options_(std::move(options)) {
   options_.Check();
   foveal_validation_ = options_.validation;
-  foveal_validation_.guided = options_.foveal_guided;
+  if (options_.foveal_guided.enabled) foveal_validation_.guided = options_.foveal_guided;
   peripheral_validation_ = options_.validation;
   peripheral_validation_.candidates_per_feature = options_.peripheral_candidates;
+  if (options_.peripheral_guided.enabled) peripheral_validation_.guided = options_.peripheral_guided;
   peripheral_under_motion_ = options_.validation;
   peripheral_under_motion_.guided = options_.peripheral_under_motion;
   peripheral_under_motion_.rigid.ransac.inlier_threshold = options_.peripheral_under_motion.radius;
@@ -604,7 +606,7 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(const FeatureC
   if (options_.foveal_sff) {
     t0 = SteadyClock::now();
     out.sff = ValidateHypothesis(before_.foveal, AllPoints(before_.foveal), after, ValidationFilter::kStaticFeature,
-                                 after_from_before, v, &matches);
+                                 after_from_before, foveal_validation_, &matches);
     s.timings.push_back({"foveal SFF", MsSince(t0), false});
   }
   return out;

@@ -89,14 +89,18 @@ struct LearningOptions {
   /// 1.2 cm at a metre).
   GuidedMatchOptions peripheral_under_motion{true, 0.012, 380, 0.9};
   int peripheral_under_motion_min_features = 1;
-  /// The foveal RBMF matches the features again under the motion it found (guided matching,
-  /// ValidationOptions::guided), then refines the motion on them: each feature is looked for only
-  /// within `radius` of where the motion puts it, so a looser descriptor test than the global
-  /// matching's finds the features that lost its ratio test to look-alikes elsewhere in the view
-  /// (a box's repeated print, the table's grain). The gate is the foveal depth's precision, a few
-  /// millimetres: with it the confirmed features' precision holds (the table's grain near small
-  /// objects is what a centimetre's gate confirmed). Off: the descriptor matches alone (the paper's).
+  /// The foveal filters match the features again under the object's motion (guided matching,
+  /// ValidationOptions::guided): the RBMF under the motion it found, then refines the motion on
+  /// them; the SFF under the motion of the features that moved, and confirms those found there that
+  /// moved too. Each feature is looked for only within `radius` of where the motion puts it, so a
+  /// looser descriptor test than the global matching's finds the features that lost its ratio test
+  /// to look-alikes elsewhere in the view (a box's repeated print, the table's grain). The gate is
+  /// the foveal depth's precision, a few millimetres: a wider one holds more neighbours, against
+  /// which the ratio test refuses more. Off: the descriptor matches alone (the paper's).
   GuidedMatchOptions foveal_guided{true, 0.004, 350, 0.9};
+  /// The same for the peripheral RBMF of the move, under the motion it found in the peripheral
+  /// view (8 mm: a centimetre's gate confirmed look-alikes of the background).
+  GuidedMatchOptions peripheral_guided{true, 0.008, 380, 0.9};
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -234,6 +238,7 @@ struct LearningOptions {
     v.Field("peripheral_under_motion_min_features", o.peripheral_under_motion_min_features, Range{1, kAnyCount},
             "peripheral features following the foveal motion that validate the peripheral view");
     v.Group("foveal_guided", o.foveal_guided);
+    v.Group("peripheral_guided", o.peripheral_guided);
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
@@ -463,7 +468,7 @@ class LearningSession {
   Teacher& teacher_;
   LearningOptions options_;
   ValidationOptions foveal_validation_;        // options_.validation with the foveal guided matching
-  ValidationOptions peripheral_validation_;    // options_.validation with the peripheral candidates
+  ValidationOptions peripheral_validation_;    // and with the peripheral candidates and guided matching
   ValidationOptions peripheral_under_motion_;  // and under the foveal motion, with its gate
   LearningStep step_ = LearningStep::kStart;
   LearningStep paused_in_ = LearningStep::kStart;  // kPaused: the step to try again

@@ -120,6 +120,48 @@ void ConfirmUnderMotion(const FeatureCloud& before, const std::vector<char>& in_
   }
 }
 
+/// Whether the SFF counts the match `m` as a feature that moved: displaced from where the head's
+/// motion alone puts it by more than `sff_epsilon` (and less than `max_motion`), and no feature
+/// there that stayed describes it as well.
+bool MovedUnderTheHead(const FeatureCloud& before, const FeatureCloud& after, const FeatureMatch& m,
+                       const Isometry3d& after_from_before_camera, const ValidationOptions& options) {
+  const Eigen::Vector3d expected = after_from_before_camera * before.in_camera[static_cast<size_t>(m.before)];
+  const double moved = (after.in_camera[static_cast<size_t>(m.after)] - expected).norm();
+  if (moved < options.sff_epsilon || moved > options.max_motion) return false;
+  return !StaticAlternative(before.descriptors, after.in_camera, after.descriptors, m, expected, options.sff_epsilon);
+}
+
+/// SFF with guided matching: the features that moved (`report->confirmed`) give the object's
+/// motion (RANSAC over them: a few wrong ones do not move it), and under it every feature of the
+/// hypothesis is looked for where that motion puts it (options.guided); those found there that
+/// moved, and were not matched yet, are confirmed too. What is confirmed is still what moved: the
+/// motion only says where to look.
+void AddGuidedMovedFeatures(const FeatureCloud& before, const std::vector<char>& in_hypothesis,
+                            const FeatureCloud& after, const Isometry3d& after_from_before_camera,
+                            const ValidationOptions& options, ValidationReport* report) {
+  if (report->confirmed.size() < 3) return;
+  std::vector<PointPair> pairs;
+  pairs.reserve(report->confirmed.size());
+  for (const auto& c : report->confirmed)
+    pairs.push_back({before.world[static_cast<size_t>(c.before)], after.world[static_cast<size_t>(c.after)]});
+  RigidMotionOptions rigid = options.rigid;
+  rigid.ransac.min_inliers = 3;
+  const RigidMotionReport motion = EstimateRigidMotion(pairs, rigid);
+  if (!motion.found) return;
+  std::vector<int> hypothesis;
+  for (size_t i = 0; i < in_hypothesis.size(); ++i)
+    if (in_hypothesis[i]) hypothesis.push_back(static_cast<int>(i));
+  std::vector<char> used_before(before.size(), 0), used_after(after.size(), 0);
+  for (const auto& c : report->confirmed)
+    used_before[static_cast<size_t>(c.before)] = used_after[static_cast<size_t>(c.after)] = 1;
+  for (const auto& g : MatchGuided(before, hypothesis, after, motion.motion, options.guided)) {
+    if (used_before[static_cast<size_t>(g.before)] || used_after[static_cast<size_t>(g.after)]) continue;
+    if (!MovedUnderTheHead(before, after, g, after_from_before_camera, options)) continue;
+    report->confirmed.push_back(g);
+    used_before[static_cast<size_t>(g.before)] = used_after[static_cast<size_t>(g.after)] = 1;
+  }
+}
+
 }  // namespace
 
 FeatureCloud FeatureCloud::FromStereo(const StereoCloud& cloud) {
@@ -426,16 +468,10 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       ConfirmUnderMotion(before, in_hypothesis, after, matches, motion.motion, options, &report);
     }
   } else {
-    for (const auto& m : matches) {
-      const Eigen::Vector3d& x = before.in_camera[static_cast<size_t>(m.before)];
-      const Eigen::Vector3d& y = after.in_camera[static_cast<size_t>(m.after)];
-      const double moved = (y - after_from_before_camera * x).norm();
-      if (moved < options.sff_epsilon || moved > options.max_motion) continue;
-      if (StaticAlternative(before.descriptors, after.in_camera, after.descriptors, m, after_from_before_camera * x,
-                            options.sff_epsilon))
-        continue;
-      report.confirmed.push_back(m);
-    }
+    for (const auto& m : matches)
+      if (MovedUnderTheHead(before, after, m, after_from_before_camera, options)) report.confirmed.push_back(m);
+    if (options.guided.enabled)
+      AddGuidedMovedFeatures(before, in_hypothesis, after, after_from_before_camera, options, &report);
     report.validated = static_cast<int>(report.confirmed.size()) >= options.min_confirmed;
     if (!report.validated) {
       report.reason = std::to_string(report.confirmed.size()) + " of the " + std::to_string(matches.size()) +

@@ -187,6 +187,40 @@ TEST(StaticFeatureFilter, ConfirmsWhatMovedBesidesTheKnownChangeOfViewpoint) {
   EXPECT_NE(none.reason.find("nothing moved"), std::string::npos) << none.reason;
 }
 
+TEST(StaticFeatureFilter, FindsUnderTheMotionOfWhatMovedTheFeaturesThatLookAlikesHidFromTheRatioTest) {
+  const Scene base = MakeScene(Push(), Isometry3d::Identity(), 5);
+  // 30 of the object's features get a look-alike in the background after the move (a repeated
+  // print): the global ratio test refuses each of them.
+  Scene s = base;
+  std::mt19937 rng(6);
+  std::normal_distribution<float> noise(0, 1);
+  const int n = static_cast<int>(s.before.size());
+  for (int k = 0; k < 30; ++k) {
+    const int object_after = n - 1 - (20 + k), background_after = n - 1 - (100 + k);
+    cv::Mat twin = s.after.descriptors.row(object_after).clone();
+    for (int c = 0; c < twin.cols; ++c) twin.at<float>(0, c) += noise(rng);
+    twin.copyTo(s.after.descriptors.row(background_after));
+  }
+  std::vector<int> all;
+  for (int i = 0; i < n; ++i) all.push_back(i);
+  auto on_object = [&](const ValidationReport& r) {
+    int correct = 0;
+    for (const auto& m : r.confirmed) correct += s.on_object[static_cast<size_t>(m.before)];
+    return correct;
+  };
+  const ValidationReport plain =
+      ValidateHypothesis(s.before, all, s.after, ValidationFilter::kStaticFeature, Isometry3d::Identity(), {});
+  ASSERT_TRUE(plain.validated) << plain.reason;
+  EXPECT_LE(plain.confirmed.size(), 30u);
+  ValidationOptions guided;
+  guided.guided = {true, 0.004, 350, 0.9};
+  const ValidationReport r =
+      ValidateHypothesis(s.before, all, s.after, ValidationFilter::kStaticFeature, Isometry3d::Identity(), guided);
+  ASSERT_TRUE(r.validated) << r.reason;
+  EXPECT_EQ(on_object(r), static_cast<int>(r.confirmed.size())) << "only what moved is confirmed";
+  EXPECT_GE(r.confirmed.size(), plain.confirmed.size() + 25);
+}
+
 TEST(RigidBodyMotionFilter, IgnoresDisplacementsBeyondTheLargestPush) {
   // A "motion" of 40 cm (look-alike texture elsewhere, not a teacher's push) is not validated.
   Isometry3d far = Isometry3d::Identity();
