@@ -3,8 +3,13 @@ include(GoogleTest)
 # A GoogleTest executable whose tests ctest runs one process each; the tests of a suite named in
 # SHARED run in one process together (they share an expensive SetUpTestSuite), as one ctest test
 # named SUITE.all.
+# COST: seconds one of its tests takes, about (ctest starts the costlier tests first, which keeps
+# both cores busy to the end of a fresh clone's first run, when it has no timings of its own yet).
 function(saccade_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS;SHARED" ${ARGN})
+  cmake_parse_arguments(T "" "COST" "SOURCES;LIBS;LABELS;SHARED" ${ARGN})
+  if(NOT T_COST)
+    set(T_COST 0)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main saccade_executable_init)
   saccade_warnings(${name})
@@ -12,7 +17,8 @@ function(saccade_test name)
   if(T_SHARED)
     foreach(suite ${T_SHARED})
       add_test(NAME ${suite}.all COMMAND ${name} --gtest_filter=${suite}.*)
-      set_tests_properties(${suite}.all PROPERTIES LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+      set_tests_properties(${suite}.all PROPERTIES LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+                                                   COST 60)
     endforeach()
     list(TRANSFORM T_SHARED APPEND ".*" OUTPUT_VARIABLE _shared)
     list(JOIN _shared ":" _shared)
@@ -20,7 +26,7 @@ function(saccade_test name)
   endif()
   # One label: gtest_discover_tests (CMake 3.25) passes only the first element of a list on.
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
-                       PROPERTIES LABELS "${T_LABELS}")
+                       PROPERTIES COST ${T_COST} LABELS "${T_LABELS}")
 endfunction()
 
 saccade_test(saccade_engine_tests
@@ -71,14 +77,14 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp
             devices/recognition_sim_test.cpp devices/show_sim_test.cpp
             devices/parallax_sim_test.cpp
-    LIBS saccade_sim saccade_camera LABELS display)
+    LIBS saccade_sim saccade_camera LABELS display COST 30)
   # Long: 500 steps on the simulator (about 3 minutes); not in the sanitizer builds.
   if(NOT SACCADE_SANITIZE)
-    saccade_test(saccade_soak_test SOURCES devices/soak_test.cpp LIBS saccade_sim LABELS "display;soak")
+    saccade_test(saccade_soak_test SOURCES devices/soak_test.cpp LIBS saccade_sim LABELS "display;soak" COST 140)
   endif()
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli.render_and_move PROPERTIES LABELS display)
+  set_tests_properties(cli.render_and_move PROPERTIES LABELS display COST 70)
   # Under the sanitizers one seed runs (four runs there take three minutes); the release build
   # checks the aggregate, the paper's method and determinism.
   if(SACCADE_SANITIZE OR SACCADE_TSAN)
@@ -88,7 +94,7 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
   endif()
   add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_experiment_test.sh
                                        $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}" ${experiment_runs})
-  set_tests_properties(cli.experiment PROPERTIES LABELS display)
+  set_tests_properties(cli.experiment PROPERTIES LABELS display COST 70)
 endif()
 
 if(SACCADE_BUILD_UI)
@@ -120,9 +126,9 @@ if(SACCADE_BUILD_UI AND NOT SACCADE_SANITIZE AND NOT SACCADE_TSAN)
   add_test(NAME package.clean_debian_install
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/clean_install_test.sh ${_deb}
                    ${CMAKE_CURRENT_BINARY_DIR}/package_install)
-  set_tests_properties(package.deb_unpacked PROPERTIES LABELS package FIXTURES_SETUP deb)
+  set_tests_properties(package.deb_unpacked PROPERTIES LABELS package FIXTURES_SETUP deb COST 200)
   set_tests_properties(package.clean_debian_install PROPERTIES LABELS package FIXTURES_REQUIRED deb
-                       SKIP_RETURN_CODE 77 TIMEOUT 900)
+                       SKIP_RETURN_CODE 77 TIMEOUT 900 COST 180)
 endif()
 
 find_program(CLANG_FORMAT clang-format)
