@@ -31,8 +31,8 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
       {Addition::kPeripheralNearFoveal, "peripheral-near-foveal",
        "after a move, the peripheral hypothesis also holds the peripheral points near the object's foveal features"},
       {Addition::kGuidedMatching, "guided-matching",
-       "the validation filters match the features again where the object's motion puts them (fovea 4 mm, periphery 8 "
-       "mm), with a looser descriptor test (paper: the descriptor matches alone)"},
+       "the foveal filters match the features again within 4 mm of where the object's motion puts them, with a looser "
+       "descriptor test (paper: the descriptor matches alone)"},
   }};
   return table;
 }
@@ -73,7 +73,7 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   if (!Has(Addition::kTeacherShows)) teacher.min_visible_shown = 0;
   if (!Has(Addition::kWholeViewHypothesis)) learning.foveal_whole_view_hypothesis = false;
   if (!Has(Addition::kPeripheralNearFoveal)) learning.peripheral_near_foveal = false;
-  if (!Has(Addition::kGuidedMatching)) learning.foveal_guided.enabled = learning.peripheral_guided.enabled = false;
+  if (!Has(Addition::kGuidedMatching)) learning.foveal_guided.enabled = false;
 }
 
 }  // namespace saccade::experiment

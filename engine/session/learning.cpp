@@ -45,7 +45,6 @@ void LearningOptions::Check() const {
   peripheral_reacquire.Check();
   peripheral_under_motion.Check();
   foveal_guided.Check();
-  peripheral_guided.Check();
   hue.Check();
   change.Check();
   segment.Check();
@@ -70,7 +69,6 @@ LearningSession::LearningSession(const Head& head, HeadActuator& actuator, Frame
   if (options_.foveal_guided.enabled) foveal_validation_.guided = options_.foveal_guided;
   peripheral_validation_ = options_.validation;
   peripheral_validation_.candidates_per_feature = options_.peripheral_candidates;
-  if (options_.peripheral_guided.enabled) peripheral_validation_.guided = options_.peripheral_guided;
   peripheral_under_motion_ = options_.validation;
   peripheral_under_motion_.guided = options_.peripheral_under_motion;
   peripheral_under_motion_.rigid.ransac.inlier_threshold = options_.peripheral_under_motion.radius;

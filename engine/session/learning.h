@@ -98,9 +98,6 @@ struct LearningOptions {
   /// the foveal depth's precision, a few millimetres: a wider one holds more neighbours, against
   /// which the ratio test refuses more. Off: the descriptor matches alone (the paper's).
   GuidedMatchOptions foveal_guided{true, 0.004, 350, 0.9};
-  /// The same for the peripheral RBMF of the move, under the motion it found in the peripheral
-  /// view (8 mm: a centimetre's gate confirmed look-alikes of the background).
-  GuidedMatchOptions peripheral_guided{true, 0.008, 380, 0.9};
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -238,7 +235,6 @@ struct LearningOptions {
     v.Field("peripheral_under_motion_min_features", o.peripheral_under_motion_min_features, Range{1, kAnyCount},
             "peripheral features following the foveal motion that validate the peripheral view");
     v.Group("foveal_guided", o.foveal_guided);
-    v.Group("peripheral_guided", o.peripheral_guided);
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
@@ -468,7 +464,7 @@ class LearningSession {
   Teacher& teacher_;
   LearningOptions options_;
   ValidationOptions foveal_validation_;        // options_.validation with the foveal guided matching
-  ValidationOptions peripheral_validation_;    // and with the peripheral candidates and guided matching
+  ValidationOptions peripheral_validation_;    // options_.validation with the peripheral candidates
   ValidationOptions peripheral_under_motion_;  // and under the foveal motion, with its gate
   LearningStep step_ = LearningStep::kStart;
   LearningStep paused_in_ = LearningStep::kStart;  // kPaused: the step to try again

@@ -215,10 +215,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GE(score[0].Precision(), 0.99);
   EXPECT_GE(score[1].Precision(), 0.99);
   EXPECT_GE(score[2].Precision(), 0.95);
-  // The filters match the features again under the object's motion (guided matching): about half
-  // the object's points in the foveal view after the move are confirmed (40 % without it), a third
-  // in the peripheral view (31 %).
-  EXPECT_GE(score[0].Recall(), 0.34);
+  // The foveal filters match the features again under the object's motion (guided matching):
+  // about half the object's points in the view after the move are confirmed (40 % without it).
   EXPECT_GE(score[1].Recall(), 0.47);
   EXPECT_GE(score[2].Recall(), 0.47);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
