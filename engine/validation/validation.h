@@ -62,9 +62,10 @@ struct DescriptorMatchOptions {
 /// it, so a looser descriptor test finds the features that the global ratio test loses to
 /// similar-looking features elsewhere in the cloud.
 struct GuidedMatchOptions {
-  /// RBMF: re-match under the motion found by RANSAC. Off by default: the gate must be the depth's
-  /// precision of the cloud matched (the session turns it on in the fovea with its own gate,
-  /// LearningOptions::foveal_guided).
+  /// Re-match under the object's motion: the RBMF's (found by RANSAC), the SFF's (of the features
+  /// that moved; it confirms those found that moved too). Off by default: the gate must be the
+  /// depth's precision of the cloud matched (the session turns it on in the fovea with its own
+  /// gate, LearningOptions::foveal_guided).
   bool enabled = false;
   double radius = 0.01;                  ///< metres around the predicted position
   double max_descriptor_distance = 300;  ///< SIFT L2 distance above which nothing matches
