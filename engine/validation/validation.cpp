@@ -136,9 +136,9 @@ bool MovedUnderTheHead(const FeatureCloud& before, const FeatureCloud& after, co
 /// hypothesis is looked for where that motion puts it (options.guided); those found there that
 /// moved, and were not matched yet, are confirmed too. What is confirmed is still what moved: the
 /// motion only says where to look.
-void AddGuidedMovedFeatures(const FeatureCloud& before, const std::vector<char>& in_hypothesis,
-                            const FeatureCloud& after, const Isometry3d& after_from_before_camera,
-                            const ValidationOptions& options, ValidationReport* report) {
+void AddGuidedMovedFeatures(const FeatureCloud& before, const std::vector<int>& hypothesis, const FeatureCloud& after,
+                            const Isometry3d& after_from_before_camera, const ValidationOptions& options,
+                            ValidationReport* report) {
   if (report->confirmed.size() < 3) return;
   std::vector<PointPair> pairs;
   pairs.reserve(report->confirmed.size());
@@ -148,9 +148,6 @@ void AddGuidedMovedFeatures(const FeatureCloud& before, const std::vector<char>&
   rigid.ransac.min_inliers = 3;
   const RigidMotionReport motion = EstimateRigidMotion(pairs, rigid);
   if (!motion.found) return;
-  std::vector<int> hypothesis;
-  for (size_t i = 0; i < in_hypothesis.size(); ++i)
-    if (in_hypothesis[i]) hypothesis.push_back(static_cast<int>(i));
   std::vector<char> used_before(before.size(), 0), used_after(after.size(), 0);
   for (const auto& c : report->confirmed)
     used_before[static_cast<size_t>(c.before)] = used_after[static_cast<size_t>(c.after)] = 1;
@@ -471,7 +468,7 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
     for (const auto& m : matches)
       if (MovedUnderTheHead(before, after, m, after_from_before_camera, options)) report.confirmed.push_back(m);
     if (options.guided.enabled)
-      AddGuidedMovedFeatures(before, in_hypothesis, after, after_from_before_camera, options, &report);
+      AddGuidedMovedFeatures(before, hypothesis, after, after_from_before_camera, options, &report);
     report.validated = static_cast<int>(report.confirmed.size()) >= options.min_confirmed;
     if (!report.validated) {
       report.reason = std::to_string(report.confirmed.size()) + " of the " + std::to_string(matches.size()) +
