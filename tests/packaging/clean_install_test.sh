@@ -19,7 +19,7 @@ command -v debootstrap >/dev/null || fail "debootstrap is not installed (packagi
 
 mirror="${SACCADE_DEBIAN_MIRROR:-}"
 if [[ -z "$mirror" ]]; then
-  mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/*.sources 2>/dev/null | head -1)
+  mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/*.sources 2>/dev/null | sed -n 1p)
   [[ -n "$mirror" ]] || mirror=$(awk '$1 == "deb" && $2 ~ /^http/ {print $2; exit}' /etc/apt/sources.list 2>/dev/null)
   [[ -n "$mirror" ]] || mirror=http://deb.debian.org/debian
 fi
@@ -75,9 +75,9 @@ echo "apt-get install: $((SECONDS - start)) s, $(grep -c '^Setting up' "$scratch
 
 version=$(in_root saccade --version) || fail "saccade --version"
 printf '%s\n' "$version"
-printf '%s\n' "$version" | grep -qx "assets: /usr/share/saccade/assets" || fail "the installed program does not use /usr/share/saccade/assets"
+grep -qx "assets: /usr/share/saccade/assets" <<<"$version" || fail "the installed program does not use /usr/share/saccade/assets"
 # The build machine's data directory does not exist here: the user's data home is named instead.
-printf '%s\n' "$version" | grep -qx "data: /root/.local/share/saccade/data (does not exist: put the data there or set SACCADE_DATA_DIR)" \
+grep -qx "data: /root/.local/share/saccade/data (does not exist: put the data there or set SACCADE_DATA_DIR)" <<<"$version" \
   || fail "the installed program's data directory"
 in_root saccade move --scene /usr/share/saccade/assets/scenes/default.json --object tea --seed 5 --out /tmp/moved.json \
   || fail "saccade move with the installed head and scene"
@@ -87,11 +87,11 @@ msg=$(in_root saccade render --out /tmp/render 2>&1)
 rc=$?
 set -e
 [[ $rc -eq 1 ]] || fail "saccade render without a display: status $rc ($msg)"
-printf '%s\n' "$msg" | grep -qi "display" || fail "saccade render without a display does not say so: $msg"
+grep -qi "display" <<<"$msg" || fail "saccade render without a display does not say so: $msg"
 files=$(in_root dpkg -L saccade)
 for f in /usr/bin/saccade /usr/share/applications/saccade.desktop /usr/share/icons/hicolor/scalable/apps/saccade.svg \
          /usr/lib/udev/rules.d/70-saccade.rules /usr/share/man/man1/saccade.1.gz; do
-  printf '%s\n' "$files" | grep -qx "$f" || fail "dpkg -L saccade lacks $f"
+  grep -qx "$f" <<<"$files" || fail "dpkg -L saccade lacks $f"
 done
 in_root apt-get purge -y -q saccade >>"$scratch/apt.log" 2>&1 || fail "apt-get purge saccade"
 [[ ! -e "$root/usr/bin/saccade" && ! -e "$root/usr/share/saccade" ]] || fail "files left after purge"

@@ -37,36 +37,50 @@ for f in usr/bin/saccade usr/share/applications/saccade.desktop usr/share/icons/
   [[ -f "$root/$f" ]] || fail "the package lacks /$f"
 done
 [[ -x "$root/usr/bin/saccade" ]] || fail "/usr/bin/saccade is not executable"
-if readelf -S "$root/usr/bin/saccade" | grep -q '\.debug_info'; then fail "/usr/bin/saccade is not stripped"; fi
+sections=$(readelf -S "$root/usr/bin/saccade")
+if grep -q "\.debug_info" <<<"$sections"; then fail "/usr/bin/saccade is not stripped"; fi
 
 # Every library the program loads comes from a package named in Depends.
-checked=0
 needed=$(readelf -d "$root/usr/bin/saccade" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+[[ -n "$needed" ]] || fail "readelf found no NEEDED library in /usr/bin/saccade"
 declared=$(printf '%s\n' "$depends" | tr ',|' '\n\n' | sed -e 's/(.*)//' -e 's/ //g' -e '/^$/d' | sort -u)
-# (ldd resolves the whole tree, which must all be found; only the binary's own NEEDED entries must
-# be declared, and asking dpkg about the hundreds of others took two minutes.)
-while read -r lib path; do
-  [[ -n "$path" && -e "$path" ]] || fail "ldd: $lib not found"
-  printf '%s\n' "$needed" | grep -qx "$lib" || continue
+# ldd resolves the whole tree, which must all be found. Its lines are "soname => path (address)",
+# or "path (address)" for the dynamic loader, which a binary may name in NEEDED as well.
+ldd_out=$(ldd "$root/usr/bin/saccade") || fail "ldd /usr/bin/saccade: $ldd_out"
+declare -A resolved
+while read -r first second third _; do
+  if [[ "$second" == "=>" ]]; then
+    [[ -n "$third" && -e "$third" ]] || fail "ldd: $first not found ($first $second $third)"
+    resolved[$first]=$third
+  elif [[ "$first" == /* ]]; then
+    resolved[$(basename "$first")]=$first
+  fi
+done <<<"$ldd_out"
+# Only the binary's own NEEDED entries must be declared (asking dpkg about the hundreds of others
+# took two minutes).
+checked=0
+while read -r lib; do
+  path=${resolved[$lib]:-}
+  [[ -n "$path" ]] || fail "ldd does not resolve $lib, which the binary needs; ldd printed:
+$ldd_out"
   pkg=""
   for p in "$path" "$(readlink -f "$path")" "${path#/usr}" "$(readlink -f "$path" | sed 's|^/usr||')"; do
-    pkg=$(dpkg -S "$p" 2>/dev/null | head -1 | cut -d: -f1) && [[ -n "$pkg" ]] && break
+    pkg=$(dpkg -S "$p" 2>/dev/null | sed -n '1s/:.*//p') && [[ -n "$pkg" ]] && break
   done
   [[ -n "$pkg" ]] || fail "no package owns $path ($lib)"
   # The package, or a virtual package it provides (libspdlog1.10 provides libspdlog1.10-fmt9).
   names=$(printf '%s\n%s\n' "$pkg" "$(dpkg-query -W -f='${Provides}' "$pkg" | tr ',' '\n' | sed -e 's/(.*)//' -e 's/ //g')")
-  printf '%s\n' "$names" | grep -qxF -f <(printf '%s\n' "$declared") \
+  grep -qxF -f <(printf '%s\n' "$declared") <<<"$names" \
     || fail "$lib comes from $pkg, which Depends does not name"
   checked=$((checked + 1))
-done < <(ldd "$root/usr/bin/saccade" | awk '$2 == "=>" {print $1, $3}')
-[[ $checked -eq $(printf '%s\n' "$needed" | grep -c .) ]] || fail "ldd resolved $checked of the binary's NEEDED libraries"
+done <<<"$needed"
 echo "every directly needed library's package is declared ($checked)"
 
 # The unpacked program finds the unpacked assets beside its bin/.
 out=$(env -u SACCADE_ASSETS_DIR "$root/usr/bin/saccade" --version)
 printf '%s\n' "$out"
-[[ "$(printf '%s\n' "$out" | head -1)" == "saccade $version" ]] || fail "--version: $out"
-printf '%s\n' "$out" | grep -qx "assets: $root/usr/share/saccade/assets" || fail "--version does not name the unpacked assets"
+[[ "$(sed -n 1p <<<"$out")" == "saccade $version" ]] || fail "--version: $out"
+grep -qx "assets: $root/usr/share/saccade/assets" <<<"$out" || fail "--version does not name the unpacked assets"
 
 # A headless command from the unpacked files: the teacher moves the soup can of the packaged scene.
 env -u SACCADE_ASSETS_DIR "$root/usr/bin/saccade" move --scene "$root/usr/share/saccade/assets/scenes/default.json" \
@@ -97,15 +111,16 @@ man_src=$(zcat "$root/usr/share/man/man1/saccade.1.gz")
 subs() { awk '/^Subcommands:/ {on = 1; next} on && /^  [a-z][a-z0-9-]* / {print $1}'; }
 count=0
 for sub in $("$root/usr/bin/saccade" --help | subs); do
-  printf '%s\n' "$man_src" | grep -qx ".SS \"saccade $sub\"" || fail "the manual has no section for $sub"
+  grep -qx ".SS \"saccade $sub\"" <<<"$man_src" || fail "the manual has no section for $sub"
   count=$((count + 1))
   for nested in $("$root/usr/bin/saccade" "$sub" --help | subs); do
-    printf '%s\n' "$man_src" | grep -qx ".SS \"saccade $sub $nested\"" || fail "the manual has no section for $sub $nested"
+    grep -qx ".SS \"saccade $sub $nested\"" <<<"$man_src" || fail "the manual has no section for $sub $nested"
     count=$((count + 1))
   done
 done
 warnings=$(MANWIDTH=100 man --warnings -l "$root/usr/share/man/man1/saccade.1.gz" 2>&1 >/dev/null || true)
 [[ -z "$warnings" ]] || fail "man: $warnings"
-MANWIDTH=100 man -l "$root/usr/share/man/man1/saccade.1.gz" 2>/dev/null | grep -q "saccade db import" || fail "the manual does not render"
+rendered=$(MANWIDTH=100 man -l "$root/usr/share/man/man1/saccade.1.gz" 2>/dev/null)
+grep -q "saccade db import" <<<"$rendered" || fail "the manual does not render"
 echo "manual: $count subcommands"
 echo "PASS"
