@@ -112,6 +112,7 @@ void RunStereo(const std::string& left_path, const std::string& right_path, cons
                       {"after_zncc", report.after_zncc},
                       {"triangulated", report.triangulated},
                       {"supported", report.supported},
+                      {"along_line", report.along_line},
                       {"features_ms", fl.detect_ms + fl.describe_ms + fr.detect_ms + fr.describe_ms},
                       {"matching_ms", report.ms}}}};
   if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -456,6 +457,143 @@ std::vector<StereoMatch> Supported(const std::vector<StereoMatch>& matches, cons
   return kept;
 }
 
+/// The matches by their left positions, in cells of `cell` pixels: a point's matched neighbours.
+class LeftGrid {
+ public:
+  LeftGrid(const std::vector<StereoMatch>& matches, double cell) : matches_(matches), cell_(cell) {
+    for (size_t k = 0; k < matches.size(); ++k) {
+      const cv::Point2f p = matches[k].left_px;
+      cells_[Key(Cell(p.x), Cell(p.y))].push_back(static_cast<int>(k));
+    }
+  }
+  /// The smallest and largest depth (left camera) of the matches within `radius` pixels of `p`,
+  /// and how many they are.
+  struct DepthRange {
+    double near = std::numeric_limits<double>::max(), far = 0;
+    int count = 0;
+  };
+  DepthRange DepthsNear(cv::Point2f p, double radius) const {
+    DepthRange range;
+    const int cx = Cell(p.x), cy = Cell(p.y);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        auto it = cells_.find(Key(cx + dx, cy + dy));
+        if (it == cells_.end()) continue;
+        for (int k : it->second) {
+          const StereoMatch& m = matches_[static_cast<size_t>(k)];
+          const cv::Point2f d = m.left_px - p;
+          if (d.dot(d) > radius * radius) continue;
+          range.near = std::min(range.near, m.point_in_left.z());
+          range.far = std::max(range.far, m.point_in_left.z());
+          ++range.count;
+        }
+      }
+    }
+    return range;
+  }
+
+ private:
+  int Cell(float v) const { return static_cast<int>(std::floor(v / cell_)); }
+  static int64_t Key(int cx, int cy) { return (static_cast<int64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); }
+  const std::vector<StereoMatch>& matches_;
+  double cell_;
+  std::unordered_map<int64_t, std::vector<int>> cells_;
+};
+
+/// The line search of left point `i` (StereoMatchOptions::line_search) between depths `near` and
+/// `far`: ZNCC of its patch at half-pixel steps along the right image's epipolar segment, widened
+/// by `line_search_margin` pixels either way. Fills the line of `bi` and the match's right
+/// position at the peak; false when the peak is too low or not distinct.
+bool SearchAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const FeatureSet& left,
+                     const FeatureSet& right, const StereoGeometry& g, double near, double far,
+                     const StereoMatchOptions& options, Best& bi, StereoMatch& m) {
+  const CameraIntrinsics& kr = g.right.intrinsics();
+  const Eigen::Vector3d ray(left_n.x(), left_n.y(), 1.0);
+  const Eigen::Vector3d pn = g.right_from_left * (ray * near), pf = g.right_from_left * (ray * far);
+  if (pn.z() <= 1e-6 || pf.z() <= 1e-6) return false;
+  const Eigen::Vector2d a(kr.fx * pn.x() / pn.z() + kr.cx, kr.fy * pn.y() / pn.z() + kr.cy);
+  const Eigen::Vector2d b(kr.fx * pf.x() / pf.z() + kr.cx, kr.fy * pf.y() / pf.z() + kr.cy);
+  const double len = (b - a).norm();
+  const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d((b - a) / len) : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d start = a - options.line_search_margin * dir;
+  const int steps = static_cast<int>(std::ceil((len + 2 * options.line_search_margin) / 0.5));
+  const int h = options.zncc_half_window;
+  const int n = (2 * h + 1) * (2 * h + 1);
+  thread_local std::vector<float> lp, rp;
+  thread_local std::vector<std::pair<double, double>> profile;  // (position along the line, ZNCC)
+  lp.resize(static_cast<size_t>(n));
+  rp.resize(static_cast<size_t>(n));
+  profile.clear();
+  m.left_px = left_px;
+  if (!SamplePatch(left.gray, m.left_px, h, lp.data())) return false;
+  double best = -2, best_t = 0;
+  cv::Point2f best_px;
+  for (int k = 0; k <= steps; ++k) {
+    const double t = 0.5 * k;
+    const Eigen::Vector2d q = start + t * dir;
+    const auto px = g.right.Project({(q.x() - kr.cx) / kr.fx, (q.y() - kr.cy) / kr.fy, 1.0});
+    if (!px) continue;
+    const cv::Point2f p(static_cast<float>(px->x()), static_cast<float>(px->y()));
+    if (!SamplePatch(right.gray, p, h, rp.data())) continue;
+    const double z = Zncc(lp.data(), rp.data(), n);
+    profile.emplace_back(t, z);
+    if (z > best) {
+      best = z;
+      best_t = t;
+      best_px = p;
+    }
+  }
+  if (best < options.line_search_min_zncc) return false;
+  double second = -2;
+  for (auto [t, z] : profile)
+    if (std::abs(t - best_t) >= options.half_peak_distance) second = std::max(second, z);
+  if (best - second < options.line_search_peak_margin) return false;
+  bi.direction = dir;
+  bi.origin = a;
+  m.right = -1;
+  m.right_px = best_px;
+  m.descriptor_distance = 0;
+  return true;
+}
+
+/// The line search of one left position and the checks of every match after it: sub-pixel
+/// refinement, depth edges, triangulation.
+bool CheckedAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const FeatureSet& left,
+                      const FeatureSet& right, const StereoGeometry& g, double near, double far,
+                      const StereoMatchOptions& options, StereoMatch& m) {
+  Best bi;
+  return SearchAlongLine(left_px, left_n, left, right, g, near, far, options, bi, m) &&
+         CorrelateAlongLine(left, right, bi, options, m) &&
+         (options.max_half_disagreement <= 0 || options.edge_half_window <= 0 ||
+          AgreesAcrossDepthEdges(left, right, bi, options, m)) &&
+         Triangulate(left, g, left_n, options, m);
+}
+
+/// The matches the line search adds for the left points that `stage` says did not triangulate
+/// with a right interest point, each checked as the others (in parallel, collected in order).
+std::vector<StereoMatch> LineSearch(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
+                                    const Undistorted& u, const std::vector<uint8_t>& stage,
+                                    const std::vector<StereoMatch>& matches, const StereoMatchOptions& options) {
+  const LeftGrid grid(matches, options.support_radius);
+  std::vector<StereoMatch> found(left.keypoints.size());
+  std::vector<uint8_t> ok(left.keypoints.size(), 0);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(left.keypoints.size())), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) {
+      const auto k = static_cast<size_t>(i);
+      if (stage[k] >= 4) continue;
+      const LeftGrid::DepthRange range = grid.DepthsNear(left.keypoints[k].pt, options.support_radius);
+      if (range.count < options.line_search_min_neighbours) continue;
+      StereoMatch& m = found[k];
+      m.left = i;
+      ok[k] = CheckedAlongLine(left.keypoints[k].pt, u.left_n[k], left, right, g, range.near, range.far, options, m);
+    }
+  });
+  std::vector<StereoMatch> added;
+  for (size_t k = 0; k < ok.size(); ++k)
+    if (ok[k]) added.push_back(found[k]);
+  return added;
+}
+
 }  // namespace
 
 StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
@@ -487,10 +625,31 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     if (stage[i] == 4) report.matches.push_back(refined[i]);
   }
   report.triangulated = static_cast<int>(report.matches.size());
+  if (options.line_search) {
+    // Against the supported keypoint matches: a neighbour's depth bounds the search only when
+    // it is itself a sound match. Adding matches only adds support to the others.
+    const std::vector<StereoMatch> sound =
+        options.min_support > 0 ? Supported(report.matches, options) : report.matches;
+    const std::vector<StereoMatch> added = LineSearch(left, right, g, u, stage, sound, options);
+    report.matches.insert(report.matches.end(), added.begin(), added.end());
+  }
   if (options.min_support > 0) report.matches = Supported(report.matches, options);
   report.supported = static_cast<int>(report.matches.size());
+  for (const StereoMatch& m : report.matches) report.along_line += m.right < 0;
   report.ms = MsSince(t0);
   return report;
+}
+
+std::optional<StereoMatch> MatchAlongLine(const FeatureSet& left, const FeatureSet& right, cv::Point2f left_px,
+                                          const StereoGeometry& g, double near, double far,
+                                          const StereoMatchOptions& options) {
+  options.Check();
+  CheckImageSizes(left, right, g);
+  if (!(near > 0 && far > near)) throw std::invalid_argument("stereo matching: need 0 < near < far along the line");
+  StereoMatch m;
+  const Eigen::Vector2d left_n = g.left.PixelToNormalized({left_px.x, left_px.y});
+  if (!CheckedAlongLine(left_px, left_n, left, right, g, near, far, options, m)) return std::nullopt;
+  return m;
 }
 
 }  // namespace saccade

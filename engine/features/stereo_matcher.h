@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "engine/features/features.h"
@@ -58,6 +59,20 @@ struct StereoMatchOptions {
   int min_support = 2;
   double support_radius = 40;  ///< pixels
   double disparity_gradient_limit = 0.2;
+  /// Line search: the detectors find an object's point in one image of the pair but not in the
+  /// other about half the time (measured against the simulator's ground truth, at a metre and in
+  /// the fovea alike), and such a point has no right interest point to match. It is looked for
+  /// along its epipolar line by patch correlation instead, between the depths of at least
+  /// `line_search_min_neighbours` of its matched neighbours within `support_radius` pixels
+  /// (widened by `line_search_margin` pixels either way): the best correlation there must reach
+  /// `line_search_min_zncc` and stand `line_search_peak_margin` above every correlation
+  /// `half_peak_distance` or more pixels from it, and the match then passes the sub-pixel,
+  /// depth-edge, triangulation and support checks of the others. Its `right` index is -1.
+  bool line_search = false;
+  int line_search_min_neighbours = 2;
+  double line_search_margin = 3;  ///< pixels
+  double line_search_min_zncc = 0.9;
+  double line_search_peak_margin = 0.1;
   void Check() const;
   /// The fields, once (engine/util/option_fields.h).
   template <class Self, class V>
@@ -88,11 +103,20 @@ struct StereoMatchOptions {
     v.Field("support_radius", o.support_radius, Range::Above(0), "disparity-gradient support: pixels");
     v.Field("disparity_gradient_limit", o.disparity_gradient_limit, Range::Above(0),
             "disparity-gradient support: largest gradient");
+    v.Field("line_search", o.line_search,
+            "look for a left point no right interest point matches along its epipolar line (patch correlation)");
+    v.Field("line_search_min_neighbours", o.line_search_min_neighbours, Range::AtLeast(1),
+            "line search: matched neighbours within support_radius whose depths bound the search");
+    v.Field("line_search_margin", o.line_search_margin, Range::AtLeast(0),
+            "line search: pixels beyond the neighbours' depths, either way");
+    v.Field("line_search_min_zncc", o.line_search_min_zncc, Range{-1, 1}, "line search: smallest peak correlation");
+    v.Field("line_search_peak_margin", o.line_search_peak_margin, Range{0, 2},
+            "line search: margin of the peak over the correlations half_peak_distance or more away");
   }
 };
 
 struct StereoMatch {
-  int left = -1, right = -1;      ///< keypoint indices
+  int left = -1, right = -1;      ///< keypoint indices (right: -1 for a match of the line search)
   cv::Point2f left_px, right_px;  ///< image positions (right one refined)
   float descriptor_distance = 0;
   float zncc = 0;
@@ -104,12 +128,22 @@ struct StereoMatch {
 struct StereoMatchReport {
   int left_points = 0, right_points = 0;
   int with_candidates = 0;  ///< left points with at least one epipolar candidate
-  int after_ratio = 0, after_mutual = 0, after_zncc = 0, triangulated = 0, supported = 0;
+  /// Left points that passed each stage of the match with a right interest point.
+  int after_ratio = 0, after_mutual = 0, after_zncc = 0, triangulated = 0;
+  int supported = 0;   ///< matches kept by the support check, the line search's among them
+  int along_line = 0;  ///< of the supported matches, those the line search found
   double ms = 0;
   std::vector<StereoMatch> matches;
 };
 
 StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& geometry,
                               const StereoMatchOptions& options);
+
+/// The match of one left image position found by the line search alone (its grey images: `left`
+/// and `right` need no keypoints), between depths `near` and `far` along its ray, and checked as
+/// every match is; nothing when a check refuses it. Its `left` and `right` indices are -1.
+std::optional<StereoMatch> MatchAlongLine(const FeatureSet& left, const FeatureSet& right, cv::Point2f left_px,
+                                          const StereoGeometry& geometry, double near, double far,
+                                          const StereoMatchOptions& options);
 
 }  // namespace saccade

@@ -4,65 +4,14 @@
 #include <random>
 
 #include "engine/features/stereo_matcher.h"
+#include "tests/support/synthetic_stereo.h"
 
 namespace saccade {
 namespace {
-
-/// A richly textured grey image: blobs, lines and text, deterministic.
-cv::Mat Texture(cv::Size size, unsigned seed) {
-  cv::RNG rng(seed);
-  cv::Mat img(size, CV_8UC3, cv::Scalar(120, 120, 120));
-  cv::Mat noise(size.height / 16, size.width / 16, CV_8UC3);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
-  cv::resize(noise, noise, size, 0, 0, cv::INTER_CUBIC);
-  cv::GaussianBlur(noise, img, cv::Size(0, 0), 4);
-  // The order of a call's arguments is unspecified (GCC and clang differ): each draw in turn, the
-  // last argument first, so that the image is the same whichever compiler built the test.
-  for (int i = 0; i < 150; ++i) {
-    const int py = rng.uniform(0, size.height), px = rng.uniform(0, size.width);
-    const cv::Point p(px, py);
-    const int c2 = rng.uniform(0, 255), c1 = rng.uniform(0, 255), c0 = rng.uniform(0, 255);
-    const cv::Scalar c(c0, c1, c2);
-    if (i % 3 == 0) cv::circle(img, p, rng.uniform(3, 15), c, cv::FILLED, cv::LINE_AA);
-    if (i % 3 == 1) {
-      const int h = rng.uniform(4, 30), w = rng.uniform(4, 30);
-      cv::rectangle(img, p, p + cv::Point(w, h), c, cv::FILLED);
-    }
-    if (i % 3 == 2)
-      cv::putText(img, std::to_string(rng.uniform(10, 999)), p, cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2, cv::LINE_AA);
-  }
-  return img;
-}
-
-CameraIntrinsics Intrinsics(double f) {
-  CameraIntrinsics k;
-  k.width = 640;
-  k.height = 480;
-  k.fx = k.fy = f;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  return k;
-}
-
-/// Right view of a fronto-parallel textured plane at depth `depth` in the left camera, through
-/// the plane-induced homography H = K_r (R + t n^T / d) K_l^-1 with n = (0, 0, -1)... written out
-/// for the plane z = depth: a left ray x maps to X = depth * K_l^-1 x, then to K_r (R X + t).
-cv::Mat RightView(const cv::Mat& left, const StereoGeometry& g, double depth) {
-  const CameraIntrinsics& kl = g.left.intrinsics();
-  const CameraIntrinsics& kr = g.right.intrinsics();
-  Eigen::Matrix3d Kl, Kr;
-  Kl << kl.fx, 0, kl.cx, 0, kl.fy, kl.cy, 0, 0, 1;
-  Kr << kr.fx, 0, kr.cx, 0, kr.fy, kr.cy, 0, 0, 1;
-  const Eigen::Matrix3d R = g.right_from_left.linear();
-  const Eigen::Vector3d t = g.right_from_left.translation();
-  const Eigen::Matrix3d H = Kr * (R + t * Eigen::RowVector3d(0, 0, 1.0 / depth)) * Kl.inverse();
-  cv::Mat h(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) h.at<double>(r, c) = H(r, c);
-  cv::Mat right;
-  cv::warpPerspective(left, right, h, left.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
-  return right;
-}
+using test::Intrinsics;
+using test::RightView;
+using test::Texture;
+using test::VergingPair;
 
 TEST(InterestPoints, HarrisFindsCheckerboardCornersAtSubPixelPositions) {
   cv::Mat img(240, 320, CV_8U, cv::Scalar(255));
@@ -172,20 +121,6 @@ TEST(StereoMatcher, MatchesAVergingPairAndTriangulatesTheTrueDepth) {
   EXPECT_LE(report.triangulated, report.after_zncc);
 }
 
-/// The verging pair of the test above: eyes 93 mm apart, each turned 2.7 degrees inwards.
-StereoGeometry VergingPair() {
-  StereoGeometry g;
-  g.left = PinholeCamera(Intrinsics(533));
-  g.right = PinholeCamera(Intrinsics(533));
-  Isometry3d world_from_left = Isometry3d::Identity(), world_from_right = Isometry3d::Identity();
-  world_from_left.linear() = Eigen::AngleAxisd(0.047, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  world_from_left.translation() = Eigen::Vector3d(-0.0465, 0, 0);
-  world_from_right.linear() = Eigen::AngleAxisd(-0.047, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  world_from_right.translation() = Eigen::Vector3d(0.0465, 0, 0);
-  g.right_from_left = world_from_right.inverse() * world_from_left;
-  return g;
-}
-
 TEST(StereoMatcher, RightPointsLieOnTheEpipolarLinesOfTheirLeftPoints) {
   // The detected right corner may lie up to the epipolar band off the line; the matcher moves it
   // onto the line before refining, so that both ends are images of one ray.
@@ -207,6 +142,46 @@ TEST(StereoMatcher, RightPointsLieOnTheEpipolarLinesOfTheirLeftPoints) {
     worst = std::max(worst, pixels);
   }
   EXPECT_LT(worst, 0.02) << "pixels off the epipolar line";
+}
+
+/// The features of `all` at every other keypoint: the points a detector found in one image only.
+FeatureSet EveryOtherPoint(const FeatureSet& all) {
+  FeatureSet out = all;
+  out.keypoints.clear();
+  out.descriptors = cv::Mat();
+  for (size_t k = 0; k < all.keypoints.size(); k += 2) {
+    out.keypoints.push_back(all.keypoints[k]);
+    out.descriptors.push_back(all.descriptors.row(static_cast<int>(k)));
+  }
+  return out;
+}
+
+TEST(StereoMatcher, FindsAlongTheEpipolarLineTheLeftPointsThatNoRightInterestPointMatches) {
+  const StereoGeometry g = VergingPair();
+  const double depth = 1.1;
+  const cv::Mat left = Texture({640, 480}, 7);
+  const FeatureSet fl = ExtractFeatures(left, {});
+  const FeatureSet fr = EveryOtherPoint(ExtractFeatures(RightView(left, g, depth), {}));
+  StereoMatchOptions without;
+  without.line_search = false;
+  const StereoMatchReport points_only = MatchStereo(fl, fr, g, without);
+  StereoMatchOptions with = without;
+  with.line_search = true;
+  const StereoMatchReport report = MatchStereo(fl, fr, g, with);
+  ASSERT_GT(points_only.matches.size(), 100u);
+  EXPECT_EQ(points_only.along_line, 0);
+  // Half the right points are gone: the line search finds most of their left points again.
+  EXPECT_GE(report.along_line, 0.5 * static_cast<double>(points_only.matches.size())) << report.along_line;
+  EXPECT_EQ(report.matches.size(), static_cast<size_t>(report.supported));
+  int along_line = 0, correct = 0;
+  for (const auto& m : report.matches) {
+    if (m.right >= 0) continue;
+    ++along_line;
+    const Eigen::Vector2d n = g.left.PixelToNormalized({m.left_px.x, m.left_px.y});
+    correct += (m.point_in_left - Eigen::Vector3d(n.x() * depth, n.y() * depth, depth)).norm() < 0.01 * depth;
+  }
+  EXPECT_EQ(along_line, report.along_line);
+  EXPECT_GE(correct, 0.98 * along_line) << correct << " of " << along_line;
 }
 
 TEST(StereoMatcher, DropsJunctionsOfAnOutlineWithABackgroundEdgeAlongTheEpipolarLine) {
