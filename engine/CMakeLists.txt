@@ -31,6 +31,7 @@ add_library(saccade_engine STATIC
   session/recording.cpp
   validation/accumulation.cpp
   validation/validation.cpp
+  validation/image_tracking.cpp
   util/pfm.cpp
   util/data_dir.cpp
 )

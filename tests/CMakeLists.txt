@@ -31,7 +31,7 @@ endfunction()
 
 saccade_test(saccade_engine_tests
   SOURCES engine/camera_test.cpp engine/calibration_io_test.cpp engine/head_model_test.cpp
-          engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/stereo_calibrator_test.cpp
+          engine/stereo_middlebury_test.cpp engine/features_test.cpp engine/image_tracking_test.cpp engine/stereo_calibrator_test.cpp
           engine/hypotheses_test.cpp engine/gaze_test.cpp
           engine/look_test.cpp engine/validation_test.cpp engine/accumulation_test.cpp
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp

@@ -551,7 +551,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
     return;
   }
   frames_ = look.frames.frames;
-  const FeatureCloud foveal_after = Cloud(frames_, true, "foveal cloud", s);
+  FeatureCloud foveal_after = Cloud(frames_, true, "foveal cloud", s);
   const Isometry3d world_from_fovea = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
   const FovealValidation v = ValidateFoveal(foveal_after, world_from_fovea.inverse() * before_.world_from_fovea, s);
   const Isometry3d object_from_world_before = object_.world_from_object.inverse();
@@ -577,7 +577,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   s.message = ValidationMessage(v, peripheral, segment, s);
 }
 
-LearningSession::FovealValidation LearningSession::ValidateFoveal(const FeatureCloud& after,
+LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& after,
                                                                   const Isometry3d& after_from_before,
                                                                   LearningSnapshot& s) const {
   const ValidationOptions& v = options_.validation;
@@ -600,6 +600,7 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(const FeatureC
       out.where_only = false;
     }
     s.timings.push_back({"foveal RBMF", MsSince(t0), false});
+    if (out.rbmf->validated && options_.foveal_image_tracking.enabled) FindAgainInFovea(*out.rbmf, after, s);
   }
   if (options_.foveal_sff) {
     t0 = SteadyClock::now();
@@ -608,6 +609,23 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(const FeatureC
     s.timings.push_back({"foveal SFF", MsSince(t0), false});
   }
   return out;
+}
+
+void LearningSession::FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const {
+  const auto t0 = SteadyClock::now();
+  std::vector<bool> followed(before_.foveal.size(), false);
+  for (const FeatureMatch& m : rbmf.confirmed) followed[static_cast<size_t>(m.before)] = true;
+  for (const FeatureMatch& m : rbmf.candidates) followed[static_cast<size_t>(m.before)] = true;
+  std::vector<int> lost;
+  for (int i : before_.foveal_hypothesis)
+    if (!followed[static_cast<size_t>(i)]) lost.push_back(i);
+  const StereoGeometry now = HeadStereo(head_, frames_.joints, true);
+  TrackedView before{&before_.foveal, now};
+  before.geometry.world_from_left = before_.world_from_fovea;  // the same cameras, where they were
+  const ImageTrackingReport found = FindAgainInImages(before, lost, now, after, rbmf.motion,
+                                                      options_.perception.matching, options_.foveal_image_tracking);
+  rbmf.confirmed.insert(rbmf.confirmed.end(), found.matches.begin(), found.matches.end());
+  s.timings.push_back({"foveal search in the images", MsSince(t0), false});
 }
 
 LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after,

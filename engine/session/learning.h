@@ -55,6 +55,7 @@
 #include "engine/session/subject.h"
 #include "engine/util/option_fields.h"
 #include "engine/validation/accumulation.h"
+#include "engine/validation/image_tracking.h"
 #include "engine/validation/validation.h"
 
 namespace saccade {
@@ -98,6 +99,12 @@ struct LearningOptions {
   /// the foveal depth's precision, a few millimetres: a wider one holds more neighbours, against
   /// which the ratio test refuses more. Off: the descriptor matches alone (the paper's).
   GuidedMatchOptions foveal_guided{true, 0.004, 350, 0.9};
+  /// Once the foveal RBMF has found the object's motion, the features of its hypothesis that no
+  /// match found are looked for in the foveal images where the motion puts them (their patches
+  /// from before the move, warped by the motion; engine/validation/image_tracking.h), and each
+  /// one found there is confirmed by the move. Off: a feature is confirmed only when the interest
+  /// point detector finds it again (the paper's).
+  ImageTrackingOptions foveal_image_tracking;
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -235,6 +242,7 @@ struct LearningOptions {
     v.Field("peripheral_under_motion_min_features", o.peripheral_under_motion_min_features, Range{1, kAnyCount},
             "peripheral features following the foveal motion that validate the peripheral view");
     v.Group("foveal_guided", o.foveal_guided);
+    v.Group("foveal_image_tracking", o.foveal_image_tracking);
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
@@ -407,8 +415,11 @@ class LearningSession {
   void RecogniseInitial(const RecognitionSubject& foveal, LearningSnapshot& s) const;
   bool AskTheTeacher(LearningSnapshot& s);
   void MoveNotFollowed(MoveEvidence& evidence, const std::string& why_not, LearningSnapshot& s);
-  FovealValidation ValidateFoveal(const FeatureCloud& after, const Isometry3d& after_from_before,
-                                  LearningSnapshot& s) const;
+  /// The features of the foveal RBMF's hypothesis that it did not confirm, looked for in the
+  /// images after the move (LearningOptions::foveal_image_tracking): those found join `after` and
+  /// the report's confirmed features.
+  void FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const;
+  FovealValidation ValidateFoveal(FeatureCloud& after, const Isometry3d& after_from_before, LearningSnapshot& s) const;
   SegmentOutcome AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after, const Eigen::Vector3d& target,
                                   const Isometry3d& object_from_world_before, LearningSnapshot& s);
   void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);

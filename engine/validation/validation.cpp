@@ -175,6 +175,8 @@ FeatureCloud FeatureCloud::FromStereo(const StereoCloud& cloud) {
     out.image.push_back(m.left_px);
     cloud.left.descriptors.row(m.left).copyTo(out.descriptors.row(static_cast<int>(i)));
   }
+  out.left_gray = cloud.left.gray;
+  out.right_gray = cloud.right.gray;
   return out;
 }
 

@@ -37,6 +37,8 @@ struct FeatureCloud {
   std::vector<Eigen::Vector3d> in_camera;  ///< left camera frame
   std::vector<cv::Point2f> image;          ///< left image
   cv::Mat descriptors;                     ///< CV_32F, one row per point
+  /// The grey images of the stereo pair it came from (the search of image_tracking.h looks in them).
+  cv::Mat left_gray, right_gray;
   size_t size() const { return world.size(); }
   /// The matches of a stereo cloud, with the descriptors of their left points.
   static FeatureCloud FromStereo(const StereoCloud& cloud);

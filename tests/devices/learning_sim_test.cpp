@@ -215,19 +215,22 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GE(score[0].Precision(), 0.99);
   EXPECT_GE(score[1].Precision(), 0.99);
   EXPECT_GE(score[2].Precision(), 0.95);
-  // The foveal filters match the features again under the object's motion (guided matching):
-  // about half the object's points in the view after the move are confirmed (40 % without it).
-  EXPECT_GE(score[1].Recall(), 0.47);
-  EXPECT_GE(score[2].Recall(), 0.47);
+  // The foveal filters match the features again under the object's motion (guided matching), and
+  // look for the RBMF's lost ones in the images where it puts them (the image search): 60 % of the
+  // object's points in the view after the move are confirmed (54 % without the search, 40 %
+  // without either).
+  EXPECT_GE(score[1].Recall(), 0.60);
+  EXPECT_GE(score[2].Recall(), 0.60);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
   // (the fovea's motion and its features seed it).
   EXPECT_GE(peripheral_validated, 0.95 * validated);
-  // What the object's model follows into the view after a move is as precise as what the move
-  // confirmed, and holds more of the object (its lost features found again).
+  // What the object's model follows into the view after a move, over every move whose motion was
+  // found (validated by the filter or not), is as precise as what the validated moves confirmed
+  // and holds as much of the object.
   EXPECT_GE(tracked[1].Precision(), 0.99);
   EXPECT_GE(tracked[2].Precision(), 0.95);
-  EXPECT_GT(tracked[1].Recall(), score[1].Recall());
-  EXPECT_GT(tracked[2].Recall(), score[2].Recall());
+  EXPECT_GE(tracked[1].Recall(), 0.60);
+  EXPECT_GE(tracked[2].Recall(), 0.60);
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
   EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());
 }

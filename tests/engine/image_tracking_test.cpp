@@ -1,0 +1,110 @@
+// The search for features in the images where the object's motion puts them, on a textured plane
+// seen by a verging pair and moved rigidly: ground truth from the plane.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/features/stereo_matcher.h"
+#include "engine/hypotheses/perception.h"
+#include "engine/validation/image_tracking.h"
+#include "tests/support/synthetic_stereo.h"
+
+namespace saccade {
+namespace {
+
+constexpr double kDepth = 0.6;  // the plane z = kDepth of the left camera (= world) before the move
+
+/// The plane's move: turned by 8 degrees about the camera's axis through its centre, then shifted.
+Isometry3d PlaneMotion() {
+  const Eigen::Vector3d centre(0, 0, kDepth), shift(0.02, 0.01, 0);
+  Isometry3d m = Isometry3d::Identity();
+  m.linear() = Eigen::AngleAxisd(8 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  m.translation() = centre - m.linear() * centre + shift;
+  return m;
+}
+
+/// The map of the plane's points into a camera's frame after the move: X -> camera_from_left * motion * X,
+/// linear on the plane z = kDepth (n = (0, 0, 1), X = X n^T X / kDepth).
+Eigen::Matrix3d OnPlane(const Isometry3d& camera_from_left, const Isometry3d& motion) {
+  const Isometry3d t = camera_from_left * motion;
+  return t.linear() + t.translation() * Eigen::RowVector3d(0, 0, 1.0 / kDepth);
+}
+
+cv::Mat Grey(const cv::Mat& bgr) {
+  cv::Mat g;
+  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+struct Move {
+  StereoGeometry g = test::VergingPair();
+  FeatureCloud before, after;  // after: its images only, as though the detector found nothing again
+  std::vector<int> all;
+  Move() {
+    const cv::Mat left = test::Texture({640, 480}, 11);
+    StereoCloud cloud;
+    cloud.left = ExtractFeatures(left, {});
+    cloud.right = ExtractFeatures(test::RightView(left, g, kDepth), {});
+    cloud.stereo = MatchStereo(cloud.left, cloud.right, g, {});
+    before = FeatureCloud::FromStereo(cloud);
+    const Isometry3d motion = PlaneMotion();
+    const CameraIntrinsics& k = g.left.intrinsics();
+    after.left_gray = Grey(test::PlaneView(left, k, k, OnPlane(Isometry3d::Identity(), motion)));
+    after.right_gray = Grey(test::PlaneView(left, k, g.right.intrinsics(), OnPlane(g.right_from_left, motion)));
+    all.resize(before.size());
+    std::iota(all.begin(), all.end(), 0);
+  }
+};
+
+TEST(FindAgainInImages, FindsTheFeaturesWhereTheMotionPutsThemInBothImages) {
+  Move move;
+  ASSERT_GT(move.before.size(), 150u);
+  const Isometry3d motion = PlaneMotion();
+  const ImageTrackingReport r = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
+                                                  StereoMatchOptions{}, ImageTrackingOptions{});
+  EXPECT_GE(r.looked_for, 0.8 * static_cast<double>(move.before.size()));
+  EXPECT_GE(r.found, 0.7 * r.looked_for) << r.found << " of " << r.looked_for;
+  ASSERT_EQ(move.after.size(), static_cast<size_t>(r.found));
+  // Each point found lies on the moved plane where its left ray meets it, and carries the
+  // descriptor it had before the move.
+  const Eigen::Vector3d normal = motion.linear() * Eigen::Vector3d::UnitZ();
+  const double offset = normal.dot(motion * Eigen::Vector3d(0, 0, kDepth));
+  int precise = 0;
+  for (const FeatureMatch& m : r.matches) {
+    const Eigen::Vector3d& p = move.after.world[static_cast<size_t>(m.after)];
+    const cv::Point2f px = move.after.image[static_cast<size_t>(m.after)];
+    const Eigen::Vector3d ray = move.g.left.PixelToRay({px.x, px.y});
+    const Eigen::Vector3d truth = ray * (offset / normal.dot(ray));
+    precise += (p - truth).norm() < 0.002;
+    EXPECT_EQ(cv::norm(move.after.descriptors.row(m.after), move.before.descriptors.row(m.before)), 0.0);
+  }
+  EXPECT_GE(precise, 0.95 * r.found) << precise << " of " << r.found << " within 2 mm of the plane";
+}
+
+TEST(FindAgainInImages, FindsNothingWhereAWrongMotionPutsTheFeatures) {
+  Move move;
+  // 1.5 cm beside the true motion: 13 pixels at 0.6 m, beyond the search around each prediction.
+  const Isometry3d wrong = Eigen::Translation3d(0.015, 0, 0) * PlaneMotion();
+  const ImageTrackingReport r = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, wrong,
+                                                  StereoMatchOptions{}, ImageTrackingOptions{});
+  EXPECT_GE(r.looked_for, 100);
+  EXPECT_LE(r.found, 0.02 * r.looked_for) << r.found << " of " << r.looked_for;
+}
+
+TEST(FindAgainInImages, AddsNothingWhereTheCloudAlreadyHasAPoint) {
+  Move move;
+  const Isometry3d motion = PlaneMotion();
+  const ImageTrackingReport first = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
+                                                      StereoMatchOptions{}, ImageTrackingOptions{});
+  ASSERT_GT(first.found, 50);
+  const size_t size = move.after.size();
+  const ImageTrackingReport again = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
+                                                      StereoMatchOptions{}, ImageTrackingOptions{});
+  EXPECT_EQ(again.found, 0);
+  EXPECT_EQ(move.after.size(), size);
+}
+
+}  // namespace
+}  // namespace saccade
