@@ -1,6 +1,7 @@
 #include "devices/sim/sim_devices.h"
 
 #include <filesystem>
+#include <stdexcept>
 
 namespace saccade::sim {
 
@@ -12,6 +13,11 @@ SimDeviceSet::SimDeviceSet(const std::string& scene_file, const std::string& hea
   sim_head_ = std::make_unique<SimHead>(head_.model, scene_->scene.joints);
   cameras_ = std::make_unique<SimCameras>(*renderer_, *sim_head_, false);
   teacher_ = std::make_unique<SimTeacher>(*scene_, *renderer_, head_, *sim_head_, "", seed);
+}
+
+void SimDeviceSet::PrepareSession(LearningOptions* /*options*/) {
+  const HeadMoveResult moved = sim_head_->MoveTo(scene_->scene.joints);
+  if (!moved.ok) throw std::runtime_error("the simulated head cannot take the scene's posture: " + moved.error);
 }
 
 std::string SimDeviceSet::Describe() const {

@@ -1,6 +1,7 @@
 #pragma once
 // The simulated head as the controller's DeviceSet: a scene file, its VTK renderer, the simulated
-// head and cameras, and the simulated teacher (who moves the object the head looks at). Made on
+// head and cameras, and the simulated teacher (who moves the object the head looks at; the one
+// nearest to where it looks). Made on
 // the controller's worker thread, where the renderer keeps its own offscreen GL context.
 
 #include <memory>
@@ -25,6 +26,10 @@ class SimDeviceSet : public DeviceSet {
   Teacher* automatic_teacher() override { return teacher_.get(); }
   std::string Describe() const override;
   std::string HeadDirectory() const override { return head_dir_; }
+  /// Every session starts with the head in the scene's posture, looking at the table the scene was
+  /// made for: where the last session's saccades left it may be a view of the wall, with no
+  /// object there for the teacher to move.
+  void PrepareSession(LearningOptions* options) override;
 
  private:
   std::string scene_file_, head_dir_;
