@@ -34,8 +34,8 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "the foveal filters match the features again within 4 mm of where the object's motion puts them, with a looser "
        "descriptor test (paper: the descriptor matches alone)"},
       {Addition::kImageSearch, "image-search",
-       "the foveal RBMF's features that no match found are looked for in the images where the object's motion puts "
-       "them (paper: a feature is confirmed only when the detector finds it again)"},
+       "an RBMF's features that no match found are looked for in the images where the object's motion puts them "
+       "(paper: a feature is confirmed only when the detector finds it again)"},
   }};
   return table;
 }
@@ -77,7 +77,10 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   if (!Has(Addition::kWholeViewHypothesis)) learning.foveal_whole_view_hypothesis = false;
   if (!Has(Addition::kPeripheralNearFoveal)) learning.peripheral_near_foveal = false;
   if (!Has(Addition::kGuidedMatching)) learning.foveal_guided.enabled = false;
-  if (!Has(Addition::kImageSearch)) learning.foveal_image_tracking.enabled = false;
+  if (!Has(Addition::kImageSearch)) {
+    learning.foveal_image_tracking.enabled = false;
+    learning.peripheral_image_tracking.enabled = false;
+  }
 }
 
 }  // namespace saccade::experiment

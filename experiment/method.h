@@ -30,7 +30,7 @@ enum class Addition {
   kWholeViewHypothesis,          ///< LearningOptions::foveal_whole_view_hypothesis
   kPeripheralNearFoveal,         ///< LearningOptions::peripheral_near_foveal
   kGuidedMatching,               ///< LearningOptions::foveal_guided
-  kImageSearch,                  ///< LearningOptions::foveal_image_tracking
+  kImageSearch,                  ///< LearningOptions::foveal_image_tracking, peripheral_image_tracking
 };
 inline constexpr size_t kNumAdditions = 14;
 

@@ -613,18 +613,11 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
 
 void LearningSession::FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const {
   const auto t0 = SteadyClock::now();
-  std::vector<bool> followed(before_.foveal.size(), false);
-  for (const FeatureMatch& m : rbmf.confirmed) followed[static_cast<size_t>(m.before)] = true;
-  for (const FeatureMatch& m : rbmf.candidates) followed[static_cast<size_t>(m.before)] = true;
-  std::vector<int> lost;
-  for (int i : before_.foveal_hypothesis)
-    if (!followed[static_cast<size_t>(i)]) lost.push_back(i);
   const StereoGeometry now = HeadStereo(head_, frames_.joints, true);
   TrackedView before{&before_.foveal, now};
   before.geometry.world_from_left = before_.world_from_fovea;  // the same cameras, where they were
-  const ImageTrackingReport found = FindAgainInImages(before, lost, now, after, rbmf.motion,
-                                                      options_.perception.matching, options_.foveal_image_tracking);
-  rbmf.confirmed.insert(rbmf.confirmed.end(), found.matches.begin(), found.matches.end());
+  ConfirmFoundAgain(before, before_.foveal_hypothesis, now, after, options_.perception.matching,
+                    options_.foveal_image_tracking, rbmf);
   s.timings.push_back({"foveal search in the images", MsSince(t0), false});
 }
 
@@ -717,7 +710,7 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
     moved.peripheral = Cloud(moved.frames, false, "peripheral cloud", s);
     s.timings.back().after_result = true;
   }
-  const FeatureCloud& after = *moved.peripheral;
+  FeatureCloud& after = *moved.peripheral;
   const auto t0 = SteadyClock::now();
   if (!moved.peripheral_tracking)
     moved.peripheral_tracking =
@@ -732,6 +725,12 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   if (!moved.peripheral_tracking->validated && options_.peripheral_under_foveal_motion && !v.where_only)
     moved.peripheral_tracking = ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion,
                                                     peripheral_under_motion_);
+  if (moved.peripheral_tracking->validated && options_.peripheral_image_tracking.enabled) {
+    // The head did not move during the push: one geometry before and after it.
+    const StereoGeometry g = HeadStereo(head_, moved.frames.joints, false);
+    ConfirmFoundAgain({&before_.peripheral, g}, before_.peripheral_hypothesis, g, after, options_.perception.matching,
+                      options_.peripheral_image_tracking, *moved.peripheral_tracking);
+  }
   const ValidationReport& peripheral = *moved.peripheral_tracking;
   AccumulatedObject& rep = object_.representations[static_cast<size_t>(Representation::kPeripheral)];
   const Isometry3d object_from_world_after = object_.world_from_object.inverse();

@@ -105,6 +105,9 @@ struct LearningOptions {
   /// one found there is confirmed by the move. Off: a feature is confirmed only when the interest
   /// point detector finds it again (the paper's).
   ImageTrackingOptions foveal_image_tracking;
+  /// The same in the peripheral view once its RBMF is validated (by itself or under the foveal
+  /// motion), with the gate of its depth's precision at a metre.
+  ImageTrackingOptions peripheral_image_tracking{.radius = 0.006};
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -243,6 +246,7 @@ struct LearningOptions {
             "peripheral features following the foveal motion that validate the peripheral view");
     v.Group("foveal_guided", o.foveal_guided);
     v.Group("foveal_image_tracking", o.foveal_image_tracking);
+    v.Group("peripheral_image_tracking", o.peripheral_image_tracking);
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");

@@ -200,4 +200,19 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
   return report;
 }
 
+ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vector<int>& hypothesis,
+                                      const StereoGeometry& after, FeatureCloud& after_cloud,
+                                      const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
+                                      ValidationReport& report) {
+  std::vector<bool> followed(before.cloud->size(), false);
+  for (const FeatureMatch& m : report.confirmed) followed[static_cast<size_t>(m.before)] = true;
+  for (const FeatureMatch& m : report.candidates) followed[static_cast<size_t>(m.before)] = true;
+  std::vector<int> lost;
+  for (int i : hypothesis)
+    if (!followed[static_cast<size_t>(i)]) lost.push_back(i);
+  ImageTrackingReport found = FindAgainInImages(before, lost, after, after_cloud, report.motion, stereo, options);
+  report.confirmed.insert(report.confirmed.end(), found.matches.begin(), found.matches.end());
+  return found;
+}
+
 }  // namespace saccade

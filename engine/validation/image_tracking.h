@@ -71,4 +71,12 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
                                       const StereoGeometry& after, FeatureCloud& after_cloud, const Isometry3d& motion,
                                       const StereoMatchOptions& stereo, const ImageTrackingOptions& options);
 
+/// The features of `hypothesis` (indices of `before`) that a validated RBMF `report` neither
+/// confirmed nor made candidates, looked for under its motion (FindAgainInImages): those found
+/// join `after_cloud` and the report's confirmed features.
+ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vector<int>& hypothesis,
+                                      const StereoGeometry& after, FeatureCloud& after_cloud,
+                                      const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
+                                      ValidationReport& report);
+
 }  // namespace saccade
