@@ -221,6 +221,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   // without either).
   EXPECT_GE(score[1].Recall(), 0.60);
   EXPECT_GE(score[2].Recall(), 0.60);
+  // The peripheral view finds its lost features in its images too (33 % without the search).
+  EXPECT_GE(score[0].Recall(), 0.36);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
   // (the fovea's motion and its features seed it).
   EXPECT_GE(peripheral_validated, 0.95 * validated);
