@@ -168,6 +168,8 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
                                   *prediction, options);
       if (!at) continue;
       f.correlated = true;
+      // The line search spans the depths the gate admits and 0.2 % of the depth more either way:
+      // the triangulated depth's own error grows with the depth, and the gate decides after it.
       const double depth = prediction->in_after_camera.z();
       const double reach = options.radius + 0.002 * depth;
       if (depth - reach <= stereo.min_depth) continue;
