@@ -211,6 +211,14 @@ Undistorted Undistort(const FeatureSet& left, const FeatureSet& right, const Ste
   return u;
 }
 
+/// Where the right camera sees a point of the left camera's frame, in undistorted pixels (the
+/// point in front of it).
+Eigen::Vector2d UndistortedRight(const StereoGeometry& g, const Eigen::Vector3d& p_left) {
+  const CameraIntrinsics& kr = g.right.intrinsics();
+  const Eigen::Vector3d p = g.right_from_left * p_left;
+  return {kr.fx * p.x() / p.z() + kr.cx, kr.fy * p.y() / p.z() + kr.cy};
+}
+
 /// A left point's best and second-best right candidates along its epipolar segment.
 struct Best {
   int index = -1;
@@ -229,16 +237,11 @@ struct RightBest {
 /// of the right camera); false when it has no candidate.
 bool SearchSegment(size_t i, const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
                    const Undistorted& u, const StereoMatchOptions& options, Best& bi, RightBest& right_best) {
-  const CameraIntrinsics& kr = g.right.intrinsics();
-  auto project_right = [&](const Eigen::Vector3d& p_left) -> Eigen::Vector2d {
-    const Eigen::Vector3d p = g.right_from_left * p_left;
-    return {kr.fx * p.x() / p.z() + kr.cx, kr.fy * p.y() / p.z() + kr.cy};
-  };
   const Eigen::Vector3d ray(u.left_n[i].x(), u.left_n[i].y(), 1.0);
   double near_d = options.min_depth, far_d = options.max_depth;
   if ((g.right_from_left * (ray * near_d)).z() <= 1e-6) return false;
   while ((g.right_from_left * (ray * far_d)).z() <= 1e-6 && far_d > near_d) far_d *= 0.5;
-  const Eigen::Vector2d a = project_right(ray * near_d), b = project_right(ray * far_d);
+  const Eigen::Vector2d a = UndistortedRight(g, ray * near_d), b = UndistortedRight(g, ray * far_d);
   const Eigen::Vector2d ab = b - a;
   const double len = ab.norm();
   const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d(ab / len) : Eigen::Vector2d::UnitX();
@@ -415,6 +418,37 @@ uint8_t Refine(size_t i, const FeatureSet& left, const FeatureSet& right, const 
   return Triangulate(left, g, u.left_n[i], options, m) ? 4 : 3;
 }
 
+/// Points of an image in square cells of `cell` pixels, to visit those within a radius of a
+/// position (a radius up to the cell size: the position's cell and its eight neighbours).
+class PixelGrid {
+ public:
+  PixelGrid(const std::vector<cv::Point2f>& points, double cell) : points_(points), cell_(cell) {
+    for (size_t k = 0; k < points.size(); ++k) cells_[Key(Cell(points[k].x), Cell(points[k].y))].push_back(k);
+  }
+  /// Calls visit(k) for each point k within `radius` of `p`, until it returns false.
+  template <class Visit>
+  void Within(cv::Point2f p, double radius, Visit visit) const {
+    const int cx = Cell(p.x), cy = Cell(p.y);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        auto it = cells_.find(Key(cx + dx, cy + dy));
+        if (it == cells_.end()) continue;
+        for (size_t k : it->second) {
+          const cv::Point2f d = points_[k] - p;
+          if (d.dot(d) <= radius * radius && !visit(k)) return;
+        }
+      }
+    }
+  }
+
+ private:
+  int Cell(float v) const { return static_cast<int>(std::floor(v / cell_)); }
+  static int64_t Key(int cx, int cy) { return (static_cast<int64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); }
+  const std::vector<cv::Point2f>& points_;
+  double cell_;
+  std::unordered_map<int64_t, std::vector<size_t>> cells_;
+};
+
 /// The matches with at least `min_support` neighbours (by cyclopean position, within
 /// `support_radius`) whose disparity gradient to them is within the limit.
 std::vector<StereoMatch> Supported(const std::vector<StereoMatch>& matches, const StereoMatchOptions& options) {
@@ -424,81 +458,41 @@ std::vector<StereoMatch> Supported(const std::vector<StereoMatch>& matches, cons
     centre[k] = 0.5f * (matches[k].left_px + matches[k].right_px);
     disparity[k] = matches[k].right_px - matches[k].left_px;
   }
-  // Neighbours through a grid of support_radius-sized cells.
-  const float cell = static_cast<float>(options.support_radius);
-  std::unordered_map<int64_t, std::vector<int>> grid;
-  auto key = [](int cx, int cy) { return (static_cast<int64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); };
-  for (size_t k = 0; k < n; ++k) {
-    grid[key(static_cast<int>(std::floor(centre[k].x / cell)), static_cast<int>(std::floor(centre[k].y / cell)))]
-        .push_back(static_cast<int>(k));
-  }
-  const double r2 = options.support_radius * options.support_radius;
+  const PixelGrid grid(centre, options.support_radius);
+  const double limit2 = options.disparity_gradient_limit * options.disparity_gradient_limit;
   std::vector<StereoMatch> kept;
   for (size_t k = 0; k < n; ++k) {
-    const int cx = static_cast<int>(std::floor(centre[k].x / cell)),
-              cy = static_cast<int>(std::floor(centre[k].y / cell));
     int support = 0;
-    for (int dy = -1; dy <= 1 && support < options.min_support; ++dy) {
-      for (int dx = -1; dx <= 1 && support < options.min_support; ++dx) {
-        auto it = grid.find(key(cx + dx, cy + dy));
-        if (it == grid.end()) continue;
-        for (int j : it->second) {
-          if (static_cast<size_t>(j) == k) continue;
-          const cv::Point2f dc = centre[static_cast<size_t>(j)] - centre[k];
-          const double dist2 = dc.dot(dc);
-          if (dist2 > r2 || dist2 < 1e-6) continue;
-          const cv::Point2f dd = disparity[static_cast<size_t>(j)] - disparity[k];
-          if (dd.dot(dd) <= options.disparity_gradient_limit * options.disparity_gradient_limit * dist2) ++support;
-        }
-      }
-    }
+    grid.Within(centre[k], options.support_radius, [&](size_t j) {
+      const cv::Point2f dc = centre[j] - centre[k];
+      const double dist2 = dc.dot(dc);
+      if (j == k || dist2 < 1e-6) return true;
+      const cv::Point2f dd = disparity[j] - disparity[k];
+      if (dd.dot(dd) <= limit2 * dist2) ++support;
+      return support < options.min_support;
+    });
     if (support >= options.min_support) kept.push_back(matches[k]);
   }
   return kept;
 }
 
-/// The matches by their left positions, in cells of `cell` pixels: a point's matched neighbours.
-class LeftGrid {
- public:
-  LeftGrid(const std::vector<StereoMatch>& matches, double cell) : matches_(matches), cell_(cell) {
-    for (size_t k = 0; k < matches.size(); ++k) {
-      const cv::Point2f p = matches[k].left_px;
-      cells_[Key(Cell(p.x), Cell(p.y))].push_back(static_cast<int>(k));
-    }
-  }
-  /// The smallest and largest depth (left camera) of the matches within `radius` pixels of `p`,
-  /// and how many they are.
-  struct DepthRange {
-    double near = std::numeric_limits<double>::max(), far = 0;
-    int count = 0;
-  };
-  DepthRange DepthsNear(cv::Point2f p, double radius) const {
-    DepthRange range;
-    const int cx = Cell(p.x), cy = Cell(p.y);
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        auto it = cells_.find(Key(cx + dx, cy + dy));
-        if (it == cells_.end()) continue;
-        for (int k : it->second) {
-          const StereoMatch& m = matches_[static_cast<size_t>(k)];
-          const cv::Point2f d = m.left_px - p;
-          if (d.dot(d) > radius * radius) continue;
-          range.near = std::min(range.near, m.point_in_left.z());
-          range.far = std::max(range.far, m.point_in_left.z());
-          ++range.count;
-        }
-      }
-    }
-    return range;
-  }
-
- private:
-  int Cell(float v) const { return static_cast<int>(std::floor(v / cell_)); }
-  static int64_t Key(int cx, int cy) { return (static_cast<int64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); }
-  const std::vector<StereoMatch>& matches_;
-  double cell_;
-  std::unordered_map<int64_t, std::vector<int>> cells_;
+/// The smallest and largest depth (left camera) of the matches within `radius` pixels of `p` in
+/// the left image, and how many they are.
+struct DepthRange {
+  double near = std::numeric_limits<double>::max(), far = 0;
+  int count = 0;
 };
+DepthRange DepthsNear(const std::vector<StereoMatch>& matches, const PixelGrid& left_grid, cv::Point2f p,
+                      double radius) {
+  DepthRange range;
+  left_grid.Within(p, radius, [&](size_t k) {
+    range.near = std::min(range.near, matches[k].point_in_left.z());
+    range.far = std::max(range.far, matches[k].point_in_left.z());
+    ++range.count;
+    return true;
+  });
+  return range;
+}
 
 /// The line search of left point `i` (StereoMatchOptions::line_search) between depths `near` and
 /// `far`: ZNCC of its patch at half-pixel steps along the right image's epipolar segment, widened
@@ -509,10 +503,8 @@ bool SearchAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const F
                      const StereoMatchOptions& options, Best& bi, StereoMatch& m) {
   const CameraIntrinsics& kr = g.right.intrinsics();
   const Eigen::Vector3d ray(left_n.x(), left_n.y(), 1.0);
-  const Eigen::Vector3d pn = g.right_from_left * (ray * near), pf = g.right_from_left * (ray * far);
-  if (pn.z() <= 1e-6 || pf.z() <= 1e-6) return false;
-  const Eigen::Vector2d a(kr.fx * pn.x() / pn.z() + kr.cx, kr.fy * pn.y() / pn.z() + kr.cy);
-  const Eigen::Vector2d b(kr.fx * pf.x() / pf.z() + kr.cx, kr.fy * pf.y() / pf.z() + kr.cy);
+  if ((g.right_from_left * (ray * near)).z() <= 1e-6 || (g.right_from_left * (ray * far)).z() <= 1e-6) return false;
+  const Eigen::Vector2d a = UndistortedRight(g, ray * near), b = UndistortedRight(g, ray * far);
   const double len = (b - a).norm();
   const Eigen::Vector2d dir = len > 1e-9 ? Eigen::Vector2d((b - a) / len) : Eigen::Vector2d::UnitX();
   const Eigen::Vector2d start = a - options.line_search_margin * dir;
@@ -574,14 +566,16 @@ bool CheckedAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const 
 std::vector<StereoMatch> LineSearch(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
                                     const Undistorted& u, const std::vector<uint8_t>& stage,
                                     const std::vector<StereoMatch>& matches, const StereoMatchOptions& options) {
-  const LeftGrid grid(matches, options.support_radius);
+  std::vector<cv::Point2f> left_px(matches.size());
+  for (size_t k = 0; k < matches.size(); ++k) left_px[k] = matches[k].left_px;
+  const PixelGrid grid(left_px, options.support_radius);
   std::vector<StereoMatch> found(left.keypoints.size());
   std::vector<uint8_t> ok(left.keypoints.size(), 0);
   cv::parallel_for_(cv::Range(0, static_cast<int>(left.keypoints.size())), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       const auto k = static_cast<size_t>(i);
       if (stage[k] >= 4) continue;
-      const LeftGrid::DepthRange range = grid.DepthsNear(left.keypoints[k].pt, options.support_radius);
+      const DepthRange range = DepthsNear(matches, grid, left.keypoints[k].pt, options.support_radius);
       if (range.count < options.line_search_min_neighbours) continue;
       StereoMatch& m = found[k];
       m.left = i;
