@@ -380,7 +380,7 @@ bool LearningSession::LookAtHypothesis(const Hypothesis& chosen, LearningSnapsho
   before_.peripheral_hypothesis = NearPoints(before_.peripheral, start_peripheral_, chosen.points,
                                              Isometry3d::Identity(), options_.transfer_radius);
   s.timings.push_back({"hypothesis transfer", MsSince(t0), false});
-  before_.world_from_fovea = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
+  before_.fovea = HeadStereo(head_, frames_.joints, true);
   return true;
 }
 
@@ -552,8 +552,9 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   }
   frames_ = look.frames.frames;
   FeatureCloud foveal_after = Cloud(frames_, true, "foveal cloud", s);
-  const Isometry3d world_from_fovea = head_.WorldFromCamera(CameraId::kFovealLeft, frames_.joints);
-  const FovealValidation v = ValidateFoveal(foveal_after, world_from_fovea.inverse() * before_.world_from_fovea, s);
+  const StereoGeometry fovea = HeadStereo(head_, frames_.joints, true);
+  const FovealValidation v =
+      ValidateFoveal(foveal_after, fovea.world_from_left.inverse() * before_.fovea.world_from_left, s);
   const Isometry3d object_from_world_before = object_.world_from_object.inverse();
   object_.world_from_object = v.motion * object_.world_from_object;
   const std::vector<int> foveal_object_before = FovealObjectPointsBefore(v);
@@ -571,7 +572,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   s.peripheral = MakeView(*after_->peripheral, {}, &peripheral);
   s.foveal = MakeView(foveal_after, {}, v.rbmf ? &*v.rbmf : &*v.sff);
   before_.foveal = foveal_after;
-  before_.world_from_fovea = world_from_fovea;
+  before_.fovea = fovea;
   target_ = target;
   step_ = moves_ >= options_.pushes ? LearningStep::kDone : LearningStep::kReady;
   s.message = ValidationMessage(v, peripheral, segment, s);
@@ -579,7 +580,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
 
 LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& after,
                                                                   const Isometry3d& after_from_before,
-                                                                  LearningSnapshot& s) const {
+                                                                  LearningSnapshot& s) {
   const ValidationOptions& v = options_.validation;
   FovealValidation out;
   out.motion = after_->motion.motion;
@@ -600,7 +601,10 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
       out.where_only = false;
     }
     s.timings.push_back({"foveal RBMF", MsSince(t0), false});
-    if (out.rbmf->validated && options_.foveal_image_tracking.enabled) FindAgainInFovea(*out.rbmf, after, s);
+    if (out.rbmf->validated && options_.foveal_image_tracking.enabled) {
+      FindAgainInFovea(*out.rbmf, after, s);
+      if (options_.foveal_image_tracking.backward) FindBeforeInFovea(*out.rbmf, after, s);
+    }
   }
   if (options_.foveal_sff) {
     t0 = SteadyClock::now();
@@ -614,11 +618,17 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
 void LearningSession::FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const {
   const auto t0 = SteadyClock::now();
   const StereoGeometry now = HeadStereo(head_, frames_.joints, true);
-  TrackedView before{&before_.foveal, now};
-  before.geometry.world_from_left = before_.world_from_fovea;  // the same cameras, where they were
+  const TrackedView before{&before_.foveal, before_.fovea};
   ConfirmFoundAgain(before, before_.foveal_hypothesis, now, after, options_.perception.matching,
                     options_.foveal_image_tracking, rbmf);
   s.timings.push_back({"foveal search in the images", MsSince(t0), false});
+}
+
+void LearningSession::FindBeforeInFovea(ValidationReport& rbmf, const FeatureCloud& after, LearningSnapshot& s) {
+  const auto t0 = SteadyClock::now();
+  ConfirmFoundBefore({&after, HeadStereo(head_, frames_.joints, true)}, before_.fovea, before_.foveal,
+                     options_.perception.matching, options_.foveal_image_tracking, rbmf);
+  s.timings.push_back({"foveal search in the images before the move", MsSince(t0), false});
 }
 
 LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after,
@@ -730,6 +740,9 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
     const StereoGeometry g = HeadStereo(head_, moved.frames.joints, false);
     ConfirmFoundAgain({&before_.peripheral, g}, before_.peripheral_hypothesis, g, after, options_.perception.matching,
                       options_.peripheral_image_tracking, *moved.peripheral_tracking);
+    if (options_.peripheral_image_tracking.backward)
+      ConfirmFoundBefore({&after, g}, g, before_.peripheral, options_.perception.matching,
+                         options_.peripheral_image_tracking, *moved.peripheral_tracking);
   }
   const ValidationReport& peripheral = *moved.peripheral_tracking;
   AccumulatedObject& rep = object_.representations[static_cast<size_t>(Representation::kPeripheral)];

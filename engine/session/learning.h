@@ -106,8 +106,11 @@ struct LearningOptions {
   /// point detector finds it again (the paper's).
   ImageTrackingOptions foveal_image_tracking;
   /// The same in the peripheral view once its RBMF is validated (by itself or under the foveal
-  /// motion), with the gate of its depth's precision at a metre.
-  ImageTrackingOptions peripheral_image_tracking{.radius = 0.006};
+  /// motion), with the gate of its depth's precision at a metre. A peripheral patch spans four
+  /// times the foveal one on the object, its rim and the background behind it included, so the
+  /// object's own points correlate less after a move; the depth gate is what refuses the others
+  /// (against ground truth, 0.92 to 0.75 kept the precision at 99.7 % while the recall rose).
+  ImageTrackingOptions peripheral_image_tracking{.min_zncc = 0.8, .radius = 0.006};
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
@@ -377,7 +380,7 @@ class LearningSession {
   struct BeforeMove {
     FeatureCloud peripheral, foveal;
     std::vector<int> peripheral_hypothesis, foveal_hypothesis;
-    Isometry3d world_from_fovea = Isometry3d::Identity();
+    StereoGeometry fovea;  ///< the foveal pair where it was (the left camera's pose in the world included)
   };
 
   /// The move found, until the saccade that follows it.
@@ -423,7 +426,11 @@ class LearningSession {
   /// images after the move (LearningOptions::foveal_image_tracking): those found join `after` and
   /// the report's confirmed features.
   void FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const;
-  FovealValidation ValidateFoveal(FeatureCloud& after, const Isometry3d& after_from_before, LearningSnapshot& s) const;
+  /// The other way (ImageTrackingOptions::backward): the unconfirmed points near the object after
+  /// the move, looked for in the foveal images before it; those found join the foveal cloud before
+  /// the move and the report's confirmed features.
+  void FindBeforeInFovea(ValidationReport& rbmf, const FeatureCloud& after, LearningSnapshot& s);
+  FovealValidation ValidateFoveal(FeatureCloud& after, const Isometry3d& after_from_before, LearningSnapshot& s);
   SegmentOutcome AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after, const Eigen::Vector3d& target,
                                   const Isometry3d& object_from_world_before, LearningSnapshot& s);
   void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);

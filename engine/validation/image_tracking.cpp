@@ -217,4 +217,29 @@ ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vect
   return found;
 }
 
+ImageTrackingReport ConfirmFoundBefore(const TrackedView& after, const StereoGeometry& before,
+                                       FeatureCloud& before_cloud, const StereoMatchOptions& stereo,
+                                       const ImageTrackingOptions& options, ValidationReport& report) {
+  const FeatureCloud& after_cloud = *after.cloud;
+  std::vector<bool> followed(after_cloud.size(), false);
+  for (const FeatureMatch& m : report.confirmed) followed[static_cast<size_t>(m.after)] = true;
+  for (const FeatureMatch& m : report.candidates) followed[static_cast<size_t>(m.after)] = true;
+  const double r2 = options.backward_radius * options.backward_radius;
+  std::vector<int> near;
+  for (size_t i = 0; i < after_cloud.size(); ++i) {
+    if (followed[i]) continue;
+    for (const FeatureMatch& m : report.confirmed) {
+      if ((after_cloud.world[i] - after_cloud.world[static_cast<size_t>(m.after)]).squaredNorm() <= r2) {
+        near.push_back(static_cast<int>(i));
+        break;
+      }
+    }
+  }
+  ImageTrackingReport found =
+      FindAgainInImages(after, near, before, before_cloud, report.motion.inverse(), stereo, options);
+  for (FeatureMatch& m : found.matches) std::swap(m.before, m.after);
+  report.confirmed.insert(report.confirmed.end(), found.matches.begin(), found.matches.end());
+  return found;
+}
+
 }  // namespace saccade

@@ -12,7 +12,10 @@
 // correlates well and distinctly, the position is matched along its epipolar line in the right
 // image (the stereo matcher's line search, between depths that the prediction bounds) and
 // triangulated; the feature is found again when that point lies within `radius` of where the
-// motion puts it. It joins the cloud after the move with its descriptor from before.
+// motion puts it. It joins the cloud after the move with its descriptor from before. The same
+// search runs backwards too, for the points near the object after the move that nothing matched:
+// each is looked for in the images before the move under the inverse motion, and joins the cloud
+// before it.
 
 #include <vector>
 
@@ -33,6 +36,12 @@ struct ImageTrackingOptions {
   double min_peak_margin = 0.03;
   double radius = 0.004;         ///< metres: the triangulated point's largest distance to the prediction
   double min_free_pixels = 1.5;  ///< an existing point of the cloud closer than this: nothing is added
+  /// Also the other way: the points of the view after the move near the object's confirmed ones
+  /// (within `backward_radius`) that nothing confirmed are looked for in the images before it,
+  /// under the inverse motion. The detector misses a point before the move as often as after it,
+  /// and such a point, in view both times, is the object's as surely as one found forwards.
+  bool backward = true;
+  double backward_radius = 0.02;  ///< metres from the nearest confirmed point after the move
   void Check() const;
   /// The fields, once (engine/util/option_fields.h).
   template <class Self, class V>
@@ -45,6 +54,10 @@ struct ImageTrackingOptions {
     v.Field("radius", o.radius, Range::Above(0), "metres from the predicted position");
     v.Field("min_free_pixels", o.min_free_pixels, Range::AtLeast(0),
             "pixels to the nearest point of the cloud after the move");
+    v.Field("backward", o.backward,
+            "look for the unconfirmed points near the object after the move in the images before it");
+    v.Field("backward_radius", o.backward_radius, Range::Above(0),
+            "metres from the nearest confirmed point after the move, of the points looked for backwards");
   }
 };
 
@@ -78,5 +91,15 @@ ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vect
                                       const StereoGeometry& after, FeatureCloud& after_cloud,
                                       const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
                                       ValidationReport& report);
+
+/// The other direction (ImageTrackingOptions::backward): the points of `after` within
+/// `backward_radius` of the features a validated RBMF `report` confirmed, that it neither confirmed
+/// nor made candidates, looked for in the images of `before` under the inverse of its motion. Each
+/// one found joins `before_cloud` (appended: its position there, with the descriptor after the
+/// move) and the report's confirmed features. `before_cloud` is the cloud `report` validated
+/// against, its points' indices unchanged.
+ImageTrackingReport ConfirmFoundBefore(const TrackedView& after, const StereoGeometry& before,
+                                       FeatureCloud& before_cloud, const StereoMatchOptions& stereo,
+                                       const ImageTrackingOptions& options, ValidationReport& report);
 
 }  // namespace saccade

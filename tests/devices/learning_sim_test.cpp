@@ -216,13 +216,15 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GE(score[1].Precision(), 0.99);
   EXPECT_GE(score[2].Precision(), 0.95);
   // The foveal filters match the features again under the object's motion (guided matching), and
-  // look for the RBMF's lost ones in the images where it puts them (the image search): 60 % of the
-  // object's points in the view after the move are confirmed (54 % without the search, 40 %
-  // without either).
-  EXPECT_GE(score[1].Recall(), 0.60);
-  EXPECT_GE(score[2].Recall(), 0.60);
-  // The peripheral view finds its lost features in its images too (33 % without the search).
-  EXPECT_GE(score[0].Recall(), 0.36);
+  // look in the images where it puts them for the RBMF's lost features and, backwards, for the
+  // points the detector found only after the move (the image search): 70 % of the object's points
+  // in the view after the move are confirmed (62 % with the forward search alone, 54 % without
+  // the search, 40 % without either).
+  EXPECT_GE(score[1].Recall(), 0.66);
+  EXPECT_GE(score[2].Recall(), 0.66);
+  // The peripheral view searches its images both ways too: 53 % (38 % forwards alone, 33 %
+  // without the search).
+  EXPECT_GE(score[0].Recall(), 0.50);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
   // (the fovea's motion and its features seed it).
   EXPECT_GE(peripheral_validated, 0.95 * validated);
@@ -231,8 +233,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   // and holds as much of the object.
   EXPECT_GE(tracked[1].Precision(), 0.99);
   EXPECT_GE(tracked[2].Precision(), 0.95);
-  EXPECT_GE(tracked[1].Recall(), 0.60);
-  EXPECT_GE(tracked[2].Recall(), 0.60);
+  EXPECT_GE(tracked[1].Recall(), 0.66);
+  EXPECT_GE(tracked[2].Recall(), 0.66);
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
   EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());
 }

@@ -9,6 +9,7 @@
 #include "engine/features/stereo_matcher.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/validation/image_tracking.h"
+#include "engine/validation/validation.h"
 #include "tests/support/synthetic_stereo.h"
 
 namespace saccade {
@@ -104,6 +105,107 @@ TEST(FindAgainInImages, AddsNothingWhereTheCloudAlreadyHasAPoint) {
                                                       StereoMatchOptions{}, ImageTrackingOptions{});
   EXPECT_EQ(again.found, 0);
   EXPECT_EQ(move.after.size(), size);
+}
+
+/// Both sides of the move detected, the detector having found before it only every third point
+/// it finds after it; the RBMF of the whole view before validated on what the two share.
+struct DetectedBothWays {
+  StereoGeometry g = test::VergingPair();
+  FeatureCloud before, after;
+  ValidationReport report;
+  DetectedBothWays() {
+    const cv::Mat left = test::Texture({640, 480}, 11);
+    const Isometry3d motion = PlaneMotion();
+    const CameraIntrinsics& k = g.left.intrinsics();
+    before = Detected(left, test::RightView(left, g, kDepth));
+    after = Detected(test::PlaneView(left, k, k, OnPlane(Isometry3d::Identity(), motion)),
+                     test::PlaneView(left, k, g.right.intrinsics(), OnPlane(g.right_from_left, motion)));
+    before = EveryThird(before);
+    std::vector<int> all(before.size());
+    std::iota(all.begin(), all.end(), 0);
+    report = ValidateHypothesis(before, all, after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
+  }
+  FeatureCloud Detected(const cv::Mat& left, const cv::Mat& right) const {
+    StereoCloud cloud;
+    cloud.left = ExtractFeatures(left, {});
+    cloud.right = ExtractFeatures(right, {});
+    cloud.stereo = MatchStereo(cloud.left, cloud.right, g, {});
+    return FeatureCloud::FromStereo(cloud);
+  }
+  static FeatureCloud EveryThird(const FeatureCloud& c) {
+    FeatureCloud out;
+    out.left_gray = c.left_gray;
+    out.right_gray = c.right_gray;
+    for (size_t i = 0; i < c.size(); i += 3) {
+      out.world.push_back(c.world[i]);
+      out.in_camera.push_back(c.in_camera[i]);
+      out.image.push_back(c.image[i]);
+      out.descriptors.push_back(c.descriptors.row(static_cast<int>(i)));
+    }
+    return out;
+  }
+};
+
+TEST(ConfirmFoundBefore, FindsInTheImagesBeforeTheMoveThePointsTheDetectorFoundOnlyAfterIt) {
+  DetectedBothWays move;
+  ASSERT_TRUE(move.report.validated) << move.report.reason;
+  const size_t before_size = move.before.size(), confirmed = move.report.confirmed.size();
+  ASSERT_GT(move.after.size(), 2 * confirmed) << "most points after the move have no point before it";
+  const ImageTrackingReport r = ConfirmFoundBefore({&move.after, move.g}, move.g, move.before, StereoMatchOptions{},
+                                                   ImageTrackingOptions{}, move.report);
+  // Of the points after the move that nothing confirmed, most are found before it.
+  const double unconfirmed = static_cast<double>(move.after.size() - confirmed);
+  EXPECT_GE(r.found, 0.5 * unconfirmed) << r.found << " of " << unconfirmed;
+  ASSERT_EQ(move.before.size(), before_size + static_cast<size_t>(r.found));
+  ASSERT_EQ(move.report.confirmed.size(), confirmed + static_cast<size_t>(r.found));
+  // Each found point is a confirmed match from a point added before the move to one after it
+  // that was not confirmed; it lies on the plane before the move (z = kDepth) where its left ray
+  // meets it, and carries the descriptor of its point after the move.
+  std::vector<bool> was_confirmed(move.after.size(), false);
+  for (size_t k = 0; k < confirmed; ++k) was_confirmed[static_cast<size_t>(move.report.confirmed[k].after)] = true;
+  int precise = 0;
+  for (size_t k = confirmed; k < move.report.confirmed.size(); ++k) {
+    const FeatureMatch& m = move.report.confirmed[k];
+    ASSERT_GE(m.before, static_cast<int>(before_size));
+    EXPECT_FALSE(was_confirmed[static_cast<size_t>(m.after)]);
+    const cv::Point2f px = move.before.image[static_cast<size_t>(m.before)];
+    const Eigen::Vector3d ray = move.g.left.PixelToRay({px.x, px.y});
+    const Eigen::Vector3d truth = ray * (kDepth / ray.z());
+    precise += (move.before.world[static_cast<size_t>(m.before)] - truth).norm() < 0.002;
+    EXPECT_EQ(cv::norm(move.before.descriptors.row(m.before), move.after.descriptors.row(m.after)), 0.0);
+  }
+  EXPECT_GE(precise, 0.95 * r.found) << precise << " of " << r.found << " within 2 mm of the plane";
+}
+
+TEST(ConfirmFoundBefore, FindsNothingWhereAWrongMotionPutsThePoints) {
+  DetectedBothWays move;
+  ASSERT_TRUE(move.report.validated) << move.report.reason;
+  move.report.motion = Eigen::Translation3d(0.015, 0, 0) * move.report.motion;  // 13 px beside it
+  const size_t confirmed = move.report.confirmed.size();
+  const ImageTrackingReport r = ConfirmFoundBefore({&move.after, move.g}, move.g, move.before, StereoMatchOptions{},
+                                                   ImageTrackingOptions{}, move.report);
+  EXPECT_GE(r.looked_for, 100);
+  EXPECT_LE(r.found, 0.02 * r.looked_for) << r.found << " of " << r.looked_for;
+  EXPECT_EQ(move.report.confirmed.size(), confirmed + static_cast<size_t>(r.found));
+}
+
+TEST(ConfirmFoundBefore, LooksOnlyNearTheConfirmedPoints) {
+  DetectedBothWays move;
+  ASSERT_TRUE(move.report.validated) << move.report.reason;
+  // One confirmed point left: only the points within backward_radius of it are looked for.
+  move.report.confirmed.resize(1);
+  const Eigen::Vector3d anchor = move.after.world[static_cast<size_t>(move.report.confirmed[0].after)];
+  ImageTrackingOptions options;
+  options.backward_radius = 0.01;
+  int near = 0;
+  for (const Eigen::Vector3d& p : move.after.world) near += (p - anchor).norm() <= options.backward_radius;
+  const ImageTrackingReport r =
+      ConfirmFoundBefore({&move.after, move.g}, move.g, move.before, StereoMatchOptions{}, options, move.report);
+  EXPECT_LT(near, static_cast<int>(move.after.size()) / 4);
+  EXPECT_LE(r.looked_for, near - 1);
+  for (size_t k = 1; k < move.report.confirmed.size(); ++k)
+    EXPECT_LE((move.after.world[static_cast<size_t>(move.report.confirmed[k].after)] - anchor).norm(),
+              options.backward_radius);
 }
 
 }  // namespace
