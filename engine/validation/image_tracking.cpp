@@ -6,6 +6,7 @@
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <optional>
+#include <stdexcept>
 
 #include "engine/util/timing.h"
 
@@ -131,19 +132,29 @@ std::optional<Eigen::Vector2d> SearchPatch(const cv::Mat& before_gray, const Eig
   return prediction.pixel + at;
 }
 
-/// Whether a point of `cloud` lies within `pixels` of `p` in its left image.
-bool Occupied(const FeatureCloud& cloud, const Eigen::Vector2d& p, double pixels) {
-  for (const cv::Point2f& q : cloud.image)
-    if (std::hypot(q.x - p.x(), q.y - p.y()) < pixels) return true;
-  return false;
+/// The point of `cloud` nearest `p` in its left image when one lies within `pixels` of it.
+std::optional<size_t> Occupant(const FeatureCloud& cloud, const Eigen::Vector2d& p, double pixels) {
+  std::optional<size_t> best;
+  double best_d = pixels;
+  for (size_t j = 0; j < cloud.size(); ++j) {
+    const double d = std::hypot(cloud.image[j].x - p.x(), cloud.image[j].y - p.y());
+    if (d < best_d) {
+      best_d = d;
+      best = j;
+    }
+  }
+  return best;
 }
 
 }  // namespace
 
 ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vector<int>& which,
                                       const StereoGeometry& after, FeatureCloud& after_cloud, const Isometry3d& motion,
-                                      const StereoMatchOptions& stereo, const ImageTrackingOptions& options) {
+                                      const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
+                                      const std::vector<bool>* unmatched) {
   options.Check();
+  if (unmatched && unmatched->size() != after_cloud.size())
+    throw std::invalid_argument("image tracking: the unmatched points do not cover the cloud after the move");
   const auto t0 = SteadyClock::now();
   ImageTrackingReport report;
   const FeatureCloud& cloud = *before.cloud;
@@ -154,7 +165,8 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
   // Each feature on its own (in parallel), the results collected in order.
   struct Found {
     bool predicted = false, correlated = false;
-    std::optional<StereoMatch> match;
+    std::optional<StereoMatch> match;  // a new point
+    std::optional<size_t> occupant;    // or the unmatched point of the cloud found there
   };
   std::vector<Found> found(which.size());
   cv::parallel_for_(cv::Range(0, static_cast<int>(which.size())), [&](const cv::Range& r) {
@@ -162,12 +174,22 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
       const size_t i = static_cast<size_t>(which[static_cast<size_t>(k)]);
       Found& f = found[static_cast<size_t>(k)];
       const auto prediction = Predict(before, i, after, motion);
-      if (!prediction || Occupied(after_cloud, prediction->pixel, options.min_free_pixels)) continue;
+      if (!prediction) continue;
+      // A point of the cloud already there: the search may only show that it is this feature.
+      const std::optional<size_t> occupant = Occupant(after_cloud, prediction->pixel, options.min_free_pixels);
+      if (occupant && (!unmatched || !(*unmatched)[*occupant])) continue;
       f.predicted = true;
       const auto at = SearchPatch(cloud.left_gray, {cloud.image[i].x, cloud.image[i].y}, after_cloud.left_gray,
                                   *prediction, options);
       if (!at) continue;
       f.correlated = true;
+      if (occupant) {
+        const cv::Point2f q = after_cloud.image[*occupant];
+        if (std::hypot(q.x - at->x(), q.y - at->y()) < options.min_free_pixels &&
+            (after_cloud.in_camera[*occupant] - prediction->in_after_camera).norm() <= options.radius)
+          f.occupant = occupant;
+        continue;
+      }
       // The line search spans the depths the gate admits and 0.2 % of the depth more either way:
       // the triangulated depth's own error grows with the depth, and the gate decides after it.
       const double depth = prediction->in_after_camera.z();
@@ -179,9 +201,18 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
     }
   });
   const size_t existing = after_cloud.size();
+  std::vector<bool> occupant_taken(existing, false);
   for (size_t k = 0; k < found.size(); ++k) {
     report.looked_for += found[k].predicted;
     report.correlated += found[k].correlated;
+    if (found[k].occupant) {
+      // One feature per point of the cloud: the first found there keeps it.
+      if (occupant_taken[*found[k].occupant]) continue;
+      occupant_taken[*found[k].occupant] = true;
+      report.matches.push_back({which[k], static_cast<int>(*found[k].occupant), 0.0f});
+      ++report.at_existing_points;
+      continue;
+    }
     if (!found[k].match) continue;
     const StereoMatch& m = *found[k].match;
     // Two features found at one place are one point of the view: the first keeps it.
@@ -202,6 +233,25 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
   return report;
 }
 
+namespace {
+
+/// The points of one side of a move that neither the report's confirmed features nor its
+/// candidates hold.
+std::vector<bool> Unmatched(const ValidationReport& report, size_t size, int FeatureMatch::*side) {
+  std::vector<bool> out(size, true);
+  for (const auto* matches : {&report.confirmed, &report.candidates})
+    for (const FeatureMatch& m : *matches) out[static_cast<size_t>(m.*side)] = false;
+  return out;
+}
+std::vector<bool> UnmatchedAfter(const ValidationReport& report, size_t size) {
+  return Unmatched(report, size, &FeatureMatch::after);
+}
+std::vector<bool> UnmatchedBefore(const ValidationReport& report, size_t size) {
+  return Unmatched(report, size, &FeatureMatch::before);
+}
+
+}  // namespace
+
 ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vector<int>& hypothesis,
                                       const StereoGeometry& after, FeatureCloud& after_cloud,
                                       const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
@@ -212,7 +262,9 @@ ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vect
   std::vector<int> lost;
   for (int i : hypothesis)
     if (!followed[static_cast<size_t>(i)]) lost.push_back(i);
-  ImageTrackingReport found = FindAgainInImages(before, lost, after, after_cloud, report.motion, stereo, options);
+  const std::vector<bool> unmatched = UnmatchedAfter(report, after_cloud.size());
+  ImageTrackingReport found =
+      FindAgainInImages(before, lost, after, after_cloud, report.motion, stereo, options, &unmatched);
   report.confirmed.insert(report.confirmed.end(), found.matches.begin(), found.matches.end());
   return found;
 }
@@ -235,8 +287,9 @@ ImageTrackingReport ConfirmFoundBefore(const TrackedView& after, const StereoGeo
       }
     }
   }
+  const std::vector<bool> unmatched = UnmatchedBefore(report, before_cloud.size());
   ImageTrackingReport found =
-      FindAgainInImages(after, near, before, before_cloud, report.motion.inverse(), stereo, options);
+      FindAgainInImages(after, near, before, before_cloud, report.motion.inverse(), stereo, options, &unmatched);
   for (FeatureMatch& m : found.matches) std::swap(m.before, m.after);
   report.confirmed.insert(report.confirmed.end(), found.matches.begin(), found.matches.end());
   return found;

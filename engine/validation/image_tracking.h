@@ -12,7 +12,9 @@
 // correlates well and distinctly, the position is matched along its epipolar line in the right
 // image (the stereo matcher's line search, between depths that the prediction bounds) and
 // triangulated; the feature is found again when that point lies within `radius` of where the
-// motion puts it. It joins the cloud after the move with its descriptor from before. The same
+// motion puts it. It joins the cloud after the move with its descriptor from before; where the
+// cloud has a point already that no match holds (the detector found the feature again and its
+// descriptor was refused), the search shows whether it is the feature, and matches it. The same
 // search runs backwards too, for the points near the object after the move that nothing matched:
 // each is looked for in the images before the move under the inverse motion, and joins the cloud
 // before it.
@@ -69,20 +71,29 @@ struct TrackedView {
 };
 
 struct ImageTrackingReport {
-  int looked_for = 0;                 ///< features projected into the view after the move
-  int correlated = 0;                 ///< of them, found by the patch search in the left image
-  int found = 0;                      ///< and matched in the right image where the motion puts them
-  std::vector<FeatureMatch> matches;  ///< before index -> index of the point added to the cloud after
+  int looked_for = 0;          ///< features projected into the view after the move
+  int correlated = 0;          ///< of them, found by the patch search in the left image
+  int found = 0;               ///< and matched in the right image where the motion puts them
+  int at_existing_points = 0;  ///< of `matches`, to points the cloud after already had
+  /// before index -> index of the point added to the cloud after, or of the unmatched point of it
+  /// found there
+  std::vector<FeatureMatch> matches;
   double ms = 0;
 };
 
 /// Looks for the features `which` of `before` (world frame) in the images of `after` under
 /// `motion` (after = motion * before, world frame); appends each one found to `after_cloud` (the
 /// cloud of `after`: its position, image position and the descriptor from before) and returns
-/// the matches. `stereo` is the stereo matcher's options (line search and checks).
+/// the matches. `stereo` is the stereo matcher's options (line search and checks). Where the
+/// cloud already has a point within `min_free_pixels` of the prediction nothing is added; when
+/// `unmatched` (one flag per point of `after_cloud`) says that no match holds that point, the
+/// feature is matched to it if the search finds the patch there, within `min_free_pixels` of it,
+/// and the point lies within `radius` of the prediction (the detector found the feature again and
+/// its descriptor was refused).
 ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vector<int>& which,
                                       const StereoGeometry& after, FeatureCloud& after_cloud, const Isometry3d& motion,
-                                      const StereoMatchOptions& stereo, const ImageTrackingOptions& options);
+                                      const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
+                                      const std::vector<bool>* unmatched = nullptr);
 
 /// The features of `hypothesis` (indices of `before`) that a validated RBMF `report` neither
 /// confirmed nor made candidates, looked for under its motion (FindAgainInImages): those found

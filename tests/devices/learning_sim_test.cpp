@@ -222,9 +222,9 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   // the search, 40 % without either).
   EXPECT_GE(score[1].Recall(), 0.66);
   EXPECT_GE(score[2].Recall(), 0.66);
-  // The peripheral view searches its images both ways too: 53 % (38 % forwards alone, 33 %
+  // The peripheral view searches its images both ways too: 56 % (38 % forwards alone, 33 %
   // without the search).
-  EXPECT_GE(score[0].Recall(), 0.50);
+  EXPECT_GE(score[0].Recall(), 0.52);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
   // (the fovea's motion and its features seed it).
   EXPECT_GE(peripheral_validated, 0.95 * validated);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
@@ -107,6 +108,34 @@ TEST(FindAgainInImages, AddsNothingWhereTheCloudAlreadyHasAPoint) {
   EXPECT_EQ(move.after.size(), size);
 }
 
+TEST(FindAgainInImages, MatchesTheUnmatchedPointsTheCloudHasWhereTheFeaturesAre) {
+  Move move;
+  const Isometry3d motion = PlaneMotion();
+  const ImageTrackingReport first = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
+                                                      StereoMatchOptions{}, ImageTrackingOptions{});
+  ASSERT_GT(first.found, 50);
+  // The points the first search added stand for points the detector found whose descriptors no
+  // match took: the search matches each feature to the point where it is, adding none.
+  const size_t size = move.after.size();
+  const std::vector<bool> unmatched(size, true);
+  const ImageTrackingReport again = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
+                                                      StereoMatchOptions{}, ImageTrackingOptions{}, &unmatched);
+  EXPECT_EQ(move.after.size(), size);
+  EXPECT_EQ(again.at_existing_points, again.found);
+  EXPECT_GE(again.found, 0.9 * first.found) << again.found << " of " << first.found;
+  std::map<int, int> first_point;
+  for (const FeatureMatch& m : first.matches) first_point[m.before] = m.after;
+  int same = 0;
+  for (const FeatureMatch& m : again.matches) same += first_point.count(m.before) && first_point[m.before] == m.after;
+  EXPECT_GE(same, 0.98 * again.found) << same << " of " << again.found << " matched to the point found for them";
+  // Points a match holds already are not matched again.
+  const std::vector<bool> held(size, false);
+  EXPECT_EQ(FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion, StereoMatchOptions{},
+                              ImageTrackingOptions{}, &held)
+                .found,
+            0);
+}
+
 /// Both sides of the move detected, the detector having found before it only every third point
 /// it finds after it; the RBMF of the whole view before validated on what the two share.
 struct DetectedBothWays {
@@ -156,25 +185,37 @@ TEST(ConfirmFoundBefore, FindsInTheImagesBeforeTheMoveThePointsTheDetectorFoundO
   // Of the points after the move that nothing confirmed, most are found before it.
   const double unconfirmed = static_cast<double>(move.after.size() - confirmed);
   EXPECT_GE(r.found, 0.5 * unconfirmed) << r.found << " of " << unconfirmed;
-  ASSERT_EQ(move.before.size(), before_size + static_cast<size_t>(r.found));
+  ASSERT_EQ(move.before.size(), before_size + static_cast<size_t>(r.found - r.at_existing_points));
   ASSERT_EQ(move.report.confirmed.size(), confirmed + static_cast<size_t>(r.found));
-  // Each found point is a confirmed match from a point added before the move to one after it
-  // that was not confirmed; it lies on the plane before the move (z = kDepth) where its left ray
-  // meets it, and carries the descriptor of its point after the move.
-  std::vector<bool> was_confirmed(move.after.size(), false);
-  for (size_t k = 0; k < confirmed; ++k) was_confirmed[static_cast<size_t>(move.report.confirmed[k].after)] = true;
-  int precise = 0;
+  // Each found point is a confirmed match to a point after the move that was not confirmed, from
+  // a point before it that no match held (the detector found it, its descriptor was refused) or
+  // one added there, with the descriptor of its point after the move. It lies on the plane before
+  // the move (z = kDepth) where its left ray meets it, and where the true motion's inverse puts
+  // its point after the move.
+  std::vector<bool> after_confirmed(move.after.size(), false), before_confirmed(before_size, false);
+  for (size_t k = 0; k < confirmed; ++k) {
+    after_confirmed[static_cast<size_t>(move.report.confirmed[k].after)] = true;
+    before_confirmed[static_cast<size_t>(move.report.confirmed[k].before)] = true;
+  }
+  const Isometry3d back = PlaneMotion().inverse();
+  int precise = 0, at_existing = 0;
   for (size_t k = confirmed; k < move.report.confirmed.size(); ++k) {
     const FeatureMatch& m = move.report.confirmed[k];
-    ASSERT_GE(m.before, static_cast<int>(before_size));
-    EXPECT_FALSE(was_confirmed[static_cast<size_t>(m.after)]);
+    EXPECT_FALSE(after_confirmed[static_cast<size_t>(m.after)]);
+    if (m.before < static_cast<int>(before_size)) {
+      ++at_existing;
+      EXPECT_FALSE(before_confirmed[static_cast<size_t>(m.before)]);
+    } else {
+      EXPECT_EQ(cv::norm(move.before.descriptors.row(m.before), move.after.descriptors.row(m.after)), 0.0);
+    }
+    const Eigen::Vector3d& p = move.before.world[static_cast<size_t>(m.before)];
     const cv::Point2f px = move.before.image[static_cast<size_t>(m.before)];
     const Eigen::Vector3d ray = move.g.left.PixelToRay({px.x, px.y});
-    const Eigen::Vector3d truth = ray * (kDepth / ray.z());
-    precise += (move.before.world[static_cast<size_t>(m.before)] - truth).norm() < 0.002;
-    EXPECT_EQ(cv::norm(move.before.descriptors.row(m.before), move.after.descriptors.row(m.after)), 0.0);
+    precise += (p - ray * (kDepth / ray.z())).norm() < 0.002 &&
+               (p - back * move.after.world[static_cast<size_t>(m.after)]).norm() < 0.004;
   }
-  EXPECT_GE(precise, 0.95 * r.found) << precise << " of " << r.found << " within 2 mm of the plane";
+  EXPECT_EQ(at_existing, r.at_existing_points);
+  EXPECT_GE(precise, 0.95 * r.found) << precise << " of " << r.found << " on the plane, where the motion puts them";
 }
 
 TEST(ConfirmFoundBefore, FindsNothingWhereAWrongMotionPutsThePoints) {
