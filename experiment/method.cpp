@@ -34,8 +34,9 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "the foveal filters match the features again within 4 mm of where the object's motion puts them, with a looser "
        "descriptor test (paper: the descriptor matches alone)"},
       {Addition::kImageSearch, "image-search",
-       "an RBMF's features that no match found are looked for in the images where the object's motion puts them "
-       "(paper: a feature is confirmed only when the detector finds it again)"},
+       "an RBMF's features that no match found are looked for in the images where the object's motion puts them, "
+       "and the object's unmatched points after the move in the images before it (paper: a feature is confirmed "
+       "only when the detector finds it in both views)"},
   }};
   return table;
 }
