@@ -40,17 +40,22 @@ cv::Mat Grey(const cv::Mat& bgr) {
   return g;
 }
 
+/// The stereo cloud the interest points of a pair give.
+FeatureCloud Detected(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& g) {
+  StereoCloud cloud;
+  cloud.left = ExtractFeatures(left, {});
+  cloud.right = ExtractFeatures(right, {});
+  cloud.stereo = MatchStereo(cloud.left, cloud.right, g, {});
+  return FeatureCloud::FromStereo(cloud);
+}
+
 struct Move {
   StereoGeometry g = test::VergingPair();
   FeatureCloud before, after;  // after: its images only, as though the detector found nothing again
   std::vector<int> all;
   Move() {
     const cv::Mat left = test::Texture({640, 480}, 11);
-    StereoCloud cloud;
-    cloud.left = ExtractFeatures(left, {});
-    cloud.right = ExtractFeatures(test::RightView(left, g, kDepth), {});
-    cloud.stereo = MatchStereo(cloud.left, cloud.right, g, {});
-    before = FeatureCloud::FromStereo(cloud);
+    before = Detected(left, test::RightView(left, g, kDepth), g);
     const Isometry3d motion = PlaneMotion();
     const CameraIntrinsics& k = g.left.intrinsics();
     after.left_gray = Grey(test::PlaneView(left, k, k, OnPlane(Isometry3d::Identity(), motion)));
@@ -58,14 +63,18 @@ struct Move {
     all.resize(before.size());
     std::iota(all.begin(), all.end(), 0);
   }
+  /// Every feature before the move looked for after it under `motion`.
+  ImageTrackingReport Search(const Isometry3d& motion, const std::vector<bool>* unmatched = nullptr) {
+    return FindAgainInImages({&before, g}, all, g, after, motion, StereoMatchOptions{}, ImageTrackingOptions{},
+                             unmatched);
+  }
 };
 
 TEST(FindAgainInImages, FindsTheFeaturesWhereTheMotionPutsThemInBothImages) {
   Move move;
   ASSERT_GT(move.before.size(), 150u);
   const Isometry3d motion = PlaneMotion();
-  const ImageTrackingReport r = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
-                                                  StereoMatchOptions{}, ImageTrackingOptions{});
+  const ImageTrackingReport r = move.Search(motion);
   EXPECT_GE(r.looked_for, 0.8 * static_cast<double>(move.before.size()));
   EXPECT_GE(r.found, 0.7 * r.looked_for) << r.found << " of " << r.looked_for;
   ASSERT_EQ(move.after.size(), static_cast<size_t>(r.found));
@@ -89,37 +98,24 @@ TEST(FindAgainInImages, FindsNothingWhereAWrongMotionPutsTheFeatures) {
   Move move;
   // 1.5 cm beside the true motion: 13 pixels at 0.6 m, beyond the search around each prediction.
   const Isometry3d wrong = Eigen::Translation3d(0.015, 0, 0) * PlaneMotion();
-  const ImageTrackingReport r = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, wrong,
-                                                  StereoMatchOptions{}, ImageTrackingOptions{});
+  const ImageTrackingReport r = move.Search(wrong);
   EXPECT_GE(r.looked_for, 100);
   EXPECT_LE(r.found, 0.02 * r.looked_for) << r.found << " of " << r.looked_for;
 }
 
-TEST(FindAgainInImages, AddsNothingWhereTheCloudAlreadyHasAPoint) {
+TEST(FindAgainInImages, AtThePointsTheCloudHasAddsNothingAndMatchesThoseNoMatchHolds) {
   Move move;
   const Isometry3d motion = PlaneMotion();
-  const ImageTrackingReport first = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
-                                                      StereoMatchOptions{}, ImageTrackingOptions{});
+  const ImageTrackingReport first = move.Search(motion);
   ASSERT_GT(first.found, 50);
+  // Searched again, every feature finds a point of the cloud where it is: nothing is added.
   const size_t size = move.after.size();
-  const ImageTrackingReport again = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
-                                                      StereoMatchOptions{}, ImageTrackingOptions{});
-  EXPECT_EQ(again.found, 0);
+  EXPECT_EQ(move.Search(motion).found, 0);
   EXPECT_EQ(move.after.size(), size);
-}
-
-TEST(FindAgainInImages, MatchesTheUnmatchedPointsTheCloudHasWhereTheFeaturesAre) {
-  Move move;
-  const Isometry3d motion = PlaneMotion();
-  const ImageTrackingReport first = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
-                                                      StereoMatchOptions{}, ImageTrackingOptions{});
-  ASSERT_GT(first.found, 50);
-  // The points the first search added stand for points the detector found whose descriptors no
-  // match took: the search matches each feature to the point where it is, adding none.
-  const size_t size = move.after.size();
+  // Those points stand for points the detector found whose descriptors no match took: the search
+  // matches each feature to the point where it is, adding none.
   const std::vector<bool> unmatched(size, true);
-  const ImageTrackingReport again = FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion,
-                                                      StereoMatchOptions{}, ImageTrackingOptions{}, &unmatched);
+  const ImageTrackingReport again = move.Search(motion, &unmatched);
   EXPECT_EQ(move.after.size(), size);
   EXPECT_EQ(again.at_existing_points, again.found);
   EXPECT_GE(again.found, 0.9 * first.found) << again.found << " of " << first.found;
@@ -130,10 +126,7 @@ TEST(FindAgainInImages, MatchesTheUnmatchedPointsTheCloudHasWhereTheFeaturesAre)
   EXPECT_GE(same, 0.98 * again.found) << same << " of " << again.found << " matched to the point found for them";
   // Points a match holds already are not matched again.
   const std::vector<bool> held(size, false);
-  EXPECT_EQ(FindAgainInImages({&move.before, move.g}, move.all, move.g, move.after, motion, StereoMatchOptions{},
-                              ImageTrackingOptions{}, &held)
-                .found,
-            0);
+  EXPECT_EQ(move.Search(motion, &held).found, 0);
 }
 
 /// Both sides of the move detected, the detector having found before it only every third point
@@ -146,20 +139,13 @@ struct DetectedBothWays {
     const cv::Mat left = test::Texture({640, 480}, 11);
     const Isometry3d motion = PlaneMotion();
     const CameraIntrinsics& k = g.left.intrinsics();
-    before = Detected(left, test::RightView(left, g, kDepth));
+    before = Detected(left, test::RightView(left, g, kDepth), g);
     after = Detected(test::PlaneView(left, k, k, OnPlane(Isometry3d::Identity(), motion)),
-                     test::PlaneView(left, k, g.right.intrinsics(), OnPlane(g.right_from_left, motion)));
+                     test::PlaneView(left, k, g.right.intrinsics(), OnPlane(g.right_from_left, motion)), g);
     before = EveryThird(before);
     std::vector<int> all(before.size());
     std::iota(all.begin(), all.end(), 0);
     report = ValidateHypothesis(before, all, after, ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), {});
-  }
-  FeatureCloud Detected(const cv::Mat& left, const cv::Mat& right) const {
-    StereoCloud cloud;
-    cloud.left = ExtractFeatures(left, {});
-    cloud.right = ExtractFeatures(right, {});
-    cloud.stereo = MatchStereo(cloud.left, cloud.right, g, {});
-    return FeatureCloud::FromStereo(cloud);
   }
   static FeatureCloud EveryThird(const FeatureCloud& c) {
     FeatureCloud out;
