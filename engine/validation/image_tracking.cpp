@@ -256,12 +256,10 @@ ImageTrackingReport ConfirmFoundAgain(const TrackedView& before, const std::vect
                                       const StereoGeometry& after, FeatureCloud& after_cloud,
                                       const StereoMatchOptions& stereo, const ImageTrackingOptions& options,
                                       ValidationReport& report) {
-  std::vector<bool> followed(before.cloud->size(), false);
-  for (const FeatureMatch& m : report.confirmed) followed[static_cast<size_t>(m.before)] = true;
-  for (const FeatureMatch& m : report.candidates) followed[static_cast<size_t>(m.before)] = true;
+  const std::vector<bool> unmatched_before = UnmatchedBefore(report, before.cloud->size());
   std::vector<int> lost;
   for (int i : hypothesis)
-    if (!followed[static_cast<size_t>(i)]) lost.push_back(i);
+    if (unmatched_before[static_cast<size_t>(i)]) lost.push_back(i);
   const std::vector<bool> unmatched = UnmatchedAfter(report, after_cloud.size());
   ImageTrackingReport found =
       FindAgainInImages(before, lost, after, after_cloud, report.motion, stereo, options, &unmatched);
@@ -273,13 +271,11 @@ ImageTrackingReport ConfirmFoundBefore(const TrackedView& after, const StereoGeo
                                        FeatureCloud& before_cloud, const StereoMatchOptions& stereo,
                                        const ImageTrackingOptions& options, ValidationReport& report) {
   const FeatureCloud& after_cloud = *after.cloud;
-  std::vector<bool> followed(after_cloud.size(), false);
-  for (const FeatureMatch& m : report.confirmed) followed[static_cast<size_t>(m.after)] = true;
-  for (const FeatureMatch& m : report.candidates) followed[static_cast<size_t>(m.after)] = true;
+  const std::vector<bool> unmatched_after = UnmatchedAfter(report, after_cloud.size());
   const double r2 = options.backward_radius * options.backward_radius;
   std::vector<int> near;
   for (size_t i = 0; i < after_cloud.size(); ++i) {
-    if (followed[i]) continue;
+    if (!unmatched_after[i]) continue;
     for (const FeatureMatch& m : report.confirmed) {
       if ((after_cloud.world[i] - after_cloud.world[static_cast<size_t>(m.after)]).squaredNorm() <= r2) {
         near.push_back(static_cast<int>(i));
