@@ -553,8 +553,7 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   frames_ = look.frames.frames;
   FeatureCloud foveal_after = Cloud(frames_, true, "foveal cloud", s);
   const StereoGeometry fovea = HeadStereo(head_, frames_.joints, true);
-  const FovealValidation v =
-      ValidateFoveal(foveal_after, fovea.world_from_left.inverse() * before_.fovea.world_from_left, s);
+  const FovealValidation v = ValidateFoveal(foveal_after, fovea, s);
   const Isometry3d object_from_world_before = object_.world_from_object.inverse();
   object_.world_from_object = v.motion * object_.world_from_object;
   const std::vector<int> foveal_object_before = FovealObjectPointsBefore(v);
@@ -578,10 +577,11 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   s.message = ValidationMessage(v, peripheral, segment, s);
 }
 
-LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& after,
-                                                                  const Isometry3d& after_from_before,
+LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& after, const StereoGeometry& fovea,
                                                                   LearningSnapshot& s) {
   const ValidationOptions& v = options_.validation;
+  // The change of viewpoint of the left foveal camera, for the SFF.
+  const Isometry3d after_from_before = fovea.world_from_left.inverse() * before_.fovea.world_from_left;
   FovealValidation out;
   out.motion = after_->motion.motion;
   // After a move that was not tracked the motion only says where the object went: unless the
@@ -602,8 +602,8 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
     }
     s.timings.push_back({"foveal RBMF", MsSince(t0), false});
     if (out.rbmf->validated && options_.foveal_image_tracking.enabled) {
-      FindAgainInFovea(*out.rbmf, after, s);
-      if (options_.foveal_image_tracking.backward) FindBeforeInFovea(*out.rbmf, after, s);
+      FindAgainInFovea(*out.rbmf, after, fovea, s);
+      if (options_.foveal_image_tracking.backward) FindBeforeInFovea(*out.rbmf, after, fovea, s);
     }
   }
   if (options_.foveal_sff) {
@@ -615,19 +615,19 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
   return out;
 }
 
-void LearningSession::FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const {
+void LearningSession::FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, const StereoGeometry& fovea,
+                                       LearningSnapshot& s) const {
   const auto t0 = SteadyClock::now();
-  const StereoGeometry now = HeadStereo(head_, frames_.joints, true);
-  const TrackedView before{&before_.foveal, before_.fovea};
-  ConfirmFoundAgain(before, before_.foveal_hypothesis, now, after, options_.perception.matching,
-                    options_.foveal_image_tracking, rbmf);
+  ConfirmFoundAgain({&before_.foveal, before_.fovea}, before_.foveal_hypothesis, fovea, after,
+                    options_.perception.matching, options_.foveal_image_tracking, rbmf);
   s.timings.push_back({"foveal search in the images", MsSince(t0), false});
 }
 
-void LearningSession::FindBeforeInFovea(ValidationReport& rbmf, const FeatureCloud& after, LearningSnapshot& s) {
+void LearningSession::FindBeforeInFovea(ValidationReport& rbmf, const FeatureCloud& after, const StereoGeometry& fovea,
+                                        LearningSnapshot& s) {
   const auto t0 = SteadyClock::now();
-  ConfirmFoundBefore({&after, HeadStereo(head_, frames_.joints, true)}, before_.fovea, before_.foveal,
-                     options_.perception.matching, options_.foveal_image_tracking, rbmf);
+  ConfirmFoundBefore({&after, fovea}, before_.fovea, before_.foveal, options_.perception.matching,
+                     options_.foveal_image_tracking, rbmf);
   s.timings.push_back({"foveal search in the images before the move", MsSince(t0), false});
 }
 

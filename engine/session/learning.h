@@ -425,12 +425,16 @@ class LearningSession {
   /// The features of the foveal RBMF's hypothesis that it did not confirm, looked for in the
   /// images after the move (LearningOptions::foveal_image_tracking): those found join `after` and
   /// the report's confirmed features.
-  void FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, LearningSnapshot& s) const;
+  void FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, const StereoGeometry& fovea,
+                        LearningSnapshot& s) const;
   /// The other way (ImageTrackingOptions::backward): the unconfirmed points near the object after
   /// the move, looked for in the foveal images before it; those found join the foveal cloud before
   /// the move and the report's confirmed features.
-  void FindBeforeInFovea(ValidationReport& rbmf, const FeatureCloud& after, LearningSnapshot& s);
-  FovealValidation ValidateFoveal(FeatureCloud& after, const Isometry3d& after_from_before, LearningSnapshot& s);
+  void FindBeforeInFovea(ValidationReport& rbmf, const FeatureCloud& after, const StereoGeometry& fovea,
+                         LearningSnapshot& s);
+  /// The foveal RBMF and SFF of the move; `fovea` is the foveal pair after the saccade to the
+  /// moved object.
+  FovealValidation ValidateFoveal(FeatureCloud& after, const StereoGeometry& fovea, LearningSnapshot& s);
   SegmentOutcome AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after, const Eigen::Vector3d& target,
                                   const Isometry3d& object_from_world_before, LearningSnapshot& s);
   void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);

@@ -132,11 +132,12 @@ std::optional<Eigen::Vector2d> SearchPatch(const cv::Mat& before_gray, const Eig
   return prediction.pixel + at;
 }
 
-/// The point of `cloud` nearest `p` in its left image when one lies within `pixels` of it.
-std::optional<size_t> Occupant(const FeatureCloud& cloud, const Eigen::Vector2d& p, double pixels) {
+/// The point of `cloud` (from its point `first` on) nearest `p` in its left image when one lies
+/// within `pixels` of it.
+std::optional<size_t> Occupant(const FeatureCloud& cloud, const Eigen::Vector2d& p, double pixels, size_t first = 0) {
   std::optional<size_t> best;
   double best_d = pixels;
-  for (size_t j = 0; j < cloud.size(); ++j) {
+  for (size_t j = first; j < cloud.size(); ++j) {
     const double d = std::hypot(cloud.image[j].x - p.x(), cloud.image[j].y - p.y());
     if (d < best_d) {
       best_d = d;
@@ -216,11 +217,7 @@ ImageTrackingReport FindAgainInImages(const TrackedView& before, const std::vect
     if (!found[k].match) continue;
     const StereoMatch& m = *found[k].match;
     // Two features found at one place are one point of the view: the first keeps it.
-    bool taken = false;
-    for (size_t j = existing; j < after_cloud.size() && !taken; ++j)
-      taken = std::hypot(after_cloud.image[j].x - m.left_px.x, after_cloud.image[j].y - m.left_px.y) <
-              options.min_free_pixels;
-    if (taken) continue;
+    if (Occupant(after_cloud, {m.left_px.x, m.left_px.y}, options.min_free_pixels, existing)) continue;
     const int added = static_cast<int>(after_cloud.size());
     after_cloud.world.push_back(m.point_in_world);
     after_cloud.in_camera.push_back(m.point_in_left);
