@@ -10,12 +10,13 @@ void AccumulationOptions::Check() const { CheckRanges(*this, "accumulation: "); 
 
 AccumulatedObject::AccumulatedObject(AccumulationOptions options) : options_(options) { options_.Check(); }
 
-int AccumulatedObject::FindOrCreate(const FeatureCloud& cloud, int point, const Eigen::Vector3d& in_object, int view) {
+int AccumulatedObject::FindOrCreate(const FeatureCloud& cloud, int point, const Eigen::Vector3d& in_object, int view,
+                                    const std::vector<char>& in_view) {
   const cv::Mat descriptor = cloud.descriptors.row(point);
   int best = -1;
   double best_distance = options_.merge_descriptor_distance;
   for (size_t f = 0; f < features_.size(); ++f) {
-    if ((features_[f].in_object - in_object).norm() > options_.merge_radius) continue;
+    if (in_view[f] || (features_[f].in_object - in_object).norm() > options_.merge_radius) continue;
     const double d = cv::norm(features_[f].descriptor, descriptor, cv::NORM_L2);
     if (d <= best_distance) {
       best_distance = d;
@@ -37,6 +38,11 @@ void AccumulatedObject::Add(const FeatureCloud& before, const FeatureCloud& afte
                             const std::vector<FeatureMatch>& confirmed, const Isometry3d& object_from_world_before,
                             const Isometry3d& object_from_world_after, int view) {
   std::unordered_map<int, int> tracked(tracked_.begin(), tracked_.end());
+  // The features the view before the move holds at its points: distinct points of one view are
+  // distinct features, so a point that starts no track of its own cannot be one of these (on a
+  // textured surface the neighbouring corners, a few pixels apart, have similar descriptors).
+  std::vector<char> in_view(features_.size(), 0);
+  for (const auto& [point, id] : tracked_) in_view[static_cast<size_t>(id)] = 1;
   std::vector<std::pair<int, int>> next;
   AccumulatedView before_view{view - 1, {}}, after_view{view, {}};
   for (const FeatureMatch& m : confirmed) {
@@ -48,7 +54,9 @@ void AccumulatedObject::Add(const FeatureCloud& before, const FeatureCloud& afte
       id = it->second;
     } else {
       id = FindOrCreate(before, m.before, object_from_world_before * before.world[static_cast<size_t>(m.before)],
-                        view - 1);
+                        view - 1, in_view);
+      in_view.resize(features_.size(), 0);
+      in_view[static_cast<size_t>(id)] = 1;
       before_view.features.push_back(id);
     }
     ObjectFeature& f = features_[static_cast<size_t>(id)];

@@ -8,7 +8,8 @@
 // before the next (the same point cloud), so a confirmed match whose "before" point already
 // carries a feature continues it; a confirmed match of an untracked point starts a new feature,
 // unless a feature of the object stands within `merge_radius` of it (in the object's frame) with
-// a similar descriptor (the same point, found again after its track was lost). Positions are kept
+// a similar descriptor (the same point, found again after its track was lost); a feature that
+// another point of the same view carries is not that point, however close. Positions are kept
 // in the object's frame, that is the world frame of the first view moved by the object's
 // estimated motions since. A feature that no point of a new view carries is looked for where the
 // object's pose puts it (`Reacquire`): the representation is a model followed from view to view,
@@ -85,7 +86,11 @@ class AccumulatedObject {
   size_t size() const { return features_.size(); }
 
  private:
-  int FindOrCreate(const FeatureCloud& cloud, int point, const Eigen::Vector3d& in_object, int view);
+  /// The feature a confirmed point without a track is: a feature within `merge_radius` with a
+  /// similar descriptor that `in_view` does not mark (one already at another point of the view),
+  /// or a new one.
+  int FindOrCreate(const FeatureCloud& cloud, int point, const Eigen::Vector3d& in_object, int view,
+                   const std::vector<char>& in_view);
 
   AccumulationOptions options_;
   std::vector<ObjectFeature> features_;

@@ -50,6 +50,23 @@ struct Score {
   }
 };
 
+/// The representation's features, and how many of them have another within 1 mm in the object's
+/// frame with a similar descriptor (about the foveal depth's precision at a metre: the same point
+/// of the object counted twice; distinct corners of a texture are 2 mm or more apart there).
+std::pair<int, int> SamePointTwice(const AccumulatedObject& object) {
+  const auto& features = object.Features();
+  std::vector<char> twice(features.size(), 0);
+  for (size_t a = 0; a < features.size(); ++a) {
+    for (size_t b = a + 1; b < features.size(); ++b) {
+      if ((features[a].in_object - features[b].in_object).norm() > 0.001) continue;
+      if (features[a].descriptor.empty() || features[b].descriptor.empty()) continue;
+      if (cv::norm(features[a].descriptor, features[b].descriptor, cv::NORM_L2) > 250) continue;
+      twice[b] = 1;
+    }
+  }
+  return {static_cast<int>(features.size()), static_cast<int>(std::count(twice.begin(), twice.end(), 1))};
+}
+
 TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTheFovea) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
@@ -64,6 +81,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   // The RBMF representation's features after the first and the second move, summed over the
   // sessions whose two moves were validated: the object grows at every move, not only at the first.
   int after_first_move = 0, after_second_move = 0;
+  // The RBMF representations' features, and those of them that are one point of the object twice.
+  int rbmf_model_features = 0, rbmf_twice = 0;
   std::vector<double> engine_ms;
   std::set<std::string> objects_taught;
   // Every YCB object once: the sorted objects in sets of five, each set a random scene.
@@ -172,6 +191,9 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
         std::printf("[ move ] scene %d %-24s %s: %s\n", 400 + n, name.c_str(), textured ? "textured" : "plain   ",
                     s->message.c_str());
       }
+      const auto [features, twice] = SamePointTwice(session.Object().Get(Representation::kFovealRbmf));
+      rbmf_model_features += features;
+      rbmf_twice += twice;
       for (int r = 0; r < kNumRepresentations; ++r)
         score[static_cast<size_t>(r)].accumulated.push_back(s->accumulated[static_cast<size_t>(r)]);
     }
@@ -199,6 +221,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
         RepresentationName(static_cast<Representation>(r)), 100 * sc.Precision(), sc.correct, sc.confirmed,
         100 * sc.Recall(), kPushes, sc.MeanAccumulated());
   }
+  std::printf("[ measured ] foveal RBMF features %d, of them one point of the object twice %d (%.2f %%)\n",
+              rbmf_model_features, rbmf_twice, 100.0 * rbmf_twice / std::max(1, rbmf_model_features));
   for (int r : {1, 2}) {
     const Score& sc = tracked[static_cast<size_t>(r)];
     std::printf("[ measured ] %-12s tracked in the view after a move: precision %.2f %% (%d of %d), recall %.1f %%\n",
@@ -235,6 +259,12 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GE(tracked[2].Precision(), 0.95);
   EXPECT_GE(tracked[1].Recall(), 0.66);
   EXPECT_GE(tracked[2].Recall(), 0.66);
+  // Every point of the object the moves confirmed is a feature of its own: distinct points of one
+  // view never merge into one feature (by the merge radius alone about 120 would remain), and a point
+  // seen again is not a second feature.
+  EXPECT_GE(score[1].MeanAccumulated(), 140);
+  EXPECT_GE(score[2].MeanAccumulated(), 140);
+  EXPECT_LE(rbmf_twice, 0.02 * rbmf_model_features);
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
   EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());
 }

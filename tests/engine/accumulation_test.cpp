@@ -67,6 +67,31 @@ TEST(Accumulation, PositionsAreKeptInTheObjectsFrameAndLostFeaturesMergeWhenFoun
   EXPECT_EQ(object.size(), 10u);
 }
 
+TEST(Accumulation, DistinctPointsOfOneViewAreDistinctFeaturesHoweverCloseAndAlike) {
+  // Neighbouring corners of a texture: points 2 mm apart (within the merge radius) with nearly
+  // the same descriptor, one tracked from the move before and the others new.
+  FeatureCloud a = RandomCloud(4, 4);
+  for (int i = 1; i < 4; ++i) {
+    a.world[static_cast<size_t>(i)] = a.world[0] + Eigen::Vector3d(0, 0.002 * i, 0);
+    a.descriptors.row(0).copyTo(a.descriptors.row(i));
+    a.descriptors.at<float>(i, 0) += static_cast<float>(i);
+  }
+  AccumulatedObject object;
+  ASSERT_GT(AccumulationOptions{}.merge_radius, 0.002);
+  object.Add(a, a, {{0, 0, 0}}, Isometry3d::Identity(), Isometry3d::Identity(), 1);
+  ASSERT_EQ(object.size(), 1u);
+  std::vector<FeatureMatch> all;
+  for (int i = 0; i < 4; ++i) all.push_back({i, i, 0});
+  object.Add(a, a, all, Isometry3d::Identity(), Isometry3d::Identity(), 2);
+  EXPECT_EQ(object.size(), 4u) << "the tracked point keeps its feature, each other point starts its own";
+  EXPECT_EQ(object.TrackedPoints(), (std::vector<int>{0, 1, 2, 3}));
+  // The same four seen again without their tracks: each finds its own feature again.
+  object.Reindex({});
+  object.Add(a, a, all, Isometry3d::Identity(), Isometry3d::Identity(), 3);
+  EXPECT_EQ(object.size(), 4u);
+  for (const auto& f : object.Features()) EXPECT_EQ(f.observations, f.first_view == 0 ? 4 : 3);
+}
+
 /// `cloud` with its points spread 3 cm apart (a guided match's gate is a few millimetres).
 FeatureCloud Spread(FeatureCloud cloud) {
   for (auto& p : cloud.world) p = Eigen::Vector3d(p.x(), 3 * p.y(), p.z());
