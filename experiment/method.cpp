@@ -37,6 +37,9 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "an RBMF's features that no match found are looked for in the images where the object's motion puts them, "
        "and the object's unmatched points after the move in the images before it (paper: a feature is confirmed "
        "only when the detector finds it in both views)"},
+      {Addition::kStereoLineSearch, "stereo-line-search",
+       "in the clouds that follow the object, a left point that no right interest point matches is looked for "
+       "along its epipolar line by patch correlation (paper: the stereo matches of interest points alone)"},
   }};
   return table;
 }
@@ -82,6 +85,7 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
     learning.foveal_image_tracking.enabled = false;
     learning.peripheral_image_tracking.enabled = false;
   }
+  if (!Has(Addition::kStereoLineSearch)) learning.stereo_line_search = false;
 }
 
 }  // namespace saccade::experiment

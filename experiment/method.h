@@ -31,8 +31,9 @@ enum class Addition {
   kPeripheralNearFoveal,         ///< LearningOptions::peripheral_near_foveal
   kGuidedMatching,               ///< LearningOptions::foveal_guided
   kImageSearch,                  ///< LearningOptions::foveal_image_tracking, peripheral_image_tracking
+  kStereoLineSearch,             ///< LearningOptions::stereo_line_search
 };
-inline constexpr size_t kNumAdditions = 14;
+inline constexpr size_t kNumAdditions = 15;
 
 struct AdditionInfo {
   Addition addition;

@@ -562,12 +562,14 @@ bool CheckedAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const 
 }
 
 /// The matches the line search adds for the left points that `stage` says did not triangulate
-/// with a right interest point, each checked as the others (in parallel, collected in order).
+/// with a right interest point, each checked as the others (in parallel, collected in order);
+/// `sound` bound the depths searched, and none is added near one of `matched`.
 std::vector<StereoMatch> LineSearch(const FeatureSet& left, const FeatureSet& right, const StereoGeometry& g,
                                     const Undistorted& u, const std::vector<uint8_t>& stage,
-                                    const std::vector<StereoMatch>& matches, const StereoMatchOptions& options) {
-  std::vector<cv::Point2f> left_px(matches.size());
-  for (size_t k = 0; k < matches.size(); ++k) left_px[k] = matches[k].left_px;
+                                    const std::vector<StereoMatch>& sound, const std::vector<StereoMatch>& matched,
+                                    const StereoMatchOptions& options) {
+  std::vector<cv::Point2f> left_px(sound.size());
+  for (size_t k = 0; k < sound.size(); ++k) left_px[k] = sound[k].left_px;
   const PixelGrid grid(left_px, options.support_radius);
   std::vector<StereoMatch> found(left.keypoints.size());
   std::vector<uint8_t> ok(left.keypoints.size(), 0);
@@ -575,16 +577,37 @@ std::vector<StereoMatch> LineSearch(const FeatureSet& left, const FeatureSet& ri
     for (int i = r.start; i < r.end; ++i) {
       const auto k = static_cast<size_t>(i);
       if (stage[k] >= 4) continue;
-      const DepthRange range = DepthsNear(matches, grid, left.keypoints[k].pt, options.support_radius);
+      const DepthRange range = DepthsNear(sound, grid, left.keypoints[k].pt, options.support_radius);
       if (range.count < options.line_search_min_neighbours) continue;
       StereoMatch& m = found[k];
       m.left = i;
       ok[k] = CheckedAlongLine(left.keypoints[k].pt, u.left_n[k], left, right, g, range.near, range.far, options, m);
     }
   });
+  // One image point is one match: a left point within `line_search_min_separation` pixels of a
+  // matched one (or of one found before it) is the same point found by the other detector (a
+  // Harris corner at an MSER centre), which the mutual check had left unmatched. The matched ones
+  // the support check would drop count too: the twin's support could keep them.
+  std::vector<cv::Point2f> matched_px(matched.size());
+  for (size_t k = 0; k < matched.size(); ++k) matched_px[k] = matched[k].left_px;
+  const PixelGrid matched_grid(matched_px, std::max(1.0, options.line_search_min_separation));
+  const double separation2 = options.line_search_min_separation * options.line_search_min_separation;
+  auto near_one = [&](cv::Point2f p, const std::vector<StereoMatch>& others) {
+    return std::any_of(others.begin(), others.end(), [&](const StereoMatch& o) {
+      const cv::Point2f d = o.left_px - p;
+      return d.dot(d) < separation2;
+    });
+  };
   std::vector<StereoMatch> added;
-  for (size_t k = 0; k < ok.size(); ++k)
-    if (ok[k]) added.push_back(found[k]);
+  for (size_t k = 0; k < ok.size(); ++k) {
+    if (!ok[k]) continue;
+    bool taken = false;
+    matched_grid.Within(found[k].left_px, options.line_search_min_separation, [&](size_t) {
+      taken = true;
+      return false;
+    });
+    if (!taken && !near_one(found[k].left_px, added)) added.push_back(found[k]);
+  }
   return added;
 }
 
@@ -624,7 +647,7 @@ StereoMatchReport MatchStereo(const FeatureSet& left, const FeatureSet& right, c
     // it is itself a sound match. Adding matches only adds support to the others.
     const std::vector<StereoMatch> sound =
         options.min_support > 0 ? Supported(report.matches, options) : report.matches;
-    const std::vector<StereoMatch> added = LineSearch(left, right, g, u, stage, sound, options);
+    const std::vector<StereoMatch> added = LineSearch(left, right, g, u, stage, sound, report.matches, options);
     report.matches.insert(report.matches.end(), added.begin(), added.end());
   }
   if (options.min_support > 0) report.matches = Supported(report.matches, options);

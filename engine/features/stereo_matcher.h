@@ -73,6 +73,7 @@ struct StereoMatchOptions {
   double line_search_margin = 3;  ///< pixels
   double line_search_min_zncc = 0.9;
   double line_search_peak_margin = 0.1;
+  double line_search_min_separation = 2;  ///< pixels from a matched left point (the same point twice)
   void Check() const;
   /// The fields, once (engine/util/option_fields.h).
   template <class Self, class V>
@@ -112,6 +113,8 @@ struct StereoMatchOptions {
     v.Field("line_search_min_zncc", o.line_search_min_zncc, Range{-1, 1}, "line search: smallest peak correlation");
     v.Field("line_search_peak_margin", o.line_search_peak_margin, Range{0, 2},
             "line search: margin of the peak over the correlations half_peak_distance or more away");
+    v.Field("line_search_min_separation", o.line_search_min_separation, Range::AtLeast(0),
+            "line search: pixels from a matched left point within which none is added");
   }
 };
 

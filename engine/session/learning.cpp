@@ -897,8 +897,11 @@ FeatureCloud LearningSession::Cloud(const CameraFrames& frames, bool foveal, con
   const auto t0 = SteadyClock::now();
   const CameraId l = foveal ? CameraId::kFovealLeft : CameraId::kPeripheralLeft;
   const CameraId r = foveal ? CameraId::kFovealRight : CameraId::kPeripheralRight;
-  const StereoCloud cloud = ComputeStereoCloud(frames.Image(l), frames.Image(r),
-                                               HeadStereo(head_, frames.joints, foveal), options_.perception);
+  PerceptionOptions perception = options_.perception;
+  perception.matching.line_search = perception.matching.line_search || options_.stereo_line_search;
+  if (foveal) perception.matching.line_search_min_zncc = options_.foveal_line_search_min_zncc;
+  const StereoCloud cloud =
+      ComputeStereoCloud(frames.Image(l), frames.Image(r), HeadStereo(head_, frames.joints, foveal), perception);
   FeatureCloud out = FeatureCloud::FromStereo(cloud);
   s.timings.push_back({stage, MsSince(t0), false});
   return out;

@@ -65,6 +65,22 @@ const char* StepName(LearningStep step);
 
 struct LearningOptions {
   PerceptionOptions perception;
+  /// The clouds that follow the object (at the saccade to it, after every move) look along the
+  /// epipolar line for the left points that no right interest point matches
+  /// (StereoMatchOptions::line_search). The detectors find an object's point in both images of a
+  /// pair about half the time; against the simulator's ground truth the search raises the object's
+  /// left points that get a correct stereo point from 27 % to 43 % of those both cameras see in the
+  /// periphery (tests/devices/perception_sim_test.cpp; 98.5 % of the points it adds are correct)
+  /// and from 31 % to 42 % in the fovea, and the features the moves confirm keep their precision.
+  /// The peripheral hypotheses are fitted to the interest points' matches alone: with the search's
+  /// points too, smooth objects (the fruit) got hypotheses whose moves confirmed features at 86-90 %
+  /// precision.
+  bool stereo_line_search = true;
+  /// The fovea's line search needs a higher correlation: at its focal length the same range of
+  /// depths spans three times the pixels along the line, so a wrong peak is as many times likelier
+  /// (with the periphery's 0.9 the RBMF's confirmed features fell to 98.8 % precision against
+  /// ground truth; with 0.95 they are at 99.2 %).
+  double foveal_line_search_min_zncc = 0.95;
   ValidationOptions validation;
   AccumulationOptions accumulation;
   LookOptions look;
@@ -231,6 +247,10 @@ struct LearningOptions {
   template <class Self, class V>
   static void Fields(Self& o, V& v) {
     v.Group("perception", o.perception);
+    v.Field("stereo_line_search", o.stereo_line_search,
+            "the clouds that follow the object look along the epipolar line for unmatched left points");
+    v.Field("foveal_line_search_min_zncc", o.foveal_line_search_min_zncc, Range{-1, 1},
+            "the foveal clouds' line search: smallest peak correlation");
     v.Group("validation", o.validation);
     v.Group("accumulation", o.accumulation);
     v.Group("look", o.look);

@@ -242,13 +242,13 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   // The foveal filters match the features again under the object's motion (guided matching), and
   // look in the images where it puts them for the RBMF's lost features and, backwards, for the
   // points the detector found only after the move (the image search): 70 % of the object's points
-  // in the view after the move are confirmed (62 % with the forward search alone, 54 % without
-  // the search, 40 % without either).
+  // in the view after the move are confirmed by the RBMF, 65 % by the SFF. The clouds' stereo line
+  // search adds points to that view that only one image's detector found, which the SFF, matching
+  // by descriptors first, confirms less often.
   EXPECT_GE(score[1].Recall(), 0.66);
-  EXPECT_GE(score[2].Recall(), 0.66);
-  // The peripheral view searches its images both ways too: 56 % (38 % forwards alone, 33 %
-  // without the search).
-  EXPECT_GE(score[0].Recall(), 0.52);
+  EXPECT_GE(score[2].Recall(), 0.62);
+  // The peripheral view searches its images both ways too: 54 %.
+  EXPECT_GE(score[0].Recall(), 0.5);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
   // (the fovea's motion and its features seed it).
   EXPECT_GE(peripheral_validated, 0.95 * validated);
@@ -258,12 +258,12 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_GE(tracked[1].Precision(), 0.99);
   EXPECT_GE(tracked[2].Precision(), 0.95);
   EXPECT_GE(tracked[1].Recall(), 0.66);
-  EXPECT_GE(tracked[2].Recall(), 0.66);
+  EXPECT_GE(tracked[2].Recall(), 0.62);
   // Every point of the object the moves confirmed is a feature of its own: distinct points of one
-  // view never merge into one feature (by the merge radius alone about 120 would remain), and a point
-  // seen again is not a second feature.
-  EXPECT_GE(score[1].MeanAccumulated(), 140);
-  EXPECT_GE(score[2].MeanAccumulated(), 140);
+  // view never merge into one feature (merged by the radius alone, 121 remain of the 154 there are
+  // without the stereo line search; 194 with it), and a point seen again is not a second feature.
+  EXPECT_GE(score[1].MeanAccumulated(), 170);
+  EXPECT_GE(score[2].MeanAccumulated(), 170);
   EXPECT_LE(rbmf_twice, 0.02 * rbmf_model_features);
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
   EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());

@@ -24,7 +24,51 @@ uint16_t Label(const cv::Mat& ids, cv::Point2f p) {
   return id > kIdBackground ? id : kIdBackground;
 }
 
+/// Whether a match's 3-D point lies within 1 cm + 1 % of depth of the true surface point at its
+/// left pixel.
+bool NearTruth(const StereoMatch& m, const CameraRender& left, const StereoGeometry& g) {
+  const int x = static_cast<int>(std::lround(m.left_px.x)), y = static_cast<int>(std::lround(m.left_px.y));
+  const float depth = left.depth.at<float>(y, x);
+  if (depth <= 0) return false;
+  const Eigen::Vector3d truth = g.world_from_left * g.left.Unproject({m.left_px.x, m.left_px.y}, depth);
+  return (truth - m.point_in_world).norm() <= 0.01 + 0.01 * depth;
+}
+
+/// The object's left interest points that both cameras see (the right camera's depth at the true
+/// point's projection agrees), and of them those with a stereo match within 1 cm + 1 % of depth of
+/// the true point: the stereo stage's recall.
+struct Recall {
+  int visible = 0, found = 0;
+  double Rate() const { return visible ? static_cast<double>(found) / visible : 0; }
+};
+Recall ObjectPointRecall(const StereoCloud& cloud, const StereoMatchReport& report, const CameraRender& left,
+                         const CameraRender& right, const StereoGeometry& g) {
+  std::vector<const StereoMatch*> match_of(cloud.left.keypoints.size(), nullptr);
+  for (const StereoMatch& m : report.matches)
+    if (m.left >= 0) match_of[static_cast<size_t>(m.left)] = &m;
+  Recall r;
+  for (size_t k = 0; k < cloud.left.keypoints.size(); ++k) {
+    const cv::Point2f p = cloud.left.keypoints[k].pt;
+    if (Label(left.ids, p) == kIdBackground) continue;
+    const float depth = left.depth.at<float>(static_cast<int>(std::lround(p.y)), static_cast<int>(std::lround(p.x)));
+    if (depth <= 0) continue;
+    const Eigen::Vector3d in_left = g.left.Unproject({p.x, p.y}, depth);
+    const Eigen::Vector3d in_right = g.right_from_left * in_left;
+    const auto q = g.right.Project(in_right);
+    if (!q) continue;
+    const int u = static_cast<int>(std::lround(q->x())), v = static_cast<int>(std::lround(q->y()));
+    if (u < 0 || v < 0 || u >= right.depth.cols || v >= right.depth.rows) continue;
+    if (std::abs(right.depth.at<float>(v, u) - in_right.z()) > 0.005) continue;  // hidden from the right camera
+    ++r.visible;
+    const StereoMatch* m = match_of[k];
+    r.found += m && (g.world_from_left * in_left - m->point_in_world).norm() <= 0.01 + 0.01 * depth;
+  }
+  return r;
+}
+
 struct Totals {
+  Recall recall, recall_along_line;
+  int along_line_object_matches = 0, along_line_correct = 0;
   int matches = 0, correct_matches = 0;
   int object_matches = 0, correct_object_matches = 0;  // left end on an object
   int hypotheses = 0, pure_hypotheses = 0;
@@ -59,13 +103,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
       const StereoMatch& m = p.cloud.stereo.matches[i];
       label[i] = Label(pl.ids, m.left_px);
       const bool same = label[i] == Label(pr.ids, m.right_px);
-      const int x = static_cast<int>(std::lround(m.left_px.x)), y = static_cast<int>(std::lround(m.left_px.y));
-      const float depth = pl.depth.at<float>(y, x);
-      bool close = false;
-      if (depth > 0) {
-        const Eigen::Vector3d truth = g.world_from_left * g.left.Unproject({m.left_px.x, m.left_px.y}, depth);
-        close = (truth - m.point_in_world).norm() <= 0.01 + 0.01 * depth;
-      }
+      const bool close = NearTruth(m, pl, g);
       ++t.matches;
       t.correct_matches += same && close;
       if (label[i] > kIdBackground) {
@@ -73,6 +111,22 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
         t.correct_object_matches += same && close;
       }
       if (label[i] > kIdBackground) ++per_object[label[i]];
+    }
+    // The line search's gain (StereoMatchOptions::line_search, as the session's clouds that follow
+    // the object use it): the same features matched again with it.
+    StereoMatchOptions along_line = options.matching;
+    along_line.line_search = true;
+    const StereoMatchReport with_line = MatchStereo(p.cloud.left, p.cloud.right, g, along_line);
+    const Recall without = ObjectPointRecall(p.cloud, p.cloud.stereo, pl, pr, g);
+    const Recall with = ObjectPointRecall(p.cloud, with_line, pl, pr, g);
+    t.recall.visible += without.visible;
+    t.recall.found += without.found;
+    t.recall_along_line.visible += with.visible;
+    t.recall_along_line.found += with.found;
+    for (const StereoMatch& m : with_line.matches) {
+      if (m.right >= 0 || Label(pl.ids, m.left_px) == kIdBackground) continue;
+      ++t.along_line_object_matches;
+      t.along_line_correct += NearTruth(m, pl, g);
     }
     // Hypotheses with >= 10 points: >= 80 % of their points on one object (or the background).
     std::map<uint16_t, bool> has_majority;
@@ -141,7 +195,16 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
   std::printf("[ measured ] objects filling the foveal view: %zu; mean points foveal %.1f, peripheral %.1f (%.1fx)\n",
               t.foveal_points.size(), mean(t.foveal_points), mean(t.peripheral_points),
               mean(t.foveal_points) / std::max(1.0, mean(t.peripheral_points)));
+  std::printf(
+      "[ measured ] object points both cameras see with a correct stereo point: %.1f %% (%d), with the line search "
+      "%.1f %%; of the line search's object matches correct: %d of %d = %.1f %%\n",
+      100 * t.recall.Rate(), t.recall.visible, 100 * t.recall_along_line.Rate(), t.along_line_correct,
+      t.along_line_object_matches, 100.0 * t.along_line_correct / std::max(1, t.along_line_object_matches));
   EXPECT_GE(match_rate, 0.97);
+  // The detectors find an object's point in both images about half the time; the line search
+  // finds most of the others along the epipolar line.
+  EXPECT_GE(t.recall_along_line.Rate(), 1.4 * t.recall.Rate());
+  EXPECT_GE(t.along_line_correct, 0.95 * t.along_line_object_matches);
   EXPECT_GE(purity, 0.90);
   EXPECT_GE(found, 0.85);
   EXPECT_GE(t.foveal_points.size(), 6u);

@@ -184,6 +184,44 @@ TEST(StereoMatcher, FindsAlongTheEpipolarLineTheLeftPointsThatNoRightInterestPoi
   EXPECT_GE(correct, 0.98 * along_line) << correct << " of " << along_line;
 }
 
+TEST(StereoMatcher, TheLineSearchAddsNoSecondMatchAtAnImagePointAlreadyMatched) {
+  // Every left point twice, 1 pixel apart (a Harris corner at an MSER centre): the mutual check
+  // keeps one of each pair, and the line search must not add the other.
+  const StereoGeometry g = VergingPair();
+  const cv::Mat left = Texture({640, 480}, 9);
+  const FeatureSet single = ExtractFeatures(left, {});
+  FeatureSet doubled = single;
+  for (size_t k = 0; k < single.keypoints.size(); ++k) {
+    cv::KeyPoint twin = single.keypoints[k];
+    twin.pt.x += 1.0f;
+    doubled.keypoints.push_back(twin);
+    doubled.descriptors.push_back(single.descriptors.row(static_cast<int>(k)));
+  }
+  const FeatureSet fr = ExtractFeatures(RightView(left, g, 1.0), {});
+  StereoMatchOptions options;
+  options.line_search = true;
+  const StereoMatchReport once = MatchStereo(single, fr, g, options);
+  const StereoMatchReport report = MatchStereo(doubled, fr, g, options);
+  ASSERT_GT(once.matches.size(), 100u);
+  // Pairs of matches at one image point of which the line search found one (detectors' own
+  // neighbours, a Harris corner beside an MSER centre, may both match their right points).
+  auto pairs_along_line = [](const StereoMatchReport& r, double pixels) {
+    int n = 0;
+    for (size_t a = 0; a < r.matches.size(); ++a)
+      for (size_t b = a + 1; b < r.matches.size(); ++b)
+        n += (r.matches[a].right < 0 || r.matches[b].right < 0) &&
+             cv::norm(r.matches[a].left_px - r.matches[b].left_px) < pixels;
+    return n;
+  };
+  const int pairs = pairs_along_line(report, options.line_search_min_separation);
+  EXPECT_EQ(pairs, 0);
+  EXPECT_GE(report.matches.size(), 0.9 * static_cast<double>(once.matches.size()));
+  const double separation = options.line_search_min_separation;
+  options.line_search_min_separation = 0;
+  EXPECT_GT(pairs_along_line(MatchStereo(doubled, fr, g, options), separation), 10)
+      << "the test's twins are not matched twice without the check";
+}
+
 TEST(StereoMatcher, DropsJunctionsOfAnOutlineWithABackgroundEdgeAlongTheEpipolarLine) {
   // A textured board at 0.8 m in front of a backdrop of horizontal stripes at 1.6 m, rectified.
   // Where the board's vertical sides cross a stripe edge, Harris finds T-junctions: the board

@@ -191,6 +191,8 @@ TEST(Method, ThePaperTurnsEveryAdditionOffAndEachSwitchOne) {
   EXPECT_FALSE(lo.foveal_guided.enabled);
   EXPECT_FALSE(lo.foveal_image_tracking.enabled);
   EXPECT_FALSE(lo.peripheral_image_tracking.enabled);
+  EXPECT_TRUE(LearningOptions{}.stereo_line_search);
+  EXPECT_FALSE(lo.stereo_line_search);
   EXPECT_EQ(lo.hue.chroma_bins, 1);
   EXPECT_EQ(to.min_visible_shown, 0);
   EXPECT_NO_THROW(lo.Check());
