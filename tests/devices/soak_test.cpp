@@ -32,6 +32,7 @@ using namespace std::chrono_literals;
 struct Sample {
   uint64_t steps = 0;
   double heap_mib = 0, rss_mib = 0;
+  bool saved = false;  ///< the session was saved (and the oldest object deleted at the bound)
 };
 
 double HeapMiB() {
@@ -129,7 +130,7 @@ TEST(Soak, FiveHundredStepsOfTeachingAndRecognitionKeepMemoryFlat) {
       ASSERT_TRUE(state->error.empty()) << state->error;
       EXPECT_LE(state->objects.size(), 5u);
     }
-    samples.push_back({state->steps_run, HeapMiB(), RssMiB()});
+    samples.push_back({state->steps_run, HeapMiB(), RssMiB(), done.validated_moves > 0});
     std::printf("soak: session %d, %llu steps, %d validated, heap %.1f MiB, rss %.1f MiB\n", sessions,
                 static_cast<unsigned long long>(state->steps_run), done.validated_moves, samples.back().heap_mib,
                 samples.back().rss_mib);
@@ -139,13 +140,16 @@ TEST(Soak, FiveHundredStepsOfTeachingAndRecognitionKeepMemoryFlat) {
 
   {
     std::ofstream out(csv);
-    out << "steps,heap_mib,rss_mib\n";
-    for (const Sample& s : samples) out << s.steps << "," << s.heap_mib << "," << s.rss_mib << "\n";
+    out << "steps,heap_mib,rss_mib,saved\n";
+    for (const Sample& s : samples) out << s.steps << "," << s.heap_mib << "," << s.rss_mib << "," << s.saved << "\n";
   }
-  // After the warm-up (the first fifth of the steps), memory must stop growing.
+  // After the warm-up (the first fifth of the steps), memory must stop growing. It is compared at
+  // one point of the cycle, after the sessions that were saved: after one that validated no move
+  // (nothing saved, nothing deleted, the database's objects as they were) the heap stands about
+  // 9 MiB lower, and where such sessions fall would tilt a trend line through all of them.
   std::vector<Sample> after;
   for (const Sample& s : samples)
-    if (s.steps >= target / 5) after.push_back(s);
+    if (s.steps >= target / 5 && s.saved) after.push_back(s);
   ASSERT_GE(after.size(), 10u) << "too few sessions after the warm-up to see a trend";
   const double heap_slope_kib = Slope(after, &Sample::heap_mib) * 1024.0;
   const double rss_slope_kib = Slope(after, &Sample::rss_mib) * 1024.0;
