@@ -73,13 +73,13 @@ struct LearningOptions {
   /// periphery (tests/devices/perception_sim_test.cpp; 98.5 % of the points it adds are correct)
   /// and from 31 % to 42 % in the fovea, and the features the moves confirm keep their precision.
   /// The peripheral hypotheses are fitted to the interest points' matches alone: with the search's
-  /// points too, smooth objects (the fruit) got hypotheses whose moves confirmed features at 86-90 %
-  /// precision.
+  /// points too, smooth objects (the fruit) get hypotheses whose moves confirm features at 84 %
+  /// precision, and the other objects' moves at 98.7 %.
   bool stereo_line_search = true;
   /// The fovea's line search needs a higher correlation: at its focal length the same range of
   /// depths spans three times the pixels along the line, so a wrong peak is as many times likelier
-  /// (with the periphery's 0.9 the RBMF's confirmed features fell to 98.8 % precision against
-  /// ground truth; with 0.95 they are at 99.2 %).
+  /// (against ground truth, the RBMF's confirmed features are at 98.8 % precision with the
+  /// periphery's 0.9, at 99.2 % with 0.95).
   double foveal_line_search_min_zncc = 0.95;
   ValidationOptions validation;
   AccumulationOptions accumulation;
