@@ -412,8 +412,8 @@ TEST(LearningOnSimulatedYcbScenes, AnObjectMovedOutOfTheFovealViewIsFoundInThePe
       // Without the change (and the weak tracking after it, which may then find a motion that too
       // few features follow): only the views' own tracking.
       if (!find_lost)
-        options.motion_strategies = Without(Without(options.motion_strategies, MotionSource::kChange),
-                                            MotionSource::kWeakTracking);
+        options.motion_strategies =
+            Without(Without(options.motion_strategies, MotionSource::kChange), MotionSource::kWeakTracking);
       LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
       std::shared_ptr<const LearningSnapshot> s;
       uint16_t object = 0;
