@@ -35,8 +35,8 @@ bool NearTruth(const StereoMatch& m, const CameraRender& left, const StereoGeome
 }
 
 /// The object's left interest points that both cameras see (the right camera's depth at the true
-/// point's projection agrees), and of them those with a stereo match within 1 cm + 1 % of depth of
-/// the true point: the stereo stage's recall.
+/// point's projection agrees), and of them those whose stereo match is near the truth (NearTruth):
+/// the stereo stage's recall.
 struct Recall {
   int visible = 0, found = 0;
   double Rate() const { return visible ? static_cast<double>(found) / visible : 0; }
@@ -60,8 +60,7 @@ Recall ObjectPointRecall(const StereoCloud& cloud, const StereoMatchReport& repo
     if (u < 0 || v < 0 || u >= right.depth.cols || v >= right.depth.rows) continue;
     if (std::abs(right.depth.at<float>(v, u) - in_right.z()) > 0.005) continue;  // hidden from the right camera
     ++r.visible;
-    const StereoMatch* m = match_of[k];
-    r.found += m && (g.world_from_left * in_left - m->point_in_world).norm() <= 0.01 + 0.01 * depth;
+    r.found += match_of[k] && NearTruth(*match_of[k], left, g);
   }
   return r;
 }
