@@ -50,9 +50,10 @@ set_tests_properties(layering.engine_has_no_ui_or_device_dependencies PROPERTIES
 
 add_test(NAME cli.calibrate_and_stereo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_engine_test.sh
                                                $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
-set_tests_properties(cli.calibrate_and_stereo PROPERTIES LABELS app)
+# Without the real data they end with 77 (tests/app/cli_common.sh): skipped, not passed.
+set_tests_properties(cli.calibrate_and_stereo PROPERTIES LABELS app SKIP_RETURN_CODE 77)
 add_test(NAME cli.db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_db_test.sh $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}")
-set_tests_properties(cli.db PROPERTIES LABELS app)
+set_tests_properties(cli.db PROPERTIES LABELS app SKIP_RETURN_CODE 77)
 
 # The TSan build (SACCADE_TSAN) defines only the tests of the code that runs on more than one
 # thread: the engine's (the controller's worker, the session's two-eye perception), the real
@@ -94,7 +95,7 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
   endif()
   add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_experiment_test.sh
                                        $<TARGET_FILE:saccade> "${SACCADE_DATA_DIR}" ${experiment_runs})
-  set_tests_properties(cli.experiment PROPERTIES LABELS display COST 70)
+  set_tests_properties(cli.experiment PROPERTIES LABELS display COST 70 SKIP_RETURN_CODE 77)
 endif()
 
 if(SACCADE_BUILD_UI)

@@ -13,9 +13,32 @@ expect_error() {  # expect_error "what" "substring of the message" command...
     fail "$what: message lacks '$needle': $(cat "$work/err.txt")"
   fi
 }
-skip_without() {  # skip_without FILE: ends the test (passing) with a message when the real data is absent
+# The real data (../shared/data/README.md). A test that needs it and does not find it ends with
+# ctest's skip code (SKIP_RETURN_CODE 77 in tests/CMakeLists.txt), saying how to get it.
+skip_code=77
+data_hint="fetch it with scripts/fetch-data.sh, or set SACCADE_DATA_DIR to where it is"
+skip_without() {  # skip_without FILE: ends the test as skipped when the real data is absent
   if [ ! -e "$1" ]; then
-    echo "skipped: real data not found: $1"
-    exit 0
+    echo "skipped: real data not found: $1 ($data_hint)"
+    exit "$skip_code"
   fi
+}
+# A test whose other parts run without the data: note_skipped WHAT records a part left out, and
+# finish NAME ends the test (failed, skipped when a part was left out, or passed).
+skipped_parts=()
+note_skipped() {
+  echo "skipped: real data not found: $1 ($data_hint)"
+  skipped_parts+=("$1")
+}
+finish() {
+  if [ "$failures" -ne 0 ]; then
+    echo "$1: $failures failed"
+    exit 1
+  fi
+  if [ ${#skipped_parts[@]} -ne 0 ]; then
+    echo "$1: the rest passed; skipped without the real data: ${skipped_parts[*]}"
+    exit "$skip_code"
+  fi
+  echo "$1: all passed"
+  exit 0
 }

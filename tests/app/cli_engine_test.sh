@@ -64,7 +64,7 @@ PY
   expect_error "size mismatch" "450x375" "$saccade" stereo --left "$t/im0.png" --right "$t/im1.png" \
     --calib "$(dirname "$0")/../../assets/head/peripheral_stereo.yml" --out "$work/x.json"
 else
-  echo "skipped: real data not found: $data/middlebury/Teddy"
+  note_skipped "$data/middlebury/Teddy"
 fi
 if [ -f "$data/opencv-stereo-calib/stereo_calib.xml" ]; then
   "$saccade" calibrate --pairs "$data/opencv-stereo-calib/stereo_calib.xml" --board 9x6 --out "$work/cal.yml" >"$work/cal.txt" 2>&1 ||
@@ -77,12 +77,10 @@ PY
   grep -q "^M1:" "$work/cal.yml" && grep -q "^R:" "$work/cal.yml" && grep -q "^T:" "$work/cal.yml" || fail "calibration file lacks M1/R/T"
   expect_error "bad board" "--board" "$saccade" calibrate --pairs "$data/opencv-stereo-calib/stereo_calib.xml" --board 9by6 --out "$work/c.yml"
 else
-  echo "skipped: real data not found: $data/opencv-stereo-calib"
+  note_skipped "$data/opencv-stereo-calib"
 fi
 expect_error "calibration missing R" "'R'" "$saccade" stereo --left "$work/empty.png" --right "$work/empty.png" --calib "$work/no_r.yml" --out "$work/x.json"
 expect_error "missing calibration" "nothing.yml" "$saccade" stereo --left a.png --right b.png --calib "$work/nothing.yml" --out "$work/x.json"
 expect_error "missing image list" "list.xml" "$saccade" calibrate --pairs "$work/list.xml" --out "$work/c.yml"
 
-if [ "$failures" -eq 0 ]; then echo "cli engine tests: all passed"; exit 0; fi
-echo "cli engine tests: $failures failed"
-exit 1
+finish "cli engine tests"

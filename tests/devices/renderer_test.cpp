@@ -177,7 +177,8 @@ TEST(SceneRenderer, ATeacherMoveShowsInTheNextFrame) {
 TEST(SceneRenderer, TheIdPassAloneGivesTheSameIdsAsAWholeFrame) {
   REQUIRE_DISPLAY();
   const Head head = TheHead();
-  const LoadedScene scene = LoadSceneFile(SceneAsset("ycb_five.json"), head.model);
+  // The built-in objects: the id pass is the renderer's, whatever the meshes (no data needed).
+  const LoadedScene scene = LoadSceneFile(SceneAsset("default.json"), head.model);
   SceneRenderer renderer(scene, head);
   const RenderedFrames frames = renderer.Render(scene.scene.joints, true);
   for (CameraId camera : kAllCameras) {
