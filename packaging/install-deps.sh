@@ -19,6 +19,7 @@ full_pkgs=(
   xvfb xauth xdotool x11-apps imagemagick
   mesa-utils libgl1-mesa-dri
   clang-format ccache
+  curl unzip
   clang libclang-rt-14-dev
   dpkg-dev librsvg2-bin desktop-file-utils debootstrap man-db
 )

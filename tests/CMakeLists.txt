@@ -83,6 +83,13 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
   if(NOT SACCADE_SANITIZE)
     saccade_test(saccade_soak_test SOURCES devices/soak_test.cpp LIBS saccade_sim LABELS "display;soak" COST 140)
   endif()
+  # scripts/fetch-data.sh against a mirror of built-in objects on 127.0.0.1 (tests/data/).
+  add_executable(saccade_test_object data/test_object.cpp)
+  target_link_libraries(saccade_test_object PRIVATE saccade_sim_core saccade_executable_init)
+  saccade_warnings(saccade_test_object)
+  add_test(NAME data.fetch_from_a_mirror COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data/fetch_data_test.sh
+                                                 ${CMAKE_SOURCE_DIR} $<TARGET_FILE:saccade_test_object>)
+  set_tests_properties(data.fetch_from_a_mirror PROPERTIES LABELS app)
   add_test(NAME cli.render_and_move COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:saccade>
                                             ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.render_and_move PROPERTIES LABELS display COST 70)

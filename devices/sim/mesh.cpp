@@ -324,4 +324,38 @@ TexturedMesh LoadObjectFolder(const std::string& folder, const MeshLoadOptions& 
   return LoadObj(obj.string(), options);
 }
 
+void WriteObjectFolder(const TexturedMesh& mesh, const std::string& folder, const std::string& texture_name) {
+  mesh.Validate();
+  std::error_code error;
+  fs::create_directories(folder, error);
+  if (error) throw MeshError(folder + ": cannot create the mesh folder: " + error.message());
+  const fs::path dir(folder);
+  const auto write_text = [](const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out.flush()) throw MeshError(path.string() + ": cannot be written");
+  };
+  std::ostringstream obj;
+  obj.precision(9);  // float positions survive the text round trip
+  obj << "mtllib textured.mtl\nusemtl material_0\n";
+  for (const auto& p : mesh.positions) obj << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  for (const auto& t : mesh.uvs) obj << "vt " << t.x() << ' ' << t.y() << '\n';
+  for (const auto& n : mesh.normals) obj << "vn " << n.x() << ' ' << n.y() << ' ' << n.z() << '\n';
+  for (const auto& t : mesh.triangles) {
+    obj << 'f';
+    for (uint32_t i : t) obj << ' ' << i + 1 << '/' << i + 1 << '/' << i + 1;
+    obj << '\n';
+  }
+  write_text(dir / "textured.obj", obj.str());
+  write_text(dir / "textured.mtl", "newmtl material_0\nKd 1 1 1\nmap_Kd " + texture_name + "\n");
+  const fs::path texture = dir / texture_name;
+  bool written = false;
+  try {
+    written = cv::imwrite(texture.string(), mesh.texture);
+  } catch (const cv::Exception&) {
+    written = false;
+  }
+  if (!written) throw MeshError(texture.string() + ": the texture cannot be written");
+}
+
 }  // namespace saccade::sim

@@ -62,4 +62,11 @@ TexturedMesh LoadObj(const std::string& obj_path, const MeshLoadOptions& options
 /// Loads the object in a YCB-layout folder (folder/textured.obj with its .mtl and texture).
 TexturedMesh LoadObjectFolder(const std::string& folder, const MeshLoadOptions& options = {});
 
+/// Writes `mesh` as an object folder in the YCB layout: folder/textured.obj (positions, texture
+/// coordinates and normals, one per vertex), folder/textured.mtl and folder/`texture_name` (its
+/// format from the extension; PNG keeps the texture exactly). LoadObjectFolder reads it back.
+/// Creates the folder; throws MeshError naming the file that could not be written.
+void WriteObjectFolder(const TexturedMesh& mesh, const std::string& folder,
+                       const std::string& texture_name = "texture_map.png");
+
 }  // namespace saccade::sim

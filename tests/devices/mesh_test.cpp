@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -162,6 +163,27 @@ TEST(ObjLoader, LoadsAYcbScanWithItsTexture) {
   EXPECT_NEAR(box.sizes().x(), 0.072, 0.003);
   EXPECT_NEAR(box.sizes().y(), 0.164, 0.003);
   EXPECT_NEAR(box.sizes().z(), 0.213, 0.003);
+}
+
+TEST(ObjWriter, AWrittenObjectFolderLoadsBackAsTheSameMesh) {
+  const TexturedMesh original = MakeBuiltinObject("soup_can");
+  const fs::path dir = TempDir("written") / "soup_can";
+  WriteObjectFolder(original, dir.string());
+  const TexturedMesh loaded = LoadObjectFolder(dir.string());
+  ASSERT_EQ(loaded.triangles.size(), original.triangles.size());
+  ASSERT_EQ(loaded.positions.size(), original.positions.size());
+  float position_error = 0, uv_error = 0;
+  for (size_t t = 0; t < original.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = original.triangles[t][k], b = loaded.triangles[t][k];
+      position_error = std::max(position_error, (original.positions[a] - loaded.positions[b]).norm());
+      uv_error = std::max(uv_error, (original.uvs[a] - loaded.uvs[b]).norm());
+    }
+  EXPECT_LT(position_error, 1e-6f);
+  EXPECT_LT(uv_error, 1e-6f);
+  ASSERT_EQ(loaded.texture.size(), original.texture.size());
+  EXPECT_EQ(cv::norm(loaded.texture, original.texture, cv::NORM_INF), 0.0) << "PNG keeps the texture exactly";
+  EXPECT_THROW(WriteObjectFolder(original, "/proc/no_such_folder/x"), MeshError);
 }
 
 TEST(BuiltinObjects, AtLeastTenTexturedBoxesCansAndBottles) {
