@@ -2,9 +2,9 @@
 # scripts/fetch-data.sh against a mirror this test makes: per-object YCB archives in the
 # publisher's layout (<object>_google_16k.tgz holding <object>/google_16k/textured.*) built from
 # built-in objects; a COIL-100 and a Middlebury archive and an opencv-doc package of a few files;
-# served on 127.0.0.1 with byte ranges (tests/data/mirror_server.py) and from a folder. A cut download is resumed, in
-# the same run and in the next; a damaged archive and a file whose checksum differs from the list
-# are refused and leave what was installed before as it was.
+# served on 127.0.0.1 with byte ranges (tests/data/mirror_server.py) and from a folder. A cut
+# download is resumed, in the same run and in the next; a damaged archive and a file whose
+# checksum differs from the list are refused and leave what was installed before as it was.
 # Usage: fetch_data_test.sh SOURCE_DIR SACCADE_TEST_OBJECT
 set -u
 source_dir="$1"
