@@ -357,6 +357,10 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
   db->require_subcommand(1);
 
   auto* learn = db->add_subcommand("learn-images", "learn objects from photographs, DIR/<label>/*.png");
+  learn->footer(
+      "\nEvery photograph becomes a view of its label's object (an existing label gets more views). The\n"
+      "vocabulary is built when the database has none; the unknown thresholds are learned again. Nothing\n"
+      "is written when a photograph cannot be read.");
   auto la = std::make_shared<LearnArgs>();
   learn->add_option("--db", la->db, "database file (created when missing)")->required();
   learn->add_option("--dir", la->dir, "folder of photographs")->required();
@@ -370,6 +374,10 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
 
   auto* rec =
       db->add_subcommand("recognize", "recognise photographs, DIR/<label>/*.png; prints accuracy and confusion");
+  rec->footer(
+      "\nPrints the wrong answers, the confusion matrix and the accuracy; a photograph whose label the\n"
+      "database does not hold is right when answered \"unknown\". --json: the accuracy, the confusion\n"
+      "matrix, each photograph's answer with its distance and nearest objects, and the time per query.");
   auto ra = std::make_shared<RecognizeArgs>();
   rec->add_option("--db", ra->db, "database file")->required();
   rec->add_option("--dir", ra->dir, "folder of photographs")->required();
@@ -448,7 +456,13 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
                                     file->c_str());
                       }});
 
+  exp->footer(
+      "\nThe objects with their views, features, hue histograms, thumbnails and sessions, as one JSON file\n"
+      "that `saccade db import` reads.");
   auto* imp = db->add_subcommand("import", "add the objects of an exported file (all or none)");
+  imp->footer(
+      "\nOn any problem (a malformed file, a name already taken) nothing is added. The bags of features are\n"
+      "computed again under the receiving database's vocabulary.");
   imp->add_option("--db", *path, "database file (created when missing)")->required();
   imp->add_option("--in", *file, "exported file")->required()->check(CLI::ExistingFile);
   commands.push_back({imp, [=] {
@@ -461,6 +475,11 @@ void RegisterDbCommands(CLI::App& app, std::vector<Command>& commands) {
   auto recheck_json = std::make_shared<bool>(false);
   auto* recheck = db->add_subcommand(
       "recheck", "recognise every stored view of one move against the other sessions' views: confusion matrices");
+  recheck->footer(
+      "\nPer representation, each stored view of one move is recognised against the views of the other\n"
+      "sessions (or photographs) only, with the learned unknown thresholds; prints how many were right and\n"
+      "the confusion matrix (rows: the truth; columns: the objects, then \"unknown\"). A view whose object\n"
+      "has no other session is counted as not checkable.");
   recheck->add_option("--db", *path, "database file")->required();
   recheck->add_flag("--json", *recheck_json, "print JSON");
   commands.push_back({recheck, [=] {

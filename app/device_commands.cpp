@@ -70,6 +70,10 @@ void RegisterDeviceCommands(CLI::App& app, std::vector<Command>& commands) {
   auto* devices = app.add_subcommand("devices", "Real head controllers and cameras");
   devices->require_subcommand(1);
   auto* list = devices->add_subcommand("list", "The head controllers (Pololu Maestro over USB) and cameras connected");
+  list->footer(
+      "\nController: model, serial, bus and device; \"permission denied\", with how to install the udev\n"
+      "rule, for one the user may not open. Cameras: /dev/video* with the driver's name. \"none found\" for\n"
+      "each when there are none. The device file: docs/devices.md.");
   auto as_json = std::make_shared<bool>(false);
   list->add_flag("--json", *as_json, "print JSON");
   commands.push_back({list, [as_json] { RunList(*as_json); }});

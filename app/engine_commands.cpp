@@ -129,6 +129,9 @@ void RunStereo(const std::string& left_path, const std::string& right_path, cons
 void RegisterEngineCommands(CLI::App& app, std::vector<Command>& commands) {
   {
     auto* sub = app.add_subcommand("calibrate", "Stereo calibration from chessboard image pairs");
+    sub->footer(
+        "\nWrites the OpenCV YAML stereo calibration the rest of the program reads (M1 D1 M2 D2 R T) and\n"
+        "prints the RMS reprojection error.");
     auto list = std::make_shared<std::string>();
     auto board = std::make_shared<std::string>("9x6");
     auto square = std::make_shared<double>(1.0);
@@ -143,6 +146,11 @@ void RegisterEngineCommands(CLI::App& app, std::vector<Command>& commands) {
   }
   {
     auto* sub = app.add_subcommand("stereo", "Interest points, stereo matches and 3-D points of one stereo pair");
+    sub->footer(
+        "\nThe calibration is an OpenCV YAML stereo calibration (M1 D1 M2 D2 R T) or a Middlebury calib.txt,\n"
+        "whose disparity range then sets the depth range. Writes the interest points of both images, the\n"
+        "matches (each with its left and right image positions) and their 3-D points in the left camera's\n"
+        "frame.");
     auto left = std::make_shared<std::string>();
     auto right = std::make_shared<std::string>();
     auto calib = std::make_shared<std::string>();

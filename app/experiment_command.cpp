@@ -305,6 +305,12 @@ void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* sub = app.add_subcommand("experiment",
                                  "the paper's Table I on the simulator: learn 20 objects in sets of 5 (6 teacher moves "
                                  "each), then recognise them in new arrangements over 3 moves");
+  sub->footer(
+      "\nOne seed writes to --out results.json (every trial, who chose it, the looks, the method),\n"
+      "table.md, recognition.png, the confusion matrices and the arrangements. --seeds runs each seed into\n"
+      "DIR/seed-N/ and pools them into aggregate.json, table.md and recognition.png with 95 % intervals.\n"
+      "--paper runs the paper's method alone; --without NAME turns one addition off (docs/method.md).\n"
+      "The protocol and the figures: docs/evaluation.md.");
   auto a = std::make_shared<ExperimentArgs>();
   sub->add_option("--objects", a->objects, "folder of objects in the YCB layout (NAME/textured.obj)")->required();
   auto* seed =

@@ -140,6 +140,9 @@ void RunGuiCommand(const GuiArgs& a) {
 
 void RegisterGuiCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* sub = app.add_subcommand("gui", "The teaching program's window (the default when no command is given)");
+  sub->footer(
+      "\nOn the simulated head (--scene), a real head (--devices) or a recording (--replay). Without an X\n"
+      "display it says so and exits with status 1. The window is described in docs/guide.md.");
   auto a = std::make_shared<GuiArgs>();
   sub->add_option("--scene", a->scene, "scene file of the simulated head (default: the shipped default scene)");
   sub->add_option("--devices", a->devices,

@@ -357,6 +357,22 @@ void RunLearn(const LearnArgs& a) {
 
 void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* sub = app.add_subcommand("learn", "Learn an object: hypotheses, saccade, the teacher's moves, validation");
+  sub->footer(
+      "\nOn a scene (--scene, --object) the simulated teacher moves the named object and the session learns\n"
+      "the peripheral hypothesis nearest it. On a real head (--devices) the teacher presses Enter after\n"
+      "each move; a device fault pauses the session, which tries again every second and gives up after\n"
+      "--wait seconds.\n"
+      "Writes to --out, per step, the left peripheral and foveal images with the features by state\n"
+      "(NN_<step>_peripheral.png, NN_<step>_foveal.png: confirmed green, candidates blue, hypothesis\n"
+      "yellow, the rest white) and learned.json (per move: validated or not, the view that found the\n"
+      "motion, each filter's report, the accumulated counts, the stage timings; per representation the\n"
+      "features in the object's frame with their image positions and first and last views).\n"
+      "--record writes a recording (lossless images, joint states, head moves, the teacher's moves) that\n"
+      "`saccade replay` and `saccade gui --replay` run again; a folder holding one is refused.\n"
+      "--db recognises the object (the initial hypothesis, then its tracked features after every move:\n"
+      "initial_recognition and per move recognition in learned.json) and stores what was learned; a\n"
+      "damaged database is refused before the session starts.\n"
+      "Exit status 1 when the session stops on an error or no move was validated.");
   auto a = std::make_shared<LearnArgs>();
   sub->add_option("--scene", a->scene, "scene file (JSON) of the simulated head");
   sub->add_option("--devices", a->devices,
@@ -386,6 +402,10 @@ void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
   auto* replay = app.add_subcommand(
       "replay",
       "Re-run the engine on a recorded session (saccade learn --record DIR) headlessly and print the results");
+  replay->footer(
+      "\nThe recorded images, head and teacher answer the session, also in a build without the simulator;\n"
+      "the same build gives the same learned.json. A session that asks for something the recording does\n"
+      "not hold (another posture) stops with the event where it diverged.");
   auto r = std::make_shared<LearnArgs>();
   r->out = "saccade-replay";
   replay->add_option("DIR", r->replay, "the recording")->required();

@@ -22,6 +22,11 @@ int main(int argc, char** argv) {
                                        ? ""
                                        : " (does not exist: put the data there or set SACCADE_DATA_DIR)"));
   });
+  app.footer(
+      "\nA bad input (scene, calibration, mesh, joint state, photograph, database, device file, device)\n"
+      "prints a message naming the file or device and the problem, and exits with status 1. Units are\n"
+      "metres and radians; the world frame has x forward from the head, y left, z up, the table top at\n"
+      "z = 0. `saccade COMMAND --help` gives each command's options and what it writes.");
   app.require_subcommand(0, 1);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")

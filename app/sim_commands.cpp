@@ -379,6 +379,18 @@ void RunLook(const std::string& scene_path, const std::string& joints, const std
 
 }  // namespace
 
+constexpr const char* kRenderFooter =
+    "\nWrites to --out, per camera (peripheral_left, peripheral_right, foveal_left, foveal_right): the\n"
+    "colour image (NAME.png), the object id per pixel (NAME_ids.png, 16-bit; NAME_ids_vis.png in false\n"
+    "colour) and the depth (NAME_depth.png, 16-bit, 0.1 mm units, 0 where nothing is); and cameras.json\n"
+    "(intrinsics, world_from_camera of each camera, the joint state, the id legend).\n"
+    "Joint order: neck_pitch, neck_roll, neck_yaw, head_tilt, eyes_tilt, left_eye_pan, right_eye_pan.\n"
+    "Rendering needs an X display (xvfb-run -a on a headless machine).";
+constexpr const char* kHypothesesFooter =
+    "\nWrites to --out: peripheral_left_hypotheses.png (points coloured by hypothesis, ids at the\n"
+    "centroids, table points grey), foveal_left_hypothesis.png and hypotheses.json (every hypothesis: id,\n"
+    "surface kind and model, points with their image and world positions, centroid; the table plane).";
+
 void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
   for (const auto& [name, help, out_dir, run] :
        {std::tuple{"render", "Render the four cameras of the simulated head, with ground truth", "saccade-render",
@@ -386,6 +398,7 @@ void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
         std::tuple{"hypotheses", "Object hypotheses in the peripheral and foveal views of a simulated scene",
                    "saccade-hypotheses", &RunHypotheses}}) {
     auto* sub = app.add_subcommand(name, help);
+    sub->footer(std::string(name) == "render" ? kRenderFooter : kHypothesesFooter);
     auto scene = std::make_shared<std::string>(DefaultScene());
     auto joints = std::make_shared<std::string>();
     auto head = std::make_shared<std::string>(DefaultHeadDirectory());
@@ -398,6 +411,9 @@ void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
   }
   {
     auto* sub = app.add_subcommand("move", "Let the simulated teacher move one object; write the new scene");
+    sub->footer(
+        "\nThe move is 3-10 cm, mainly across the line of sight, with a turn of up to 20 degrees about the\n"
+        "vertical; never into another object or off the table. The same seed gives the same move.");
     auto scene = std::make_shared<std::string>(DefaultScene());
     auto object = std::make_shared<std::string>();
     auto seed = std::make_shared<uint64_t>(1);
@@ -412,6 +428,13 @@ void RegisterSimCommands(CLI::App& app, std::vector<Command>& commands) {
   }
   {
     auto* sub = app.add_subcommand("look", "Saccade: centre a point or a hypothesis in both foveal cameras");
+    sub->footer(
+        "\nSolves the posture that centres the point (or the hypothesis's centroid) in both foveal cameras,\n"
+        "moves the simulated head within its velocity limits and writes to --out the four views after the\n"
+        "saccade (the target ringed, the image centre crossed), peripheral_left_before.png and look.json\n"
+        "(target, joints before and after, residual in foveal pixels, reachable or not, duration, solve\n"
+        "time). An unreachable target is reported with the best posture found and exit status 1; the head\n"
+        "moves there only when that brings the target within 200 px of both foveal centres.");
     auto scene = std::make_shared<std::string>(DefaultScene());
     auto joints = std::make_shared<std::string>();
     auto head = std::make_shared<std::string>(DefaultHeadDirectory());
