@@ -68,8 +68,8 @@ run_one() {
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
     echo "fuzz $name: ${seconds} s, ${runs:-?} inputs run, coverage ${cov:-?} edges; corpus $seeds seeds + $(find "$work" -type f | wc -l) new" >"$result"
   elif grep -q "ERROR: libFuzzer: timeout" "$log" && grep -q "in cv::FileStorage::Impl::open" "$log"; then
-    # OpenCV 4.6's YAML parser never returns on some malformed files (README, "Fuzzing"); the ones
-    # found are refused before it sees them, and a new one is reported, not counted.
+    # OpenCV 4.6's YAML parser never returns on some malformed files (docs/testing.md, Fuzzing);
+    # the ones found are refused before it sees them, and a new one is reported, not counted.
     echo "fuzz $name: stopped by a known hang of OpenCV's YAML parser (cv::FileStorage::open), input in $findings/" >"$result"
   else
     {

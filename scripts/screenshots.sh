@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The README's screenshots of the teaching program: builds, then drives the real window under Xvfb
-# (tests/ui/gui_learn_test.sh: choose an object, learn it through 3 moves, name it, learn a second,
-# recognise it after a move, browse the database) and writes the main views to docs/screenshots/.
+# The screenshots of the teaching program in the README and docs/guide.md: builds, then drives the
+# real window under Xvfb (tests/ui/gui_learn_test.sh: choose an object, learn it through 3 moves,
+# name it, learn a second, recognise it after a move, browse the database) and writes the main
+# views to docs/screenshots/.
 #   scripts/screenshots.sh [OUTPUT_DIR]      (default: docs/screenshots)
 set -euo pipefail
 SACCADE_ROOT=$(cd "$(dirname "$0")/.." && pwd)

@@ -139,6 +139,9 @@ if(SACCADE_BUILD_UI AND NOT SACCADE_SANITIZE AND NOT SACCADE_TSAN)
                        SKIP_RETURN_CODE 77 TIMEOUT 900 COST 180)
 endif()
 
+# The README's length, the documentation's links, and no development history in the repository.
+add_test(NAME docs.readme_links_and_history COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${CMAKE_SOURCE_DIR})
+
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
   add_test(NAME format.clang_format

@@ -26,7 +26,7 @@ class CoilRecognition : public ::testing::Test {
  protected:
   // Features of all 3,600 photographs and a vocabulary of the training views' descriptors
   // (subsampled to 40,000 of about 300,000 to keep the test short; with 100,000 the
-  // combination's accuracy was 100 % instead of 99.8 %).
+  // combination's accuracy is 100 % instead of 99.8 %).
   static void SetUpTestSuite() {
     auto found = FindData("coil-100");
     if (!found) return;
