@@ -13,8 +13,13 @@ expect_error() {  # expect_error "what" "substring of the message" command...
     fail "$what: message lacks '$needle': $(cat "$work/err.txt")"
   fi
 }
-# The real data (../shared/data/README.md). A test that needs it and does not find it ends with
-# ctest's skip code (SKIP_RETURN_CODE 77 in tests/CMakeLists.txt), saying how to get it.
+# The real data (../shared/data/README.md): where the program looks for it when the build names no
+# directory (saccade --version says which).
+if [ -n "${data+set}" ] && [ -z "$data" ] && [ -n "${saccade:-}" ]; then
+  data=$("$saccade" --version 2>/dev/null | sed -n 's/^data: //p' | sed 's/ (.*)$//')
+fi
+# A test that needs it and does not find it ends with ctest's skip code (SKIP_RETURN_CODE 77 in
+# tests/CMakeLists.txt), saying how to get it.
 skip_code=77
 data_hint="fetch it with scripts/fetch-data.sh, or set SACCADE_DATA_DIR to where it is"
 skip_without() {  # skip_without FILE: ends the test as skipped when the real data is absent

@@ -71,9 +71,9 @@ TEST(ObjLoader, MissingTextureIsAnErrorNamingIt) {
   }
 }
 
-// Found by tests/fuzz/fuzz_obj: "map_Kd tex.png //" named the root directory as the texture; the
-// message named only "//", not the material library that names it (now an absolute name is
-// refused, ReferencedFilesAreRelativeNamesWithoutControlCharacters; "." is a directory too).
+// A texture name that is a directory ("." here; tests/fuzz/fuzz_obj found "map_Kd tex.png //"):
+// the message names the material library that names it, not the name alone. Absolute names are
+// refused before (ReferencedFilesAreRelativeNamesWithoutControlCharacters).
 TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
   const fs::path dir = WriteSquare("texture_is_a_directory");
   const std::string mtl = (dir / "textured.mtl").string();
@@ -97,8 +97,9 @@ TEST(ObjLoader, ATextureThatIsNotAnImageFileNamesTheMaterialLibrary) {
   EXPECT_NE(m.find("cannot be decoded as an image"), std::string::npos) << m;
 }
 
-// A finding of tests/fuzz/fuzz_obj: "mtllib /\0\0\0\x80/ed.mtl" named "/" to the file
-// system (the NUL ends the name there), and the message, cut at the NUL too, named only "/".
+// Names with control characters or absolute paths are refused with the file and line that hold
+// them (tests/fuzz/fuzz_obj found "mtllib /\0\0\0\x80/ed.mtl": the NUL ends the name for the
+// file system, which then sees "/", and a message cut at the NUL names only "/").
 TEST(ObjLoader, ReferencedFilesAreRelativeNamesWithoutControlCharacters) {
   const fs::path dir = WriteSquare("referenced_names");
   const std::string obj = (dir / "textured.obj").string(), mtl = (dir / "textured.mtl").string();
