@@ -19,7 +19,9 @@
 #   name; without it each file comes from its publisher.
 # --objects: only these YCB objects (of those on record).
 # --checksums: another list in sha256sum's format, paths in the program's layout (default
-#   scripts/data/sha256sums: the files the project's figures were measured on).
+#   scripts/data/sha256sums: the files the project's figures were measured on, as their publishers
+#   distribute them; of the YCB objects the meshes, since the material and texture of the data set
+#   measured here were re-encoded as JPEG by a redistribution, and come as the archive has them).
 #
 # Downloads go to DIR/.downloads and are resumed when cut (in the same run, and by the next one).
 # An archive that does not read back whole is refused. Each converted file that the list records
@@ -117,6 +119,8 @@ source_url() {  # source_url DATASET FILE
   esac
 }
 
+count() { [[ $1 -eq 1 ]] && echo "1 $2" || echo "$1 $2s"; }  # count N WORD: "1 file", "3 files"
+
 failed=()
 refuse() {  # refuse WHAT WHY
   warn "$1: $2"
@@ -188,7 +192,7 @@ verify_item() {
     fi
     matched=$((matched + 1))
   done < <(find "$staging/$item" -type f -print0 | sort -z)
-  item_report="$matched files as recorded"
+  item_report="$(count "$matched" file) as recorded"
   [[ $unrecorded -eq 0 ]] || item_report+=", $unrecorded not on record"
 }
 
