@@ -1,30 +1,21 @@
 #include "engine/session/learned_views.h"
 
+#include "engine/session/object_views.h"
+
 #include <unordered_map>
 
 namespace saccade {
 
 LearnedView AccumulatedView(const LearnedObject& object, Representation r) {
   const auto& views = object.views[static_cast<size_t>(r)];
-  const AccumulatedObject& rep = object.Get(r);
-  LearnedView out;
-  out.descriptors.create(0, 128, CV_32F);
-  if (views.empty()) return out;
-  out.step = views.back().step;
-  std::unordered_map<int, cv::Vec3b> colour;
-  for (const auto& v : views)
-    for (size_t i = 0; i < v.feature_ids.size(); ++i) colour[v.feature_ids[i]] = v.colour[i];
-  const auto& features = rep.Features();
-  for (size_t id = 0; id < features.size(); ++id) {
-    const ObjectFeature& f = features[id];
-    if (f.descriptor.empty()) continue;
-    out.feature_ids.push_back(static_cast<int>(id));
-    out.descriptors.push_back(f.descriptor);
-    out.image.push_back(f.image);
-    out.in_object.push_back(f.in_object.cast<float>());
-    const auto it = colour.find(static_cast<int>(id));
-    out.colour.push_back(it == colour.end() ? cv::Vec3b() : it->second);
+  if (views.empty()) {
+    LearnedView none;
+    none.descriptors.create(0, 128, CV_32F);
+    return none;
   }
+  std::vector<const LearnedView*> all;
+  for (const auto& v : views) all.push_back(&v);
+  LearnedView out = AccumulatedFeatures(object.Get(r), all);
   // A plain object's segment views have no confirmed features: their grids are its appearance.
   for (const auto& v : views) {
     if (!v.segment) continue;
@@ -36,16 +27,6 @@ LearnedView AccumulatedView(const LearnedObject& object, Representation r) {
       out.colour.push_back(v.colour[i]);
     }
   }
-  // The mean of the views' (normalised) hue histograms.
-  for (const auto& v : views) {
-    if (v.hue.empty()) continue;
-    if (out.hue.empty()) out.hue.assign(v.hue.size(), 0.0f);
-    for (size_t i = 0; i < v.hue.size() && i < out.hue.size(); ++i) out.hue[i] += v.hue[i];
-  }
-  float total = 0;
-  for (float h : out.hue) total += h;
-  if (total > 0)
-    for (auto& h : out.hue) h /= total;
   out.thumbnail = views.back().thumbnail;
   return out;
 }

@@ -440,6 +440,23 @@ void LearningSession::Recognise(Representation r, const RecognitionSubject& subj
   s.recognition[static_cast<size_t>(r)] = rec.Recognise(RepresentationName(r), a);
 }
 
+std::optional<LearnedView> LearningSession::AccumulatedSubject(Representation r, const LearnedView* pending,
+                                                               int min_features) const {
+  if (!options_.recognise_accumulated) return std::nullopt;
+  std::vector<const LearnedView*> views;
+  for (const LearnedView& v : object_.views[static_cast<size_t>(r)])
+    if (!v.segment) views.push_back(&v);
+  if (pending) views.push_back(pending);
+  if (views.empty()) return std::nullopt;
+  LearnedView accumulated = AccumulatedFeatures(object_.Get(r), views);
+  if (accumulated.descriptors.rows < std::max(1, min_features)) return std::nullopt;
+  return accumulated;
+}
+
+int LearningSession::FovealMinAccumulated() const {
+  return std::max(options_.recognition_min_points, options_.recognition_min_confirmed);
+}
+
 SubjectOptions LearningSession::Subject() const {
   return {options_.min_tracked_features, options_.recognition_min_points, options_.recognition_min_confirmed,
           options_.recognise_unconfirmed};
@@ -530,10 +547,17 @@ void LearningSession::MoveNotFollowed(MoveEvidence& evidence, const std::string&
     if (!plain) plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
     return *plain;
   };
-  const RecognitionSubject subject = ChooseSubjectAfterMove(
+  const RecognitionSubject looked = ChooseSubjectAfterMove(
       false, nullptr, [&] { return FixationPoints(cloud, target_); }, segment, Subject());
-  for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff})
-    Recognise(r, subject, cloud, frames_.Image(CameraId::kFovealLeft), s);
+  for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+    const std::optional<LearnedView> accumulated = AccumulatedSubject(r, nullptr, FovealMinAccumulated());
+    Recognise(r, accumulated ? RecognitionSubject{RecognisedFrom::kAccumulated, {}, &*accumulated} : looked, cloud,
+              frames_.Image(CameraId::kFovealLeft), s);
+  }
+  const std::optional<LearnedView> peripheral =
+      AccumulatedSubject(Representation::kPeripheral, nullptr, options_.recognition_min_points);
+  if (peripheral)
+    Recognise(Representation::kPeripheral, {RecognisedFrom::kAccumulated, {}, &*peripheral}, before_.peripheral, {}, s);
 }
 
 // ---- Validate and accumulate (after the saccade to where the object went) ------------------------
@@ -672,8 +696,12 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
     if (view.descriptors.rows < options_.min_tracked_features && !(*report)->validated && plain())
       LearnSegment(r, *plain(), &segment);
     if (options_.recogniser) {
-      const RecognitionSubject subject = ChooseSubjectAfterMove(
-          true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
+      const std::optional<LearnedView> accumulated =
+          AccumulatedSubject(r, (*report)->validated ? &view : nullptr, FovealMinAccumulated());
+      const RecognitionSubject subject =
+          accumulated ? RecognitionSubject{RecognisedFrom::kAccumulated, {}, &*accumulated}
+                      : ChooseSubjectAfterMove(
+                            true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
       Recognise(r, subject, after, image, s);
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
@@ -763,9 +791,15 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   before_.peripheral_hypothesis = hypothesis;
   LearnedView view = MakeLearnedView(rep, after, moved.frames.Image(CameraId::kPeripheralLeft), object_from_world_after,
                                      moves_, options_.hue);
-  // The peripheral answer is of the tracked features, however few.
-  if (options_.recogniser)
-    Recognise(Representation::kPeripheral, {RecognisedFrom::kConfirmed, {}, &view}, after, {}, s);
+  // The peripheral answer is of the accumulated features, else of the tracked ones, however few.
+  if (options_.recogniser) {
+    const std::optional<LearnedView> accumulated = AccumulatedSubject(
+        Representation::kPeripheral, peripheral.validated ? &view : nullptr, options_.recognition_min_points);
+    Recognise(Representation::kPeripheral,
+              accumulated ? RecognitionSubject{RecognisedFrom::kAccumulated, {}, &*accumulated}
+                          : RecognitionSubject{RecognisedFrom::kConfirmed, {}, &view},
+              after, {}, s);
+  }
   if (peripheral.validated) object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(std::move(view));
   s.timings.push_back({"peripheral validation", MsSince(t0), false, true});
   return peripheral;

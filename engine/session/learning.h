@@ -201,6 +201,13 @@ struct LearningOptions {
   /// recognised, as the initial hypothesis is; false: the confirmed features when there are
   /// `recognition_min_points`, else no foveal answer.
   bool recognise_unconfirmed = true;
+  /// After a move, what is recognised is the object as the session's validated moves accumulated
+  /// it (every feature they confirmed, the mean hue of their views), as the paper's recognition
+  /// does ("accumulating the verified feature points for learning or recognition"): a move that is
+  /// not validated then keeps the answer of those before it. With fewer than
+  /// `recognition_min_confirmed` accumulated features (foveal) or `recognition_min_points`
+  /// (peripheral), the choice above. False: the features tracked in the view after the move.
+  bool recognise_accumulated = true;
   /// Where the head looks, with a table seen: the points above the table within
   /// `recognition_fixation_radius` of the vertical line through the fixation point, up to
   /// `recognition_fixation_height` above the table (an object stands there: a bottle's upper
@@ -295,6 +302,8 @@ struct LearningOptions {
             "the initial foveal hypothesis is near the peripheral one (false: the whole view)");
     v.Field("recognise_unconfirmed", o.recognise_unconfirmed,
             "after a move with few confirmed features, recognise what the head looks at");
+    v.Field("recognise_accumulated", o.recognise_accumulated,
+            "after a move, recognise every feature the validated moves confirmed (false: the view's)");
     v.Field("recognition_fixation_radius", o.recognition_fixation_radius, Range{1e-6, 1},
             "metres around the fixation of what the head looks at");
     v.Field("recognition_fixation_height", o.recognition_fixation_height, Range{1e-6, 10},
@@ -482,6 +491,12 @@ class LearningSession {
   void Recognise(Representation r, const RecognitionSubject& subject, const FeatureCloud& cloud, const cv::Mat& bgr,
                  LearningSnapshot& s) const;
   SubjectOptions Subject() const;
+  /// The object as its validated moves accumulated it in representation `r`, `pending` (this
+  /// move's validated view, not yet stored) included; nothing without recognise_accumulated or
+  /// with fewer features than `min_features`.
+  std::optional<LearnedView> AccumulatedSubject(Representation r, const LearnedView* pending, int min_features) const;
+  /// The fewest accumulated foveal features that are recognised (recognition_min_confirmed).
+  int FovealMinAccumulated() const;
   MotionFindingOptions MotionSearch() const;
 
   // Devices and the snapshot.

@@ -1,5 +1,7 @@
 #include "engine/session/object_views.h"
 
+#include <unordered_map>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -79,6 +81,36 @@ LearnedView MakeLearnedView(const AccumulatedObject& rep, const FeatureCloud& cl
     v.thumbnail = Thumbnail(bgr, v.image, hue.ellipse_sigmas);
   }
   return v;
+}
+
+LearnedView AccumulatedFeatures(const AccumulatedObject& rep, const std::vector<const LearnedView*>& views) {
+  LearnedView out;
+  out.descriptors.create(0, 128, CV_32F);
+  if (!views.empty()) out.step = views.back()->step;
+  std::unordered_map<int, cv::Vec3b> colour;
+  for (const LearnedView* v : views)
+    for (size_t i = 0; i < v->feature_ids.size(); ++i) colour[v->feature_ids[i]] = v->colour[i];
+  const auto& features = rep.Features();
+  for (size_t id = 0; id < features.size(); ++id) {
+    const ObjectFeature& f = features[id];
+    if (f.descriptor.empty()) continue;
+    out.feature_ids.push_back(static_cast<int>(id));
+    out.descriptors.push_back(f.descriptor);
+    out.image.push_back(f.image);
+    out.in_object.push_back(f.in_object.cast<float>());
+    const auto it = colour.find(static_cast<int>(id));
+    out.colour.push_back(it == colour.end() ? cv::Vec3b() : it->second);
+  }
+  for (const LearnedView* v : views) {
+    if (v->hue.empty()) continue;
+    if (out.hue.empty()) out.hue.assign(v->hue.size(), 0.0f);
+    for (size_t i = 0; i < v->hue.size() && i < out.hue.size(); ++i) out.hue[i] += v->hue[i];
+  }
+  float total = 0;
+  for (float h : out.hue) total += h;
+  if (total > 0)
+    for (auto& h : out.hue) h /= total;
+  return out;
 }
 
 Appearance DescribePoints(const Recogniser& recogniser, const FeatureCloud& cloud, const std::vector<int>& points,

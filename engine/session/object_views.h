@@ -16,6 +16,11 @@ namespace saccade {
 LearnedView MakeLearnedView(const AccumulatedObject& rep, const FeatureCloud& cloud, const cv::Mat& bgr,
                             const Isometry3d& object_from_world, int step, const HueOptions& hue);
 
+/// The object's accumulated features: every feature of `rep` that has a descriptor (its latest
+/// descriptor, image position and position in the object's frame; its colour in the latest of
+/// `views` that holds it) and the mean of the views' hue histograms.
+LearnedView AccumulatedFeatures(const AccumulatedObject& rep, const std::vector<const LearnedView*>& views);
+
 /// The appearance of `points` of `cloud` (`bgr` its left image).
 Appearance DescribePoints(const Recogniser& recogniser, const FeatureCloud& cloud, const std::vector<int>& points,
                           const cv::Mat& bgr, const HueOptions& hue);

@@ -17,9 +17,10 @@ enum class RecognisedFrom {
   kWholeView,    ///< every foveal point (the paper's initial foveal hypothesis)
   kFixation,     ///< the points of what stands where the head looks
   kSegment,      ///< the plain object's segment where the head looks
-  kConfirmed     ///< the object's confirmed features in the view (after a move)
+  kConfirmed,    ///< the object's confirmed features in the view (after a move)
+  kAccumulated   ///< every feature the session's validated moves confirmed (after a move)
 };
-/// "nothing", "hypothesis", "whole view", "fixation", "segment", "confirmed".
+/// "nothing", "hypothesis", "whole view", "fixation", "segment", "confirmed", "accumulated".
 const char* RecognisedFromName(RecognisedFrom from);
 /// After a move: an answer of what the head looks at, not of the features the move confirmed.
 inline bool IsUnconfirmed(RecognisedFrom from) {

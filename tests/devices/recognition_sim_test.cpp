@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "devices/sim/random_scene.h"
@@ -37,6 +38,17 @@ struct FovealAnswers {
   }
 };
 
+// The simulated teacher for the first `moves` pushes; then a teacher who moves nothing.
+struct StillAfter : Teacher {
+  StillAfter(Teacher& first, int moves) : first_(first), moves_(moves) {}
+  TeacherReply Move(const TeacherRequest& request) override {
+    if (request.push <= moves_) return first_.Move(request);
+    return {true, "", "moved nothing"};
+  }
+  Teacher& first_;
+  int moves_;
+};
+
 struct Taught {
   std::string name;
   std::shared_ptr<const LearningSnapshot> last;
@@ -49,7 +61,8 @@ template <typename OnStep>
 std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, uint64_t seed, int pushes,
                              std::shared_ptr<const Recogniser> recogniser, OnStep on_step,
                              Teacher* teacher_instead = nullptr, bool recognise_unconfirmed = true,
-                             int recognition_min_confirmed = LearningOptions{}.recognition_min_confirmed) {
+                             int recognition_min_confirmed = LearningOptions{}.recognition_min_confirmed,
+                             int still_after = 0) {
   SceneRenderer renderer(scene, setup.head);
   std::vector<Taught> out;
   for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
@@ -61,7 +74,9 @@ std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, u
     options.recognise_unconfirmed = recognise_unconfirmed;
     options.recognition_min_confirmed = recognition_min_confirmed;
     const std::string name = scene.scene.objects[i].name;
-    SimTeacher teacher(scene, renderer, setup.head, actuator, name, seed * 100 + i);
+    SimTeacher sim_teacher(scene, renderer, setup.head, actuator, name, seed * 100 + i);
+    StillAfter still(sim_teacher, still_after);
+    Teacher& teacher = still_after > 0 ? static_cast<Teacher&>(still) : sim_teacher;
     LearningSession session(setup.head, actuator, cameras, teacher_instead ? *teacher_instead : teacher, options);
     auto s = session.Step();
     if (s->step != LearningStep::kHypotheses) continue;
@@ -153,17 +168,19 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
               recogniser->Name(a->object) + (ok ? "" : "(wrong)");
     }
     std::printf("[ %s ] %s:%s\n", initial ? "initial" : "moved 1", truth.c_str(), line.c_str());
-    // After the move: the object's confirmed features in view are recognised when there are
-    // enough of them; a handful is not, and what the head looks at is (an unconfirmed view).
+    // After the move: the object's accumulated features are recognised when there are enough of
+    // them; a handful is not, and what the head looks at is (an unconfirmed view).
     for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
       if (!moved) break;
-      const int confirmed = static_cast<int>(s.object->Get(r).Tracked().size());
+      const int confirmed = s.accumulated[static_cast<size_t>(r)];
       if (confirmed < min_confirmed) ++few_confirmed;
       EXPECT_EQ(s.Unconfirmed(r), confirmed < min_confirmed)
-          << truth << ", " << RepresentationName(r) << ": " << confirmed << " confirmed features in view";
+          << truth << ", " << RepresentationName(r) << ": " << confirmed << " accumulated features";
+      EXPECT_EQ(s.recognised_from[static_cast<size_t>(r)] == RecognisedFrom::kAccumulated, confirmed >= min_confirmed)
+          << truth << ", " << RepresentationName(r);
     }
   });
-  std::printf("[ measured ] foveal views after 1 move with fewer than %d confirmed features in view: %d\n",
+  std::printf("[ measured ] foveal representations after 1 move with fewer than %d accumulated features: %d\n",
               min_confirmed, few_confirmed);
   std::printf("[ measured ] initial hypothesis, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n",
               initial_n, initial_ok[0], initial_ok[1], initial_ok[2]);
@@ -195,6 +212,40 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
     ASSERT_GE(n, 3);
     EXPECT_EQ(answers.unconfirmed, 2 * n);
     EXPECT_EQ(answers.answered, 2 * n);
+  }
+
+  // A move not followed after one that was (the teacher moves the object once, then nothing): the
+  // features the first move confirmed still describe the object, and answer as they did.
+  {
+    LoadedScene again = second_before;
+    std::map<std::string, std::array<std::string, kNumRepresentations>> after_first;
+    int objects = 0, kept = 0;
+    TeachAll(
+        setup, again, 611, 2, recogniser,
+        [&](const std::string& truth, const LearningSnapshot& s) {
+          if (!known.count(truth)) return;
+          if (s.step == LearningStep::kReady && s.moves == 1 && s.validated_moves == 1)
+            for (int r = 0; r < kNumRepresentations; ++r)
+              if (const auto& a = s.recognition[static_cast<size_t>(r)])
+                after_first[truth][r] = recogniser->Name(a->object);
+          if (s.step != LearningStep::kDone || !after_first.count(truth)) return;
+          ++objects;
+          EXPECT_EQ(s.validated_moves, 1) << truth << ": the second move moved nothing";
+          for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+            const auto i = static_cast<size_t>(r);
+            if (s.accumulated[i] < min_confirmed) continue;
+            EXPECT_EQ(s.recognised_from[i], RecognisedFrom::kAccumulated) << truth << ", " << RepresentationName(r);
+            EXPECT_FALSE(s.Unconfirmed(r)) << truth << ", " << RepresentationName(r);
+            ASSERT_TRUE(s.recognition[i]) << truth << ", " << RepresentationName(r);
+            const std::string answer = recogniser->Name(s.recognition[i]->object);
+            kept += answer == after_first[truth][i];
+            EXPECT_EQ(answer, after_first[truth][i]) << truth << ", " << RepresentationName(r);
+          }
+        },
+        nullptr, true, min_confirmed, 1);
+    std::printf("[ measured ] a move not followed after a validated one: %d objects, %d foveal answers kept\n", objects,
+                kept);
+    ASSERT_GE(objects, 3);
   }
 
   // A move the session cannot follow (here the teacher moves nothing): nothing is confirmed, and
