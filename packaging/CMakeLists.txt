@@ -1,5 +1,6 @@
 # Installation and the Debian package (CPack): the binary, its assets, the desktop entry and icon,
-# the udev rule for the head controller and the manual page generated from the program's --help.
+# the udev rule for the head controller, the manual page generated from the program's --help, and
+# the README with docs/.
 #   cmake --build build/release && (cd build/release && cpack -G DEB)
 include(GNUInstallDirs)
 
@@ -8,7 +9,9 @@ install(FILES desktop/saccade.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/appli
 install(FILES desktop/saccade.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
 # udev reads /usr/lib/udev/rules.d (and /lib/udev/rules.d, the same directory on Debian 12).
 install(FILES udev/70-saccade.rules DESTINATION lib/udev/rules.d)
-install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The README with the pages it links to, so that its links hold in /usr/share/doc/saccade too.
+install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 # Raster icons for menus that do not take SVG.
 find_program(RSVG_CONVERT rsvg-convert)
