@@ -127,7 +127,8 @@ refuse() {  # refuse WHAT WHY
   failed+=("$1")
 }
 
-# Downloads FILE of DATASET into $downloads, resuming what an earlier attempt or run left.
+# Downloads FILE of DATASET into $downloads, resuming what an earlier attempt or run left. Status
+# 1 when it cannot be had, 2 when its server cannot be reached.
 download() {
   local dataset="$1" file="$2" url out part attempt rc
   url=$(source_url "$dataset" "$file")
@@ -153,6 +154,10 @@ download() {
         rm -f "$part"
         refuse "$file" "cannot be downloaded from $url (curl exit $rc)"
         return 1 ;;
+      5 | 6 | 7) # the host cannot be resolved or reached: no network, or the wrong mirror
+        [[ -s "$part" ]] || rm -f "$part"
+        refuse "$file" "cannot reach the server of $url (curl exit $rc): without internet, --from takes a mirror"
+        return 2 ;;
       33) # the server does not resume: start again from the beginning
         rm -f "$part" ;;
     esac
@@ -229,7 +234,10 @@ fetch_ycb() {
   [[ ${#names[@]} -gt 0 ]] || { refuse ycb "$checksums records no YCB object"; return 0; }
   for name in "${names[@]}"; do
     archive="${name}_google_16k.tgz"
-    download ycb "$archive" || continue
+    local got=0
+    download ycb "$archive" || got=$?
+    [[ $got -ne 2 ]] || break  # the server cannot be reached: not for the other objects either
+    [[ $got -eq 0 ]] || continue
     check_archive "$archive" || continue
     unpacked="$staging/unpacked/$name"
     mkdir -p "$unpacked" "$staging/ycb/$name"

@@ -175,5 +175,9 @@ expect_error "unknown data set" "not ycb, coil, middlebury or chessboard" "$fetc
 expect_error "object not on record" "not a YCB object" "$fetch" --from "$work/mirror" --only ycb --objects no_such --checksums "$work/sums" "$data2"
 expect_error "missing file on the mirror" "cannot be downloaded" "$fetch" --from "$work/up" --only coil --checksums "$work/sums" "$data2"
 [ "$(ls "$data2/coil-100" | wc -l)" -eq 36 ] || fail "a failed fetch changed the installed COIL-100"
+# A server that cannot be reached (nothing listens on port 1): said once, not for every object.
+expect_error "unreachable server" "cannot reach the server" "$fetch" --from "http://127.0.0.1:1" --only ycb \
+  --objects soup_can,tea_box --checksums "$work/sums" "$data2"
+[ "$(grep -c "cannot reach" "$work/err.txt")" -eq 1 ] || fail "an unreachable server is reported per object: $(cat "$work/err.txt")"
 
 finish "fetch-data tests"
