@@ -146,15 +146,7 @@ void RunMove(const std::string& scene_path, const std::string& object, uint64_t 
   const sim::TeacherMove move = sim::PlanTeacherMove(scene, object, seed, viewer);
   if (!move.ok) throw std::runtime_error(scene_path + ": " + move.error);
   sim::ApplyTeacherMove(scene, move);
-  // Paths in the written scene stay valid relative to the new file's folder.
-  sim::Scene out = scene.scene;
-  for (auto& o : out.objects) {
-    const std::string ref = sim::ResolveMeshReference(o.mesh, scene_path);
-    if (ref.rfind("builtin:", 0) != 0 && o.mesh.rfind("data:", 0) != 0)
-      o.mesh = fs::absolute(ref).lexically_normal().string();
-  }
-  if (fs::path(out_path).has_parent_path()) fs::create_directories(fs::path(out_path).parent_path());
-  sim::WriteSceneFile(out_path, out);
+  sim::SaveSceneAs(out_path, scene.scene, scene_path);
   std::printf("moved '%s' by %.1f cm and %.1f deg (from %.3f, %.3f to %.3f, %.3f); scene written to %s\n",
               object.c_str(), 100 * move.Shift(), move.Rotation() * 180 / M_PI, move.before.x, move.before.y,
               move.after.x, move.after.y, out_path.c_str());

@@ -23,6 +23,16 @@ void HeadPanel::Draw(PanelContext& c) {
       c.controller.OpenDevices(c.shared.options->scene_devices(c.shared.scene), c.shared.parameters);
     }
     ImGui::EndDisabled();
+    // The arrangement as the teacher's moves left it, as a scene file to open again.
+    ImGui::SetNextItemWidth(360);
+    ImGui::InputTextWithHint("##saved_scene", "scene file to save the arrangement to", &c.shared.saved_scene);
+    Mark(c.shared, "saved_scene_path");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!c.Idle() || !st.devices_ready || c.shared.saved_scene.empty());
+    const bool save = ImGui::Button("Save scene");
+    Mark(c.shared, "save_scene");
+    if (save) c.controller.SaveScene(c.shared.saved_scene);
+    ImGui::EndDisabled();
   }
   ImGui::EndGroup();
   ImGui::SameLine(560);

@@ -35,6 +35,7 @@ struct UiShared {
   std::string parameters_error;                ///< why the edited parameters were not applied
   std::string name;                            ///< the object's name being typed
   std::string scene;                           ///< the scene path typed in the head tab
+  std::string saved_scene;                     ///< where the head tab saves the arrangement
   std::string database;                        ///< the database path typed in the database tab
   bool keys_enabled = true;                    ///< false while a text field has the keyboard
   bool tall_bottom = false;                    ///< the bottom tabs take the lower half of the window (layout.h)

@@ -225,6 +225,17 @@ void WriteSceneFile(const std::string& path, const Scene& scene) {
   if (!out) throw SceneError(path + ": writing the scene file failed");
 }
 
+void SaveSceneAs(const std::string& path, Scene scene, const std::string& loaded_from) {
+  for (auto& o : scene.objects) {
+    if (o.mesh.rfind("builtin:", 0) == 0 || o.mesh.rfind("data:", 0) == 0) continue;
+    o.mesh = fs::absolute(ResolveMeshReference(o.mesh, loaded_from)).lexically_normal().string();
+  }
+  std::error_code error;
+  if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path(), error);
+  if (error) throw SceneError(path + ": cannot create its folder: " + error.message());
+  WriteSceneFile(path, scene);
+}
+
 std::string ResolveMeshReference(const std::string& mesh, const std::string& scene_source) {
   if (mesh.rfind("builtin:", 0) == 0) return mesh;
   if (mesh.rfind("data:", 0) == 0) return (fs::path(DataDir()) / mesh.substr(5)).string();

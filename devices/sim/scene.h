@@ -92,6 +92,10 @@ Scene ParseScene(const std::string& text, const std::string& source, const HeadM
 Scene ReadSceneFile(const std::string& path, const HeadModel& model);
 nlohmann::json SceneToJson(const Scene& scene);
 void WriteSceneFile(const std::string& path, const Scene& scene);
+/// Writes `scene`, loaded from the file `loaded_from`, as the file `path` (its folder made when
+/// missing): mesh folders given relative to the first file become absolute, so that the new file
+/// opens them wherever it is; builtin: and data: references stay as they are.
+void SaveSceneAs(const std::string& path, Scene scene, const std::string& loaded_from);
 
 /// A scene with its meshes loaded and its geometry checked (objects inside the table, not
 /// overlapping one another).

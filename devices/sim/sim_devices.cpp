@@ -24,4 +24,6 @@ std::string SimDeviceSet::Describe() const {
   return "simulated head, scene " + scene_file_ + " (" + std::to_string(scene_->scene.objects.size()) + " objects)";
 }
 
+void SimDeviceSet::SaveScene(const std::string& path) { SaveSceneAs(path, scene_->scene, scene_file_); }
+
 }  // namespace saccade::sim

@@ -30,6 +30,8 @@ class SimDeviceSet : public DeviceSet {
   /// made for: where the last session's saccades left it may be a view of the wall, with no
   /// object there for the teacher to move.
   void PrepareSession(LearningOptions* options) override;
+  /// The scene with the objects where they stand now (after the teacher's moves).
+  void SaveScene(const std::string& path) override;
 
  private:
   std::string scene_file_, head_dir_;

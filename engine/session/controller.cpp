@@ -302,6 +302,14 @@ void SessionController::OpenDatabase(std::string path) {
   });
 }
 
+void SessionController::SaveScene(std::string path) {
+  Post("saving the scene", [this, path = std::move(path)] {
+    if (!devices_) throw std::runtime_error("no devices are open");
+    devices_->SaveScene(path);
+    Log("scene saved to " + path);
+  });
+}
+
 void SessionController::NewSession(LearningOptions options) {
   Post("forming hypotheses", [this, options = std::move(options)] { StartSession(options); });
 }

@@ -16,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,6 +46,12 @@ class DeviceSet {
   /// Called before every new session: devices that replay a recording start it again and set the
   /// session's recorded inputs (which hypothesis, how many moves, which filters).
   virtual void PrepareSession(LearningOptions* /*options*/) {}
+  /// Writes the arrangement the cameras see now (the objects where the teacher put them) as a
+  /// scene file that opens again; throws naming the file and the problem, or when these devices
+  /// have no scene (a real head, a recording).
+  virtual void SaveScene(const std::string& path) {
+    throw std::runtime_error(path + ": these devices (" + Describe() + ") have no scene to save");
+  }
   /// The head description folder the head was loaded from (written into recordings; "" when
   /// unknown: a replay then uses the shipped one).
   virtual std::string HeadDirectory() const { return ""; }
@@ -138,6 +145,8 @@ class SessionController {
   /// Opens (or creates) the object database; the session's recogniser is loaded from it. A
   /// damaged database is refused and nothing is written to it.
   void OpenDatabase(std::string path);
+  /// Saves the simulated arrangement as it is now (DeviceSet::SaveScene) to the scene file `path`.
+  void SaveScene(std::string path);
   /// A new session with these options (the recogniser comes from the database): the first view's
   /// peripheral hypotheses (kHypotheses).
   void NewSession(LearningOptions options);

@@ -6,8 +6,10 @@
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
+#include "devices/sim/sim_devices.h"
 #include "engine/util/data_dir.h"
 #include "tests/support/aim.h"
+#include "tests/support/scratch_dir.h"
 #include "tests/support/test_data.h"
 
 namespace saccade::sim {
@@ -208,6 +210,40 @@ TEST(SceneRenderer, WithoutADisplayItFailsWithAMessage) {
     EXPECT_NE(std::string(e.what()).find("DISPLAY"), std::string::npos) << e.what();
   }
   if (!saved.empty()) setenv("DISPLAY", saved.c_str(), 1);
+}
+
+// The arrangement the simulated teacher's move left, saved as a scene file (the window's "Save
+// scene"): it opens again with the moved object where the move put it, the others where they were.
+TEST(SimDeviceSet, SavesTheArrangementTheTeacherLeftAsASceneThatOpensAgain) {
+  REQUIRE_DISPLAY();
+  const Head head = TheHead();
+  const std::string scene_file = SceneAsset("default.json");
+  const Scene before = ReadSceneFile(scene_file, head.model);
+  SimDeviceSet devices(scene_file, DefaultHeadDirectory(), 5);
+  TeacherRequest request;
+  request.push = 1;
+  request.target = Eigen::Vector3d(before.objects[1].x, before.objects[1].y, 0.05);
+  const TeacherReply moved = devices.automatic_teacher()->Move(request);
+  ASSERT_TRUE(moved.ok) << moved.error;
+  const std::string saved = (test::ProcessScratchDir("saccade_save_scene_") / "arranged" / "scene.json").string();
+  devices.SaveScene(saved);
+  const LoadedScene after = LoadSceneFile(saved, head.model);
+  EXPECT_EQ(after.GeometryProblem(), "");
+  ASSERT_EQ(after.scene.objects.size(), before.objects.size());
+  int moved_objects = 0;
+  for (size_t i = 0; i < before.objects.size(); ++i) {
+    const SceneObject &a = before.objects[i], &b = after.scene.objects[i];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.mesh, b.mesh);  // builtin: references stay as they are
+    const double shift = std::hypot(b.x - a.x, b.y - a.y);
+    if (shift > 1e-9 || std::abs(b.yaw - a.yaw) > 1e-9) {
+      ++moved_objects;
+      EXPECT_GE(shift, 0.03) << a.name << ": the teacher's moves are 3-10 cm";
+      EXPECT_LE(shift, 0.10 + 1e-9) << a.name;
+    }
+  }
+  EXPECT_EQ(moved_objects, 1) << moved.note;
+  EXPECT_THROW(devices.SaveScene("/proc/no_such_folder/scene.json"), SceneError);
 }
 
 }  // namespace
