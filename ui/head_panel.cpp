@@ -9,7 +9,10 @@ namespace saccade::ui {
 void HeadPanel::Draw(PanelContext& c) {
   const ControllerState& st = c.state;
   ImGui::BeginGroup();
+  // Wrapped short of the joints' table beside it (a scene's path is long).
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 540);
   ImGui::Text("devices: %s", st.devices_ready ? st.devices.c_str() : "not open");
+  ImGui::PopTextWrapPos();
   if (c.shared.options->scene_devices) {
     ImGui::SetNextItemWidth(360);
     ImGui::InputText("##scene", &c.shared.scene);

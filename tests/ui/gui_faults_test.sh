@@ -7,6 +7,7 @@
 #   - a parameter out of range (0 teacher moves): not applied, the next session keeps the old one;
 #   - a scene path that does not exist typed while a session runs: the session stays;
 #   - a session cancelled while the teacher is asked to move: stopped, and a new one starts;
+#   - the arrangement after a move saved as a scene: an unwritable path refused, a good one opens;
 #   - a device file whose head controller is not connected: said, and a scene can be opened.
 #   gui_faults_test.sh SACCADE SOURCE_DIR OUTDIR
 set -euo pipefail
@@ -113,10 +114,43 @@ wait_for 's["step"] == "failed" and not s["busy"]' 30
 key n
 wait_for 's["step"] == "hypotheses" and not s["busy"]' 60
 
+# 7. The arrangement after the simulated teacher's move, saved from the head tab: a path that
+# cannot be written is refused in red; a good one gives a scene that opens again with the object
+# where the move put it.
+click_widget tab_head
+set_field saved_scene_path "$out/saved/before.json"
+click_widget save_scene
+wait_for 's["error"] == "" and not s["busy"]' 30
+key l
+wait_for 's["waiting_for_teacher"]' 60
+key m
+wait_for 's["moves"] == 1 and not s["busy"] and not s["waiting_for_teacher"]' 120
+set_field saved_scene_path "/proc/no_such_folder/scene.json"
+click_widget save_scene
+wait_for '"/proc/no_such_folder/scene.json" in s["error"] and not s["busy"]' 30
+screenshot "$out/7_save_refused.png"
+red_error_shown "$out/7_save_refused.png"
+set_field saved_scene_path "$out/saved/arranged.json"
+click_widget save_scene
+wait_for 's["error"] == "" and not s["busy"]' 30
+[[ -f "$out/saved/before.json" && -f "$out/saved/arranged.json" ]] || fail "the scenes were not saved"
+python3 - "$out/saved/before.json" "$out/saved/arranged.json" <<'PY' || fail "the saved scene does not show the teacher's move"
+import json, math, sys
+before, after = (json.load(open(p))["objects"] for p in sys.argv[1:3])
+assert [o["name"] for o in before] == [o["name"] for o in after]
+shifts = [math.dist(a["position"], b["position"]) for a, b in zip(before, after)]
+turns = [abs(a.get("yaw", 0) - b.get("yaw", 0)) for a, b in zip(before, after)]
+moved = [i for i in range(len(before)) if shifts[i] > 1e-6 or turns[i] > 1e-6]
+assert len(moved) == 1, (moved, shifts)
+assert 0.03 - 1e-6 <= shifts[moved[0]] <= 0.10 + 1e-6, shifts  # the simulated teacher's 3-10 cm
+PY
+"$saccade" move --scene "$out/saved/arranged.json" --object tea --out "$out/saved/moved_again.json" >/dev/null 2>&1 ||
+  fail "the saved scene does not open again"
+
 kill -0 "$gui_pid" || fail "the program died"
 gui_quit
 
-# 7. A real head whose controller is not connected (there is none here): the window says so and
+# 8. A real head whose controller is not connected (there is none here): the window says so and
 # which device, and runs without devices; a scene can then be opened.
 python3 - "$out/devices.json" <<'PY'
 import json, sys
@@ -128,8 +162,8 @@ json.dump({"format": "saccade-devices", "version": 1, "cameras": cams,
 PY
 gui_start "$out" --devices "$out/devices.json" --db "$out/good.db"
 wait_for 'not s["busy"] and "00012345 is not on the USB bus" in s["error"]' 30
-screenshot "$out/7_no_controller.png"
-red_error_shown "$out/7_no_controller.png"
+screenshot "$out/8_no_controller.png"
+red_error_shown "$out/8_no_controller.png"
 [[ "$(q 's["step"]')" == none ]] || fail "a session started without its head"
 click_widget tab_head
 set_field scene_path "$scene"
