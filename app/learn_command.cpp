@@ -369,7 +369,7 @@ void RegisterLearnCommand(CLI::App& app, std::vector<Command>& commands) {
       "features in the object's frame with their image positions and first and last views).\n"
       "--record writes a recording (lossless images, joint states, head moves, the teacher's moves) that\n"
       "`saccade replay` and `saccade gui --replay` run again; a folder holding one is refused.\n"
-      "--db recognises the object (the initial hypothesis, then its tracked features after every move:\n"
+      "--db recognises the object (the initial hypothesis, then its accumulated features after every move:\n"
       "initial_recognition and per move recognition in learned.json) and stores what was learned; a\n"
       "damaged database is refused before the session starts.\n"
       "Exit status 1 when the session stops on an error or no move was validated.");

@@ -183,20 +183,19 @@ check_archive() {
 
 # Checks every file of staged ITEM (a path in the program's layout) that the list records.
 verify_item() {
-  local item="$1" file rel sum matched=0 unrecorded=0
-  while IFS= read -r -d '' file; do
-    rel="${file#"$staging"/}"
+  local item="$1" sum rel matched=0 unrecorded=0
+  # One sha256sum over the item's files (COIL-100 is 3,600 of them), paths relative to the staging.
+  while read -r sum rel; do
     if [[ -z "${recorded[$rel]:-}" ]]; then
       unrecorded=$((unrecorded + 1))
       continue
     fi
-    sum=$(sha256sum "$file" | cut -d' ' -f1)
     if [[ "$sum" != "${recorded[$rel]}" ]]; then
       refuse "$item" "$rel has checksum $sum, the list ($checksums) records ${recorded[$rel]}: not installed (the archive is removed: the next run downloads it anew)"
       return 1
     fi
     matched=$((matched + 1))
-  done < <(find "$staging/$item" -type f -print0 | sort -z)
+  done < <(cd "$staging" && find "$item" -type f -print0 | sort -z | xargs -0 -r sha256sum)
   item_report="$(count "$matched" file) as recorded"
   [[ $unrecorded -eq 0 ]] || item_report+=", $unrecorded not on record"
 }

@@ -2,8 +2,6 @@
 
 #include "engine/session/object_views.h"
 
-#include <unordered_map>
-
 namespace saccade {
 
 LearnedView AccumulatedView(const LearnedObject& object, Representation r) {

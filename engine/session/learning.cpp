@@ -551,13 +551,11 @@ void LearningSession::MoveNotFollowed(MoveEvidence& evidence, const std::string&
       false, nullptr, [&] { return FixationPoints(cloud, target_); }, segment, Subject());
   for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
     const std::optional<LearnedView> accumulated = AccumulatedSubject(r, nullptr, FovealMinAccumulated());
-    Recognise(r, accumulated ? RecognitionSubject{RecognisedFrom::kAccumulated, {}, &*accumulated} : looked, cloud,
-              frames_.Image(CameraId::kFovealLeft), s);
+    Recognise(r, accumulated ? OfAccumulated(*accumulated) : looked, cloud, frames_.Image(CameraId::kFovealLeft), s);
   }
   const std::optional<LearnedView> peripheral =
       AccumulatedSubject(Representation::kPeripheral, nullptr, options_.recognition_min_points);
-  if (peripheral)
-    Recognise(Representation::kPeripheral, {RecognisedFrom::kAccumulated, {}, &*peripheral}, before_.peripheral, {}, s);
+  if (peripheral) Recognise(Representation::kPeripheral, OfAccumulated(*peripheral), before_.peripheral, {}, s);
 }
 
 // ---- Validate and accumulate (after the saccade to where the object went) ------------------------
@@ -699,7 +697,7 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
       const std::optional<LearnedView> accumulated =
           AccumulatedSubject(r, (*report)->validated ? &view : nullptr, FovealMinAccumulated());
       const RecognitionSubject subject =
-          accumulated ? RecognitionSubject{RecognisedFrom::kAccumulated, {}, &*accumulated}
+          accumulated ? OfAccumulated(*accumulated)
                       : ChooseSubjectAfterMove(
                             true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
       Recognise(r, subject, after, image, s);
@@ -796,8 +794,7 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
     const std::optional<LearnedView> accumulated = AccumulatedSubject(
         Representation::kPeripheral, peripheral.validated ? &view : nullptr, options_.recognition_min_points);
     Recognise(Representation::kPeripheral,
-              accumulated ? RecognitionSubject{RecognisedFrom::kAccumulated, {}, &*accumulated}
-                          : RecognitionSubject{RecognisedFrom::kConfirmed, {}, &view},
+              accumulated ? OfAccumulated(*accumulated) : RecognitionSubject{RecognisedFrom::kConfirmed, {}, &view},
               after, {}, s);
   }
   if (peripheral.validated) object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(std::move(view));

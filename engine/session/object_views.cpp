@@ -1,10 +1,9 @@
 #include "engine/session/object_views.h"
 
-#include <unordered_map>
-
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <unordered_map>
 
 #include "engine/features/features.h"
 #include "engine/hypotheses/parallax.h"

@@ -31,8 +31,12 @@ inline bool IsUnconfirmed(RecognisedFrom from) {
 struct RecognitionSubject {
   RecognisedFrom from = RecognisedFrom::kNothing;
   std::vector<int> points;            ///< kHypothesis, kWholeView, kFixation: points of the foveal cloud
-  const LearnedView* view = nullptr;  ///< kSegment, kConfirmed: the view to describe
+  const LearnedView* view = nullptr;  ///< kSegment, kConfirmed, kAccumulated: the view to describe
 };
+/// The object as the session's validated moves accumulated it (`accumulated` must outlive it).
+inline RecognitionSubject OfAccumulated(const LearnedView& accumulated) {
+  return {RecognisedFrom::kAccumulated, {}, &accumulated};
+}
 
 /// The thresholds of the choice (LearningOptions holds them).
 struct SubjectOptions {
