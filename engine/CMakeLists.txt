@@ -20,6 +20,7 @@ add_library(saccade_engine STATIC
   recognition/image_views.cpp
   store/store.cpp
   store/recheck.cpp
+  session/arrangement.cpp
   session/controller.cpp
   session/learning.cpp
   session/motion.cpp

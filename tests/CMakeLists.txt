@@ -71,7 +71,8 @@ endif()
 if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
   saccade_test(saccade_experiment_tests SOURCES experiment/experiment_test.cpp LIBS saccade_experiment LABELS experiment)
   saccade_test(saccade_sim_tests
-    SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/sim_head_test.cpp
+    SOURCES devices/mesh_test.cpp devices/scene_test.cpp devices/teacher_test.cpp devices/hand_test.cpp
+            devices/sim_head_test.cpp
     LIBS saccade_sim_core LABELS devices)
   saccade_test(saccade_render_tests
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
@@ -119,8 +120,11 @@ if(SACCADE_BUILD_UI)
   add_test(NAME gui.replay_a_recording
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_replay_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/gui_replay)
+  add_test(NAME gui.teacher_moves_by_hand
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_hand_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/gui_hand)
   set_tests_properties(gui.learn_name_and_recognise gui.malformed_input gui.replay_a_recording
-                       PROPERTIES LABELS display RUN_SERIAL TRUE)
+                       gui.teacher_moves_by_hand PROPERTIES LABELS display RUN_SERIAL TRUE)
 endif()
 
 # The Debian package (packaging/CMakeLists.txt): built by CPack, unpacked and run; then installed

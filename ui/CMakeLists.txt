@@ -19,6 +19,7 @@ add_library(saccade_ui STATIC
   log_panel.cpp
   status_file.cpp
   scene_view_panel.cpp
+  table_panel.cpp
 )
 target_link_libraries(saccade_ui PUBLIC saccade_engine PRIVATE PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES}
                       ${CMAKE_DL_LIBS})

@@ -24,6 +24,7 @@
 #include "ui/recognition_panel.h"
 #include "ui/scene_view_panel.h"
 #include "ui/status_file.h"
+#include "ui/table_panel.h"
 
 namespace saccade::ui {
 
@@ -97,7 +98,7 @@ void OnGlfwError(int code, const char* description) {
   glfw_error = "GLFW error " + std::to_string(code) + ": " + (description ? description : "");
 }
 
-/// The bottom tabs: log, database, head, parameters.
+/// The bottom tabs: log, database, table, 3-D view, head, parameters.
 class BottomTabs {
  public:
   void Draw(PanelContext& c) {
@@ -110,6 +111,10 @@ class BottomTabs {
       Tab(c, "Log", "tab_log", [&] { log_.Draw(c); });
       Tab(c, "Database", "tab_database", [&] {
         database_.Draw(c);
+        tall = true;
+      });
+      Tab(c, "Table", "tab_table", [&] {
+        table_.Draw(c);
         tall = true;
       });
       Tab(c, "3-D view", "tab_3d", [&] {
@@ -142,6 +147,7 @@ class BottomTabs {
   HeadPanel head_;
   ParametersPanel parameters_;
   SceneViewPanel scene_;
+  TablePanel table_;
 };
 
 }  // namespace
@@ -243,6 +249,7 @@ int RunGui(SessionController& controller, GuiOptions options) {
       const auto t1 = SteadyClock::now();
       pacer.Drawn(seconds(t1));
       (state->busy ? frames.busy_ms : frames.idle_ms).push_back(MsBetween(t0, t1));
+      if (!shared.dragged.empty()) frames.drag_ms.push_back(MsBetween(t0, t1));
 
       if (!options.status_file.empty()) {
         // What the status shows beyond the controller's state: the selection, the placed
@@ -251,6 +258,7 @@ int RunGui(SessionController& controller, GuiOptions options) {
         for (const auto& [name, at] : shared.widgets)
           extra +=
               name + ":" + std::to_string(static_cast<int>(at.x)) + "," + std::to_string(static_cast<int>(at.y)) + ";";
+        extra += shared.dragged + "|";
         for (const PlacedHypothesis& p : shared.placed)
           extra += std::to_string(p.id) + "@" + std::to_string(static_cast<int>(p.screen.x)) + "," +
                    std::to_string(static_cast<int>(p.screen.y)) + ";";

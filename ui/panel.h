@@ -25,6 +25,21 @@ struct PlacedHypothesis {
   Eigen::Vector3d world = Eigen::Vector3d::Zero();  ///< its centroid
 };
 
+/// How the table view (table_panel.h) mapped the table this frame: world (x, y) is at window
+/// pixel (left + (y_left - y) * scale, top + (x_top - x) * scale).
+/// The head's forward (x) is up, its left (y) is left.
+struct TableViewPlacement {
+  bool shown = false;
+  float left = 0, top = 0, scale = 1;  ///< window pixels, pixels per metre
+  double x_top = 0, y_left = 0;        ///< metres: the world at the view's top-left corner
+  ImVec2 ToScreen(double x, double y) const {
+    return {left + static_cast<float>((y_left - y) * scale), top + static_cast<float>((x_top - x) * scale)};
+  }
+  Eigen::Vector2d ToWorld(const ImVec2& p) const {
+    return {x_top - (p.y - top) / scale, y_left - (p.x - left) / scale};
+  }
+};
+
 struct UiShared {
   const GuiOptions* options = nullptr;
   std::array<Texture, kNumCameras> views;      ///< the four camera images
@@ -37,6 +52,8 @@ struct UiShared {
   std::string scene;                           ///< the scene path typed in the head tab
   std::string saved_scene;                     ///< where the head tab saves the arrangement
   std::string database;                        ///< the database path typed in the database tab
+  TableViewPlacement table_view;               ///< this frame's table view, if it was drawn
+  std::string dragged;                         ///< the object a hand drags in it ("" when none)
   bool keys_enabled = true;                    ///< false while a text field has the keyboard
   bool tall_bottom = false;                    ///< the bottom tabs take the lower half of the window (layout.h)
   /// Where this frame drew the controls that scripts click (their centres, window pixels).

@@ -45,6 +45,36 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
   json objects = json::array();
   for (const ObjectInfo& o : state.objects)
     objects.push_back({{"id", o.id}, {"name", o.name}, {"views", o.views}, {"features", o.features}});
+  json table = nullptr;
+  if (state.table) {
+    const TableViewPlacement& at = shared.table_view;
+    json on_table = json::array();
+    for (const TableObject& o : state.table->objects) {
+      json footprint = json::array();
+      for (const Eigen::Vector2d& p : o.footprint) footprint.push_back({p.x(), p.y()});
+      json object = {{"name", o.name}, {"mesh", o.mesh}, {"x", o.x},
+                     {"y", o.y},       {"yaw", o.yaw},   {"footprint", footprint}};
+      if (at.shown) {
+        const ImVec2 p = at.ToScreen(o.x, o.y);
+        object["screen"] = {p.x, p.y};
+      }
+      on_table.push_back(object);
+    }
+    const HandMove& m = state.hand_move;
+    table = {{"objects", on_table},
+             {"addable", state.table->addable},
+             {"dragged", shared.dragged},
+             {"hand_move",
+              {{"object", m.object},
+               {"x", m.x},
+               {"y", m.y},
+               {"yaw", m.yaw},
+               {"stopped_by", m.stopped_by},
+               {"warnings", m.warnings}}}};
+    if (at.shown)
+      table["view"] = {
+          {"left", at.left}, {"top", at.top}, {"px_per_m", at.scale}, {"x_top", at.x_top}, {"y_left", at.y_left}};
+  }
   const json doc = {{"generation", state.generation},
                     {"devices", state.devices_ready ? state.devices : ""},
                     {"step", snap ? StepName(snap->step) : "none"},
@@ -74,12 +104,15 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                     {"widgets", widgets},
                     {"rects", rects},
                     {"recognition", recognition},
+                    {"table", table},
                     {"frames",
                      {{"busy", frames.busy_ms.size()},
                       {"busy_median_ms", FrameTimes::Quantile(frames.busy_ms, 0.5)},
                       {"busy_p95_ms", FrameTimes::Quantile(frames.busy_ms, 0.95)},
                       {"idle", frames.idle_ms.size()},
-                      {"idle_median_ms", FrameTimes::Quantile(frames.idle_ms, 0.5)}}}};
+                      {"idle_median_ms", FrameTimes::Quantile(frames.idle_ms, 0.5)},
+                      {"drag", frames.drag_ms.size()},
+                      {"drag_median_ms", FrameTimes::Quantile(frames.drag_ms, 0.5)}}}};
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);

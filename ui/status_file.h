@@ -13,6 +13,7 @@ namespace saccade::ui {
 
 struct FrameTimes {
   std::vector<double> busy_ms, idle_ms;  ///< per frame, while the engine worked / while idle
+  std::vector<double> drag_ms;           ///< per frame while a hand dragged an object on the table
   static double Quantile(std::vector<double> v, double q);
 };
 

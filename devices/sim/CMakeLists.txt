@@ -6,6 +6,7 @@ add_library(saccade_sim_core STATIC
   footprint.cpp
   scene.cpp
   teacher.cpp
+  hand.cpp
   sim_head.cpp
   random_scene.cpp
 )

@@ -178,11 +178,15 @@ struct SceneRenderer::Impl {
     p->SetAmbient(1.0);
     p->SetDiffuse(0.0);
     p->SetSpecular(0.0);
-    p->SetColor((id & 0xff) / 255.0, ((id >> 8) & 0xff) / 255.0, 0.0);
+    SetIdColour(flat, id);
     p->SetBackfaceCulling(options.cull_back_faces);
     flat->VisibilityOff();
     for (auto& r : renderers) r->AddActor(flat);
     id_actors.push_back(flat);
+  }
+
+  void SetIdColour(vtkActor* actor, uint16_t id) {
+    actor->GetProperty()->SetColor((id & 0xff) / 255.0, ((id >> 8) & 0xff) / 255.0, 0.0);
   }
 
   void SetPass(bool id_pass) {
@@ -292,6 +296,32 @@ void SceneRenderer::UpdateObjectPoses(const LoadedScene& loaded) {
     const auto& o = loaded.scene.objects[i];
     m.object_poses.push_back({o.x, o.y, o.yaw});
   }
+}
+
+void SceneRenderer::AddLastObject(const LoadedScene& loaded) {
+  Impl& m = *impl_;
+  if (loaded.meshes.size() != m.id_actors.size() + 1)
+    throw RenderError("renderer: AddLastObject needs the scene with exactly one object more");
+  const TexturedMesh& mesh = *loaded.meshes.back();
+  m.AddColorActors(ToPolyData(mesh, true), mesh.texture, false, loaded.scene.ambient);
+  m.AddIdActor(ToPolyData(mesh, false), ObjectId(loaded.meshes.size() - 1));
+  UpdateObjectPoses(loaded);
+}
+
+void SceneRenderer::RemoveObject(size_t index, const LoadedScene& loaded) {
+  Impl& m = *impl_;
+  if (index >= m.id_actors.size() || loaded.scene.objects.size() + 1 != m.id_actors.size())
+    throw RenderError("renderer: RemoveObject needs the scene with object " + std::to_string(index) + " taken out");
+  for (size_t c = 0; c < m.color_actors.size(); ++c) {
+    auto& actors = m.color_actors[c];
+    const auto it = actors.begin() + static_cast<long>(m.first_object_actor + index);
+    for (auto& r : m.renderers) r->RemoveActor(*it);
+    actors.erase(it);
+  }
+  for (auto& r : m.renderers) r->RemoveActor(m.id_actors[index]);
+  m.id_actors.erase(m.id_actors.begin() + static_cast<long>(index));
+  for (size_t i = index; i < m.id_actors.size(); ++i) m.SetIdColour(m.id_actors[i], ObjectId(i));
+  UpdateObjectPoses(loaded);
 }
 
 // Points each camera of the window's 2x2 grid as the head's camera at `world_from_camera`.

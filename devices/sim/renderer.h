@@ -81,6 +81,11 @@ class SceneRenderer {
   cv::Mat RenderIds(const JointState& q, CameraId camera);
   /// Takes the objects' poses from `scene` (same objects, e.g. after a teacher move).
   void UpdateObjectPoses(const LoadedScene& scene);
+  /// The scene's last object is new (LoadedScene::Add): its actors join, posed as `scene` has it.
+  void AddLastObject(const LoadedScene& scene);
+  /// Object `index` went (LoadedScene::Remove, with `scene` as it is now): its actors go, and the
+  /// later objects' ids go down by one, as their indices did.
+  void RemoveObject(size_t index, const LoadedScene& scene);
 
  private:
   void SetCameras(const std::array<Isometry3d, kNumCameras>& world_from_camera);

@@ -276,31 +276,47 @@ std::string LoadedScene::GeometryProblem() const {
   return {};
 }
 
-LoadedScene LoadScene(Scene scene, const SceneLoadOptions& options) {
-  LoadedScene out;
-  std::map<std::string, std::shared_ptr<const TexturedMesh>> cache;
-  std::map<std::string, Polygon> hull_cache;
+ObjectModel LoadObjectModel(const std::string& reference, const SceneLoadOptions& options) {
   MeshLoadOptions mesh_options;
   mesh_options.texels_per_metre = options.texels_per_metre;
+  auto mesh =
+      std::make_shared<TexturedMesh>(reference.rfind("builtin:", 0) == 0 ? MakeBuiltinObject(reference.substr(8))
+                                                                         : LoadObjectFolder(reference, mesh_options));
+  mesh->CentreOnBase();
+  std::vector<Eigen::Vector2d> xy;
+  xy.reserve(mesh->positions.size());
+  for (const auto& p : mesh->positions) xy.emplace_back(p.x(), p.y());
+  return {std::move(mesh), ConvexHull(xy)};
+}
+
+void LoadedScene::Add(SceneObject object, std::shared_ptr<const TexturedMesh> mesh, Polygon footprint) {
+  scene.objects.push_back(std::move(object));
+  meshes.push_back(std::move(mesh));
+  footprints.push_back(std::move(footprint));
+}
+
+void LoadedScene::Remove(size_t index) {
+  if (index >= scene.objects.size()) throw std::out_of_range("LoadedScene::Remove: no object " + std::to_string(index));
+  scene.objects.erase(scene.objects.begin() + static_cast<long>(index));
+  meshes.erase(meshes.begin() + static_cast<long>(index));
+  footprints.erase(footprints.begin() + static_cast<long>(index));
+}
+
+LoadedScene LoadScene(Scene scene, const SceneLoadOptions& options) {
+  LoadedScene out;
+  std::map<std::string, ObjectModel> cache;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const std::string ref = ResolveMeshReference(scene.objects[i].mesh, scene.source);
     auto it = cache.find(ref);
     if (it == cache.end()) {
       try {
-        auto mesh = std::make_shared<TexturedMesh>(ref.rfind("builtin:", 0) == 0 ? MakeBuiltinObject(ref.substr(8))
-                                                                                 : LoadObjectFolder(ref, mesh_options));
-        mesh->CentreOnBase();
-        std::vector<Eigen::Vector2d> xy;
-        xy.reserve(mesh->positions.size());
-        for (const auto& p : mesh->positions) xy.emplace_back(p.x(), p.y());
-        hull_cache[ref] = ConvexHull(xy);
-        it = cache.emplace(ref, std::move(mesh)).first;
+        it = cache.emplace(ref, LoadObjectModel(ref, options)).first;
       } catch (const MeshError& e) {
         throw SceneError(scene.source + ": field 'objects[" + std::to_string(i) + "].mesh': " + e.what());
       }
     }
-    out.meshes.push_back(it->second);
-    out.footprints.push_back(hull_cache[ref]);
+    out.meshes.push_back(it->second.mesh);
+    out.footprints.push_back(it->second.footprint);
   }
   out.scene = std::move(scene);
   if (std::string problem = out.GeometryProblem(); !problem.empty())

@@ -104,6 +104,12 @@ struct LoadedScene {
   std::vector<std::shared_ptr<const TexturedMesh>> meshes;  ///< per object
   std::vector<Polygon> footprints;                          ///< per object, in its own frame
 
+  /// Appends an object (its mesh and its footprint in its own frame, as LoadObjectModel gives
+  /// them); does not check the geometry.
+  void Add(SceneObject object, std::shared_ptr<const TexturedMesh> mesh, Polygon footprint);
+  /// Removes object `index`; the later objects' indices go down by one.
+  void Remove(size_t index);
+
   Isometry3d WorldFromObject(size_t index) const;
   Polygon WorldFootprint(size_t index) const;
   /// Empty when every object stands inside the table and none overlaps another; otherwise a
@@ -116,6 +122,14 @@ struct SceneLoadOptions {
   /// distance: 1600 px/m at 1 m is about 2700 px/m at 0.6 m). 0 keeps full textures.
   double texels_per_metre = 2700.0;
 };
+
+/// An object's mesh, centred on its base, and its footprint in its own frame.
+struct ObjectModel {
+  std::shared_ptr<const TexturedMesh> mesh;
+  Polygon footprint;
+};
+/// Loads the mesh of a resolved reference (ResolveMeshReference); throws MeshError.
+ObjectModel LoadObjectModel(const std::string& reference, const SceneLoadOptions& options = {});
 
 /// Loads meshes (each distinct mesh once) and checks the scene's geometry; throws SceneError.
 LoadedScene LoadScene(Scene scene, const SceneLoadOptions& options = {});

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -27,7 +28,12 @@ TeacherReply InteractiveTeacher::Move(const TeacherRequest& request) {
   lock.unlock();
   if (notify) notify(request);
   lock.lock();
-  cv_.wait(lock, [&] { return answer_ != Answer::kNone || cancelled_; });
+  for (;;) {
+    cv_.wait(lock, [&] { return answer_ != Answer::kNone || cancelled_ || !tasks_.empty(); });
+    // Before the answer: a hand's last move, scheduled before "I moved it", is made first.
+    RunTasks(lock);
+    if (answer_ != Answer::kNone || cancelled_) break;
+  }
   const Answer answer = cancelled_ ? Answer::kCancelled : answer_;
   waiting_ = false;
   answer_ = Answer::kNone;
@@ -75,6 +81,27 @@ void InteractiveTeacher::Reset() {
 bool InteractiveTeacher::Waiting() const {
   std::lock_guard lock(mutex_);
   return waiting_;
+}
+
+void InteractiveTeacher::Schedule(std::function<void()> task) {
+  std::lock_guard lock(mutex_);
+  tasks_.push_back(std::move(task));
+  cv_.notify_all();
+}
+
+void InteractiveTeacher::RunTasks() {
+  std::unique_lock lock(mutex_);
+  RunTasks(lock);
+}
+
+void InteractiveTeacher::RunTasks(std::unique_lock<std::mutex>& lock) {
+  while (!tasks_.empty()) {
+    std::function<void()> task = std::move(tasks_.front());
+    tasks_.pop_front();
+    lock.unlock();
+    task();
+    lock.lock();
+  }
 }
 
 // ---- SessionController -----------------------------------------------------------------------
@@ -151,14 +178,22 @@ void SessionController::Run() {
     std::pair<std::string, std::function<void()>> job;
     {
       std::unique_lock lock(queue_mutex_);
+      const auto wake = [&] { return stop_ || !queue_.empty() || arranging_; };
       if (session_ && session_->Current() == LearningStep::kPaused) {
         // A paused session is tried again when nothing else is asked for a while.
-        if (!queue_cv_.wait_for(lock, resume_interval_, [&] { return stop_ || !queue_.empty(); }))
+        if (!queue_cv_.wait_for(lock, resume_interval_, wake))
           queue_.emplace_back("resuming the session", [this] { ResumeNow(); });
       } else {
-        queue_cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+        queue_cv_.wait(lock, wake);
       }
       if (stop_) break;
+      if (arranging_) {
+        // A hand's moves on the table: they run between commands (and while a move is awaited).
+        arranging_ = false;
+        lock.unlock();
+        teacher_.RunTasks();
+        continue;
+      }
       job = std::move(queue_.front());
       queue_.pop_front();
       running_job_ = true;
@@ -205,7 +240,11 @@ void SessionController::RunStep() {
 
 void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& snapshot) {
   const JointState joints = devices_ ? devices_->actuator().State() : JointState{};
+  // The simulated teacher's moves change the table too.
+  Arrangement* table = devices_ ? devices_->arrangement() : nullptr;
+  std::shared_ptr<const TableLayout> layout = table ? std::make_shared<const TableLayout>(table->Layout()) : nullptr;
   Update([&](ControllerState& s) {
+    s.table = std::move(layout);
     s.snapshot = snapshot;
     s.joints = joints;
     if (devices_) {
@@ -283,6 +322,7 @@ void SessionController::OpenDevices(DeviceFactory factory, std::optional<Learnin
       s.world_from_cameras = devices_->head().WorldFromCameras(s.joints);
       s.intrinsics = devices_->head().intrinsics;
     });
+    PublishTable();
     Log("devices: " + description);
     if (start) StartSession(*start);
   });
@@ -307,6 +347,88 @@ void SessionController::SaveScene(std::string path) {
     if (!devices_) throw std::runtime_error("no devices are open");
     devices_->SaveScene(path);
     Log("scene saved to " + path);
+  });
+}
+
+void SessionController::Arrange(std::string what, std::function<void()> job) {
+  teacher_.Schedule([this, what = std::move(what), job = std::move(job)] {
+    try {
+      job();
+    } catch (const std::exception& e) {
+      Log("error: " + std::string(e.what()));
+      Update([&](ControllerState& s) { s.error = what + ": " + e.what(); });
+    }
+  });
+  {
+    std::lock_guard lock(queue_mutex_);
+    arranging_ = true;
+  }
+  queue_cv_.notify_all();
+}
+
+Arrangement& SessionController::TableOrThrow() {
+  if (!devices_) throw std::runtime_error("no devices are open");
+  Arrangement* table = devices_->arrangement();
+  if (!table) throw std::runtime_error("these devices (" + devices_->Describe() + ") have no table to arrange by hand");
+  return *table;
+}
+
+void SessionController::PublishTable() {
+  Arrangement* table = devices_ ? devices_->arrangement() : nullptr;
+  std::shared_ptr<const TableLayout> layout = table ? std::make_shared<const TableLayout>(table->Layout()) : nullptr;
+  Update([&](ControllerState& s) { s.table = std::move(layout); });
+}
+
+void SessionController::SlideObject(std::string object, double x, double y, double yaw, bool let_go) {
+  {
+    std::lock_guard lock(slides_mutex_);
+    if (!slides_.empty() && !slides_.back().let_go && slides_.back().object == object) {
+      slides_.back() = {std::move(object), x, y, yaw, let_go};
+      return;  // its task is queued already
+    }
+    slides_.push_back({std::move(object), x, y, yaw, let_go});
+  }
+  Arrange("moving the object by hand", [this] { RunSlide(); });
+}
+
+void SessionController::RunSlide() {
+  Slide slide;
+  {
+    std::lock_guard lock(slides_mutex_);
+    if (slides_.empty()) return;
+    slide = std::move(slides_.front());
+    slides_.pop_front();
+  }
+  Arrangement& table = TableOrThrow();
+  HandMove move = table.Slide(slide.object, slide.x, slide.y, slide.yaw);
+  if (slide.let_go) {
+    HandMove let_go = table.LetGo(slide.object);
+    move.warnings = std::move(let_go.warnings);
+    move.left_view = let_go.left_view;
+  }
+  Update([&](ControllerState& s) { s.hand_move = move; });
+  PublishTable();
+  if (!slide.let_go) return;
+  char line[200];
+  std::snprintf(line, sizeof line, "moved '%s' by hand to (%.3f, %.3f) m, %.1f deg", move.object.c_str(), move.x,
+                move.y, move.yaw * 180 / M_PI);
+  Log(line + (move.stopped_by.empty() ? std::string() : "; it stopped at " + move.stopped_by));
+  for (const std::string& w : move.warnings) Log("  warning: " + w);
+}
+
+void SessionController::AddObject(std::string mesh) {
+  Arrange("putting an object on the table", [this, mesh = std::move(mesh)] {
+    const std::string name = TableOrThrow().Add(mesh);
+    PublishTable();
+    Log("put '" + name + "' (" + mesh + ") on the table");
+  });
+}
+
+void SessionController::RemoveObject(std::string object) {
+  Arrange("taking an object away", [this, object = std::move(object)] {
+    TableOrThrow().Remove(object);
+    PublishTable();
+    Log("took '" + object + "' off the table");
   });
 }
 

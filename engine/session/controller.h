@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "engine/session/arrangement.h"
 #include "engine/session/learning.h"
 #include "engine/session/recording.h"
 #include "engine/store/recheck.h"
@@ -52,6 +53,9 @@ class DeviceSet {
   virtual void SaveScene(const std::string& path) {
     throw std::runtime_error(path + ": these devices (" + Describe() + ") have no scene to save");
   }
+  /// The table a person arranges by hand (the simulated head's), or null: a real table is arranged
+  /// by the person's own hands, a recording by nobody.
+  virtual Arrangement* arrangement() { return nullptr; }
   /// The head description folder the head was loaded from (written into recordings; "" when
   /// unknown: a replay then uses the shipped one).
   virtual std::string HeadDirectory() const { return ""; }
@@ -60,6 +64,8 @@ using DeviceFactory = std::function<std::unique_ptr<DeviceSet>()>;
 
 /// The session's Teacher port for a person at the robot: Move() publishes the request and waits
 /// until Moved(), MoveForMe() (delegated to the automatic teacher, when there is one) or Cancel().
+/// While it waits, it runs the tasks scheduled for the worker (a hand moving an object on a
+/// simulated table), which would otherwise wait until the session's command returns.
 class InteractiveTeacher : public Teacher {
  public:
   /// The teacher MoveForMe() delegates to (null: none); it must outlive its use.
@@ -77,13 +83,21 @@ class InteractiveTeacher : public Teacher {
   void Reset();
   bool Waiting() const;
 
+  /// Queues `task` for the worker thread: Move() runs it while it waits, RunTasks() otherwise.
+  void Schedule(std::function<void()> task);
+  /// Runs the queued tasks, oldest first (on the worker thread, when no move is awaited).
+  void RunTasks();
+
  private:
   enum class Answer { kNone, kMoved, kForMe, kCancelled };
+  /// Runs the queued tasks with `lock` released while each runs.
+  void RunTasks(std::unique_lock<std::mutex>& lock);
   Teacher* automatic_ = nullptr;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   bool waiting_ = false, cancelled_ = false;
   Answer answer_ = Answer::kNone;
+  std::deque<std::function<void()>> tasks_;
 };
 
 /// What the front end shows; immutable once published.
@@ -122,6 +136,9 @@ struct ControllerState {
   std::shared_ptr<const std::vector<ViewRecord>> inspected_views;
   /// The last re-check of the database's recognition (null: none since it was opened or changed).
   std::shared_ptr<const std::vector<ConfusionMatrix>> recheck;
+  // The table a person arranges by hand (DeviceSet::arrangement): null when the devices have none.
+  std::shared_ptr<const TableLayout> table;
+  HandMove hand_move;  ///< the last hand move (its warnings once the hand let go)
   /// Log lines, oldest first (at most `kMaxLog`).
   std::vector<std::string> log;
   static constexpr size_t kMaxLog = 400;
@@ -147,6 +164,16 @@ class SessionController {
   void OpenDatabase(std::string path);
   /// Saves the simulated arrangement as it is now (DeviceSet::SaveScene) to the scene file `path`.
   void SaveScene(std::string path);
+  /// A hand moves `object` on the table towards (x, y, yaw) (Arrangement::Slide); `let_go`: and
+  /// lets go of it there (Arrangement::LetGo: the move's warnings). A drag sends many: a slide
+  /// that has not run yet is replaced by the next one of the same object, unless it let go.
+  /// Slides, and the two commands below, run on the worker as soon as it waits for the teacher
+  /// or is idle (not after the session's command); the layout is published after each.
+  void SlideObject(std::string object, double x, double y, double yaw, bool let_go);
+  /// Puts an object of mesh reference `mesh` on the table (Arrangement::Add).
+  void AddObject(std::string mesh);
+  /// Takes `object` off the table (Arrangement::Remove).
+  void RemoveObject(std::string object);
   /// A new session with these options (the recogniser comes from the database): the first view's
   /// peripheral hypotheses (kHypotheses).
   void NewSession(LearningOptions options);
@@ -202,6 +229,11 @@ class SessionController {
   /// Steps the session until it is done, failed, paused, or waits for the teacher's choice.
   void ContinueLearning();
   void ResumeNow();  ///< one try of a paused session (worker)
+  /// Schedules an arranging job (`what` names it in an error) for the worker: see SlideObject.
+  void Arrange(std::string what, std::function<void()> job);
+  void RunSlide();              ///< the oldest queued slide (worker)
+  void PublishTable();          ///< the arrangement's layout into the state (worker)
+  Arrangement& TableOrThrow();  ///< the devices' arrangement, or throws saying there is none
 
   // Worker-owned.
   std::unique_ptr<DeviceSet> devices_;
@@ -224,6 +256,15 @@ class SessionController {
   mutable std::condition_variable queue_cv_, idle_cv_;
   std::deque<std::pair<std::string, std::function<void()>>> queue_;
   bool running_job_ = false, stop_ = false;
+  bool arranging_ = false;  // the teacher has tasks that the idle worker should run
+
+  struct Slide {
+    std::string object;
+    double x = 0, y = 0, yaw = 0;
+    bool let_go = false;
+  };
+  std::mutex slides_mutex_;
+  std::deque<Slide> slides_;
   std::chrono::milliseconds resume_interval_{1000};
   std::string logged_pause_;  // worker: the pause already in the log (a retry that fails again is not logged)
   std::thread worker_;

@@ -246,5 +246,98 @@ TEST(SimDeviceSet, SavesTheArrangementTheTeacherLeftAsASceneThatOpensAgain) {
   EXPECT_THROW(devices.SaveScene("/proc/no_such_folder/scene.json"), SceneError);
 }
 
+/// The left peripheral image a renderer of its own makes of `scene` at the head's posture `q`:
+/// the renderer is deterministic, so the device's next frame must be this one exactly.
+cv::Mat RenderedAlone(const LoadedScene& scene, const Head& head, const JointState& q) {
+  SceneRenderer alone(scene, head);
+  return alone.Render(q, false).cameras[Index(CameraId::kPeripheralLeft)].color;
+}
+
+bool SameImage(const cv::Mat& a, const cv::Mat& b) { return a.size() == b.size() && cv::norm(a, b, cv::NORM_INF) == 0; }
+
+cv::Mat GrabLeft(FrameSource& cameras) {
+  const FrameResult r = cameras.Grab();
+  EXPECT_TRUE(r.ok) << r.error;
+  return r.frames.images[Index(CameraId::kPeripheralLeft)];
+}
+
+// A person's hand on the simulated table (the window's Table tab): what it slides, puts on the
+// table or takes away is what the cameras see at their next frame, an object stops at another
+// one, and letting go says what the simulated teacher would not have done.
+TEST(SimDeviceSet, WhatAHandArrangesIsWhatTheCamerasSeeNext) {
+  REQUIRE_DISPLAY();
+  const Head head = TheHead();
+  SimDeviceSet devices(SceneAsset("default.json"), DefaultHeadDirectory(), 5);
+  Arrangement& table = *devices.arrangement();
+  Head placed = head;
+  placed.world_from_base = devices.scene().scene.WorldFromHeadBase();
+  const JointState q = devices.actuator().State();
+  const cv::Mat before = GrabLeft(devices.cameras());
+
+  const TableLayout layout = table.Layout();
+  ASSERT_EQ(layout.objects.size(), 5u);
+  EXPECT_NE(std::find(layout.addable.begin(), layout.addable.end(), "builtin:cereal_box"), layout.addable.end());
+  const int soup = layout.Find("soup");
+  ASSERT_GE(soup, 0);
+  const TableObject s0 = layout.objects[static_cast<size_t>(soup)];
+
+  // 6 cm to the side and 10 degrees: there, and seen there.
+  HandMove m = table.Slide("soup", s0.x, s0.y - 0.06, s0.yaw + 10 * M_PI / 180);
+  EXPECT_EQ(m.stopped_by, "");
+  EXPECT_NEAR(m.y, s0.y - 0.06, 1e-12);
+  m = table.LetGo("soup");
+  EXPECT_TRUE(m.warnings.empty()) << m.warnings.front();
+  ASSERT_FALSE(m.left_view.empty());
+  const cv::Mat after_slide = GrabLeft(devices.cameras());
+  EXPECT_FALSE(SameImage(after_slide, before));
+  EXPECT_TRUE(SameImage(after_slide, RenderedAlone(devices.scene(), placed, q)));
+  EXPECT_TRUE(SameImage(m.left_view, after_slide)) << "the view after letting go is the next frame";
+
+  // Into the cereal box: it stops at it.
+  const TableObject cereal = table.Layout().objects[static_cast<size_t>(table.Layout().Find("cereal"))];
+  m = table.Slide("soup", cereal.x, cereal.y, 0);
+  EXPECT_EQ(m.stopped_by, "cereal");
+  EXPECT_EQ(devices.scene().GeometryProblem(), "");
+  // To the table's near corner on the right, away from every camera's view and far: said.
+  table.Slide("soup", s0.x, s0.y, s0.yaw);
+  GrabLeft(devices.cameras());                                  // the cameras see it where it started
+  ASSERT_EQ(table.Slide("soup", 0.5, s0.y, 0).stopped_by, "");  // round the tea box
+  m = table.Slide("soup", 0.45, -0.68, 0);
+  ASSERT_EQ(m.stopped_by, "the table's edge");
+  m = table.LetGo("soup");
+  const bool unseen = std::any_of(m.warnings.begin(), m.warnings.end(), [](const std::string& w) {
+    return w.find("no camera sees it") != std::string::npos;
+  });
+  EXPECT_TRUE(unseen) << "moved to (" << m.x << ", " << m.y << ")";
+
+  // Put on the table, in view; taken away.
+  const std::string added = table.Add("builtin:cereal_box");
+  EXPECT_EQ(added, "cereal_box");
+  ASSERT_EQ(table.Layout().objects.size(), 6u);
+  EXPECT_EQ(devices.scene().GeometryProblem(), "");
+  const cv::Mat with_box = GrabLeft(devices.cameras());
+  EXPECT_TRUE(SameImage(with_box, RenderedAlone(devices.scene(), placed, q)));
+  {
+    SceneRenderer alone(devices.scene(), placed);
+    EXPECT_GT(cv::countNonZero(alone.RenderIds(q, CameraId::kPeripheralLeft) == ObjectId(5)), 500)
+        << "it is put where the cameras see it";
+  }
+  EXPECT_TRUE(table.LetGo(added).warnings.empty()) << "no move of a new object to warn of";
+  table.Remove("juice");
+  ASSERT_EQ(table.Layout().objects.size(), 5u);
+  EXPECT_EQ(table.Layout().Find("juice"), -1);
+  EXPECT_TRUE(SameImage(GrabLeft(devices.cameras()), RenderedAlone(devices.scene(), placed, q)))
+      << "the objects after the one taken away keep their own appearance";
+
+  EXPECT_THROW(table.Slide("juice", 1, 0, 0), std::invalid_argument);
+  EXPECT_THROW(table.Remove("juice"), std::invalid_argument);
+  try {
+    table.Add("builtin:no_such_thing");
+    ADD_FAILURE() << "an unknown mesh was put on the table";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("builtin:no_such_thing"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace saccade::sim

@@ -5,6 +5,7 @@
 // refused without being written. (The whole procedure through the window: tests/ui/.)
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -97,6 +98,46 @@ TEST(InteractiveTeacher, WaitsForThePersonsAnswer) {
   ASSERT_TRUE(WaitUntilWaiting(teacher));
   EXPECT_TRUE(teacher.Moved());
   EXPECT_TRUE(again.get().ok);
+}
+
+// While it waits for the person, the teacher runs what is scheduled for the worker (a hand's
+// moves on a simulated table) on the waiting thread; a task scheduled before the answer runs
+// before Move() returns.
+TEST(InteractiveTeacher, RunsTheScheduledTasksWhileItWaits) {
+  InteractiveTeacher teacher;
+  std::thread::id ran_on;
+  std::atomic<int> ran{0};
+  std::promise<std::thread::id> mover_id;
+  auto moved = std::async(std::launch::async, [&] {
+    mover_id.set_value(std::this_thread::get_id());
+    return teacher.Move({1, {}, "move it"});
+  });
+  const std::thread::id mover = mover_id.get_future().get();
+  ASSERT_TRUE(WaitUntilWaiting(teacher));
+  teacher.Schedule([&] {
+    ran_on = std::this_thread::get_id();
+    ++ran;
+  });
+  for (int i = 0; i < 500 && ran == 0; ++i) std::this_thread::sleep_for(2ms);
+  EXPECT_EQ(ran, 1) << "a task scheduled while it waits runs then";
+  EXPECT_EQ(ran_on, mover) << "on the thread that waits (the worker)";
+  EXPECT_EQ(moved.wait_for(20ms), std::future_status::timeout) << "a task is no answer";
+  // A task and the answer at once: the task first.
+  bool task_done_at_return = false;
+  teacher.Schedule([&] {
+    std::this_thread::sleep_for(30ms);
+    ++ran;
+  });
+  teacher.Moved();
+  EXPECT_TRUE(moved.get().ok);
+  task_done_at_return = ran == 2;
+  EXPECT_TRUE(task_done_at_return);
+  // Not waiting: the tasks wait for RunTasks().
+  teacher.Schedule([&] { ++ran; });
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(ran, 2);
+  teacher.RunTasks();
+  EXPECT_EQ(ran, 3);
 }
 
 TEST(SessionController, AFailedCommandLeavesItsErrorAndTheControllerUsable) {
@@ -225,6 +266,108 @@ TEST(SessionController, ASessionPausedByADeviceFaultGoesOnWhenTheDeviceIsBack) {
   s = controller.State();
   EXPECT_EQ(s->snapshot->step, LearningStep::kFailed) << s->snapshot->message;
   EXPECT_NE(s->snapshot->error.find("no object hypotheses"), std::string::npos) << s->snapshot->error;
+}
+
+/// A table a hand arranges, as the simulated head's, over stand-in devices: it records the slides
+/// it is asked for and moves the object there (nothing is in the way).
+class TableDevices : public NoiseDevices, public Arrangement {
+ public:
+  TableDevices() : NoiseDevices("table") { objects_ = {{"box", "builtin:tea_box", 0.8, 0.0, 0.0, {}}}; }
+  Arrangement* arrangement() override { return this; }
+  TableLayout Layout() const override {
+    TableLayout layout;
+    layout.min = {0.4, -0.7};
+    layout.max = {1.3, 0.7};
+    layout.objects = objects_;
+    return layout;
+  }
+  HandMove Slide(const std::string& object, double x, double y, double yaw) override {
+    const int i = Layout().Find(object);
+    if (i < 0) throw std::invalid_argument("the table has no object named '" + object + "'");
+    slides.push_back({x, y});
+    objects_[static_cast<size_t>(i)].x = x;
+    objects_[static_cast<size_t>(i)].y = y;
+    objects_[static_cast<size_t>(i)].yaw = yaw;
+    return {object, x, y, yaw, "", {}, {}};
+  }
+  HandMove LetGo(const std::string& object) override {
+    ++let_go;
+    const TableObject& o = objects_[static_cast<size_t>(Layout().Find(object))];
+    return {object, o.x, o.y, o.yaw, "", {"moved far"}, {}};
+  }
+  std::string Add(const std::string& mesh) override {
+    objects_.push_back({"new", mesh, 1.0, 0.3, 0.0, {}});
+    return "new";
+  }
+  void Remove(const std::string& object) override { objects_.erase(objects_.begin() + Layout().Find(object)); }
+
+  std::vector<Eigen::Vector2d> slides;  // the targets asked for
+  int let_go = 0;
+
+ private:
+  std::vector<TableObject> objects_;
+};
+
+TEST(SessionController, AHandsSlidesRunOnTheWorkerTheLatestFirstAndTheTableIsPublished) {
+  SessionController controller;
+  // Devices that say they are open only when the test lets them: the slides sent meanwhile queue
+  // up behind the worker's command.
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  TableDevices* table = nullptr;
+  controller.OpenDevices([gate, &table] {
+    gate.wait();
+    auto d = std::make_unique<TableDevices>();
+    table = d.get();
+    return d;
+  });
+  for (int i = 0; i < 500 && controller.State()->busy_with != "opening the devices"; ++i)
+    std::this_thread::sleep_for(2ms);
+  for (int i = 1; i <= 50; ++i) controller.SlideObject("box", 0.8, 0.001 * i, 0, false);
+  controller.SlideObject("box", 0.8, 0.06, 0, true);  // let go: not replaced by a later slide
+  controller.SlideObject("box", 0.8, 0.07, 0, false);
+  release.set_value();
+  controller.Wait();
+  std::shared_ptr<const ControllerState> s;
+  for (int i = 0; i < 500; ++i, std::this_thread::sleep_for(2ms)) {
+    s = controller.State();
+    if (s->table && s->table->objects.size() == 1 && std::abs(s->table->objects[0].y - 0.07) < 1e-12) break;
+  }
+  ASSERT_NE(table, nullptr);
+  ASSERT_TRUE(s->table) << "the devices' table is published";
+  EXPECT_NEAR(s->table->objects[0].y, 0.07, 1e-12) << "the last slide made";
+  // The 50 slides and the let-go after them, none of which had run, became the let-go; the slide
+  // after the let-go is one of its own.
+  ASSERT_EQ(table->slides.size(), 2u);
+  EXPECT_NEAR(table->slides[0].y(), 0.06, 1e-12);
+  EXPECT_NEAR(table->slides[1].y(), 0.07, 1e-12);
+  EXPECT_EQ(table->let_go, 1);
+  EXPECT_TRUE(s->error.empty()) << s->error;
+  const bool warned = std::any_of(s->log.begin(), s->log.end(), [](const std::string& l) {
+    return l.find("warning: moved far") != std::string::npos;
+  });
+  EXPECT_TRUE(warned) << "the let-go's warning is in the log";
+
+  // An object the table does not have: the error is in the state, the controller goes on.
+  controller.SlideObject("no such object", 1, 0, 0, true);
+  controller.AddObject("builtin:soup_can");
+  for (int i = 0; i < 500 && !(controller.State()->table && controller.State()->table->objects.size() == 2); ++i)
+    std::this_thread::sleep_for(2ms);
+  s = controller.State();
+  EXPECT_NE(s->error.find("no object named 'no such object'"), std::string::npos) << s->error;
+  ASSERT_EQ(s->table->objects.size(), 2u);
+  EXPECT_EQ(s->table->objects[1].mesh, "builtin:soup_can");
+  controller.RemoveObject("box");
+  for (int i = 0; i < 500 && controller.State()->table->objects.size() != 1; ++i) std::this_thread::sleep_for(2ms);
+  EXPECT_EQ(controller.State()->table->objects[0].name, "new");
+
+  // Devices without a table say so.
+  controller.OpenDevices([] { return std::make_unique<NoiseDevices>("no table"); });
+  controller.Wait();
+  EXPECT_EQ(controller.State()->table, nullptr);
+  controller.SlideObject("box", 1, 0, 0, true);
+  for (int i = 0; i < 500 && controller.State()->error.empty(); ++i) std::this_thread::sleep_for(2ms);
+  EXPECT_NE(controller.State()->error.find("no table to arrange"), std::string::npos) << controller.State()->error;
 }
 
 }  // namespace

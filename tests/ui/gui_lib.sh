@@ -92,6 +92,31 @@ click_at() {
   sleep 0.15
 }
 
+# Drags with the real pointer from window pixel (x0, y0) to (x1, y1) in `steps` moves (default
+# 12) with the left button held, turning the wheel `wheel` notches (negative: down) half way:
+# drag_at X0 Y0 X1 Y1 [STEPS] [WHEEL].
+drag_at() {
+  local ox oy x0=${1%.*} y0=${2%.*} x1=${3%.*} y1=${4%.*} steps=${5:-12} wheel=${6:-0} i
+  read -r ox oy < <(window_origin)
+  xdotool mousemove --sync $((ox + x0)) $((oy + y0))
+  sleep 0.15
+  xdotool mousedown 1
+  sleep 0.1
+  for ((i = 1; i <= steps; i++)); do
+    xdotool mousemove --sync $((ox + x0 + (x1 - x0) * i / steps)) $((oy + y0 + (y1 - y0) * i / steps))
+    sleep 0.05
+    if (( i == steps / 2 && wheel != 0 )); then
+      local button=4 n=$wheel
+      (( wheel < 0 )) && button=5 n=$((-wheel))
+      xdotool click --repeat "$n" --delay 120 "$button"
+      sleep 0.1
+    fi
+  done
+  sleep 0.15
+  xdotool mouseup 1
+  sleep 0.15
+}
+
 # Clicks the control that the status file names (its centre as drawn in the last frame).
 click_widget() {
   wait_for "'$1' in s.get('widgets', {})" 20
