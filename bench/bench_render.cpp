@@ -1,12 +1,15 @@
 // Rendering benchmark: all four cameras of the simulated head with ground truth (object id per
 // pixel and depth) for one head state of the 5-object YCB scene (assets/scenes/ycb_five.json).
 // Needs an X display (Xvfb) and the YCB data (SACCADE_DATA_DIR). Reports the time per frame and,
-// as counters, where it goes: colour pass, id pass, read-back and conversion.
+// as counters, where it goes: colour pass, id pass, read-back and conversion. And a person's hand
+// on the simulated table of the default scene (what the worker does for each frame of a drag in
+// the window's Table tab, and when the hand lets go).
 #include <benchmark/benchmark.h>
 
 #include <memory>
 
 #include "devices/sim/renderer.h"
+#include "devices/sim/sim_devices.h"
 #include "engine/util/data_dir.h"
 
 namespace saccade::sim {
@@ -79,9 +82,44 @@ void BM_LoadYcbScene(benchmark::State& state) {
   }
 }
 
+SimDeviceSet* HandDevices(benchmark::State& state) {
+  static std::unique_ptr<SimDeviceSet> devices;
+  if (!HaveDisplay()) {
+    state.SkipWithError("no X display (run under xvfb-run)");
+    return nullptr;
+  }
+  if (!devices) devices = std::make_unique<SimDeviceSet>(AssetsDir() + "/scenes/default.json", DefaultHeadDirectory(), 1);
+  return devices.get();
+}
+
+// One frame of a drag: the slide (its path tested against every other footprint) and the layout
+// the window draws.
+void BM_HandSlide(benchmark::State& state) {
+  SimDeviceSet* devices = HandDevices(state);
+  if (!devices) return;
+  const TableObject soup = devices->Layout().objects[static_cast<size_t>(devices->Layout().Find("soup"))];
+  int64_t n = 0;
+  for (auto _ : state) {
+    // 1 cm to and fro, as a pointer moves in a frame.
+    const double y = soup.y + ((n++ % 2) ? 0.01 : 0.0);
+    benchmark::DoNotOptimize(devices->Slide("soup", soup.x, y, soup.yaw));
+    benchmark::DoNotOptimize(devices->Layout());
+  }
+}
+
+// The hand lets go: the warnings (two id passes of the left peripheral camera, one of the right)
+// and the left peripheral view after the move (a colour render).
+void BM_HandLetGo(benchmark::State& state) {
+  SimDeviceSet* devices = HandDevices(state);
+  if (!devices) return;
+  for (auto _ : state) benchmark::DoNotOptimize(devices->LetGo("soup"));
+}
+
 BENCHMARK(BM_RenderFourCamerasWithGroundTruth)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_RenderFourCamerasColourOnly)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_LoadYcbScene)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_HandSlide)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_HandLetGo)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 }  // namespace saccade::sim

@@ -329,6 +329,18 @@ TEST(SimDeviceSet, WhatAHandArrangesIsWhatTheCamerasSeeNext) {
   EXPECT_TRUE(SameImage(GrabLeft(devices.cameras()), RenderedAlone(devices.scene(), placed, q)))
       << "the objects after the one taken away keep their own appearance";
 
+  // A YCB object, when the data is there: put on the table and saved as the scene file names it.
+  if (FindData("ycb/011_banana")) {
+    EXPECT_EQ(table.Add("data:ycb/011_banana"), "011_banana");
+    const std::string saved = (test::ProcessScratchDir("saccade_hand_scene_") / "scene.json").string();
+    devices.SaveScene(saved);
+    const Scene reread = ReadSceneFile(saved, head.model);
+    ASSERT_FALSE(reread.objects.empty());
+    EXPECT_EQ(reread.objects.back().name, "011_banana");
+    EXPECT_EQ(reread.objects.back().mesh, "data:ycb/011_banana");
+    EXPECT_EQ(LoadScene(reread).GeometryProblem(), "");
+  }
+
   EXPECT_THROW(table.Slide("juice", 1, 0, 0), std::invalid_argument);
   EXPECT_THROW(table.Remove("juice"), std::invalid_argument);
   try {

@@ -7,7 +7,7 @@
 #   - dragged into another object, it stops at the contact (footprints 0.5-6 mm apart, not
 #     overlapping) and says what stopped it;
 #   - an object taken away and one put on the table; the arrangement saved as a scene file and
-#     opened again holds every object where it was;
+#     opened again in the window holds every object where it was, and `saccade learn` opens it;
 #   - the session, recorded, replays (saccade replay) to the window's result.
 # The frame time while dragging is printed.
 #   gui_hand_test.sh SACCADE SOURCE_DIR OUTDIR
@@ -136,6 +136,11 @@ wait_for 's["table"] and "view" in s["table"]' 10
 reopened=$(g "sorted((o['name'], o['mesh'], round(o['x'], 6), round(o['y'], 6), round(o['yaw'], 6)) for o in objects.values())")
 [[ "$reopened" == "$arranged" ]] || fail "the saved scene opened with $reopened, the window had $arranged"
 gui_quit
+
+# The saved arrangement opens on the command line too: a session there learns the added object.
+added=$(python3 -c "import json; print(json.load(open('$out/arranged.json'))['objects'][-1]['name'])")
+"$saccade" learn --scene "$out/arranged.json" --object "$added" --pushes 1 --out "$out/learned_arranged" \
+  >"$out/learn.log" 2>&1 || fail "saccade learn could not open the saved scene: $(tail -3 "$out/learn.log")"
 
 # 4. The recorded session moved by hand replays to the window's result.
 "$saccade" replay "$out/recorded/session-001" --out "$out/replayed" >"$out/replay.log" || fail "saccade replay failed: $(tail -3 "$out/replay.log")"
