@@ -88,7 +88,8 @@ SimDeviceSet* HandDevices(benchmark::State& state) {
     state.SkipWithError("no X display (run under xvfb-run)");
     return nullptr;
   }
-  if (!devices) devices = std::make_unique<SimDeviceSet>(AssetsDir() + "/scenes/default.json", DefaultHeadDirectory(), 1);
+  if (!devices)
+    devices = std::make_unique<SimDeviceSet>(AssetsDir() + "/scenes/default.json", DefaultHeadDirectory(), 1);
   return devices.get();
 }
 
