@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The screenshots of the teaching program in the README and docs/guide.md: builds, then drives the
 # real window under Xvfb (tests/ui/gui_learn_test.sh: choose an object, learn it through 3 moves,
-# name it, learn a second, recognise it after a move, browse the database) and writes the main
-# views to docs/screenshots/.
+# name it, learn a second, recognise it after a move, browse the database; tests/ui/gui_hand_test.sh:
+# move an object by hand in the Table tab) and writes the main views to docs/screenshots/.
 #   scripts/screenshots.sh [OUTPUT_DIR]      (default: docs/screenshots)
 set -euo pipefail
 SACCADE_ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,5 +19,7 @@ for pair in 2_selected:hypotheses 4_learned:learned 6_recognised:recognised 7_da
   9_recheck:recheck; do
   convert "$work/shots/${pair%%:*}.png" -resize 1024x -quality 88 "$out/${pair##*:}.jpg"
 done
+bash "$SACCADE_ROOT/tests/ui/gui_hand_test.sh" "$SACCADE_ROOT/build/release/app/saccade" "$SACCADE_ROOT" "$work/hand"
+convert "$work/hand/2_contact.png" -resize 1024x -quality 88 "$out/table.jpg"
 echo "screenshots written to $out"
 ls -l "$out"
