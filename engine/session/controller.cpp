@@ -241,8 +241,7 @@ void SessionController::RunStep() {
 void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& snapshot) {
   const JointState joints = devices_ ? devices_->actuator().State() : JointState{};
   // The simulated teacher's moves change the table too.
-  Arrangement* table = devices_ ? devices_->arrangement() : nullptr;
-  std::shared_ptr<const TableLayout> layout = table ? std::make_shared<const TableLayout>(table->Layout()) : nullptr;
+  std::shared_ptr<const TableLayout> layout = TableNow();
   Update([&](ControllerState& s) {
     s.table = std::move(layout);
     s.snapshot = snapshot;
@@ -373,9 +372,13 @@ Arrangement& SessionController::TableOrThrow() {
   return *table;
 }
 
-void SessionController::PublishTable() {
+std::shared_ptr<const TableLayout> SessionController::TableNow() {
   Arrangement* table = devices_ ? devices_->arrangement() : nullptr;
-  std::shared_ptr<const TableLayout> layout = table ? std::make_shared<const TableLayout>(table->Layout()) : nullptr;
+  return table ? std::make_shared<const TableLayout>(table->Layout()) : nullptr;
+}
+
+void SessionController::PublishTable() {
+  std::shared_ptr<const TableLayout> layout = TableNow();
   Update([&](ControllerState& s) { s.table = std::move(layout); });
 }
 

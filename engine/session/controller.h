@@ -231,9 +231,10 @@ class SessionController {
   void ResumeNow();  ///< one try of a paused session (worker)
   /// Schedules an arranging job (`what` names it in an error) for the worker: see SlideObject.
   void Arrange(std::string what, std::function<void()> job);
-  void RunSlide();              ///< the oldest queued slide (worker)
-  void PublishTable();          ///< the arrangement's layout into the state (worker)
-  Arrangement& TableOrThrow();  ///< the devices' arrangement, or throws saying there is none
+  void RunSlide();                                ///< the oldest queued slide (worker)
+  std::shared_ptr<const TableLayout> TableNow();  ///< the arrangement's layout, or null (worker)
+  void PublishTable();                            ///< it into the state (worker)
+  Arrangement& TableOrThrow();                    ///< the devices' arrangement, or throws saying there is none
 
   // Worker-owned.
   std::unique_ptr<DeviceSet> devices_;
