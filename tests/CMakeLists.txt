@@ -120,9 +120,15 @@ if(SACCADE_BUILD_UI)
   add_test(NAME gui.replay_a_recording
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_replay_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/gui_replay)
+  # The frame budget while dragging (median, ms) holds for the release build's drawing only.
+  if(SACCADE_SANITIZE OR SACCADE_TSAN)
+    set(drag_frame_budget 0)
+  else()
+    set(drag_frame_budget 20)
+  endif()
   add_test(NAME gui.teacher_moves_by_hand
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui/gui_hand_test.sh $<TARGET_FILE:saccade> ${CMAKE_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/gui_hand)
+                   ${CMAKE_CURRENT_BINARY_DIR}/gui_hand ${drag_frame_budget})
   set_tests_properties(gui.learn_name_and_recognise gui.malformed_input gui.replay_a_recording
                        gui.teacher_moves_by_hand PROPERTIES LABELS display RUN_SERIAL TRUE)
 endif()

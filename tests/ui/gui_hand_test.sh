@@ -9,12 +9,14 @@
 #   - an object taken away and one put on the table; the arrangement saved as a scene file and
 #     opened again in the window holds every object where it was, and `saccade learn` opens it;
 #   - the session, recorded, replays (saccade replay) to the window's result.
-# The frame time while dragging is printed.
-#   gui_hand_test.sh SACCADE SOURCE_DIR OUTDIR
+#   - the frames while dragging take at most FRAME_BUDGET_MS at the median (20; 0: not checked, as
+#     in the sanitizer builds, whose drawing is several times slower).
+#   gui_hand_test.sh SACCADE SOURCE_DIR OUTDIR [FRAME_BUDGET_MS]
 set -euo pipefail
 saccade="$1"
 src="$2"
 out="$3"
+frame_budget="${4:-20}"
 source "$(dirname "$0")/gui_lib.sh"
 gui_own_display "$0" "$@"
 gui_fresh_dir "$out"
@@ -90,7 +92,6 @@ turn=$(g "math.degrees(math.remainder(objects['$name']['yaw'] - $yaw0, 2 * math.
 [[ "$(g "abs($turn - 10) < 0.5")" == "true" ]] || fail "the wheel turned '$name' by $turn degrees, not 10"
 [[ "$(g 's["table"]["hand_move"]["warnings"] == [] and s["table"]["hand_move"]["stopped_by"] == ""')" == "true" ]] ||
   fail "a 6 cm move was warned of or stopped: $(q 's["table"]["hand_move"]')"
-echo "frames while dragging: $(q 's["frames"]["drag"]'), median $(q 's["frames"]["drag_median_ms"]') ms"
 screenshot "$out/1_dragged.png"
 key space
 wait_for 's["moves"] >= 1 and (s["waiting_for_teacher"] or s["step"] in ("done", "failed"))' 120
@@ -106,6 +107,20 @@ wait_for "s['table']['hand_move']['object'] == '$name' and s['table']['dragged']
 contact=$(g "gap('$name', '$other')")
 [[ "$(g "0.0005 <= $contact <= 0.006")" == "true" ]] || fail "'$name' stopped $contact m from '$other' (0 is overlapping)"
 screenshot "$out/2_contact.png"
+# Farther than the simulated teacher moves an object since the cameras last looked: allowed, and
+# said in orange.
+if [[ "$(g "math.dist($moved, [objects['$name']['x'], objects['$name']['y']]) > 0.10")" == "true" ]]; then
+  [[ "$(q 'any("10 cm at most" in w for w in s["table"]["hand_move"]["warnings"])')" == "true" ]] ||
+    fail "a move of more than 10 cm by hand was not warned of: $(q 's["table"]["hand_move"]')"
+  n=$(colour_in_widget "$out/2_contact.png" hand_warning 255 190 80)
+  (( n >= 20 )) || fail "the warning is not shown in orange ($n pixels)"
+fi
+frames=$(q 's["frames"]["drag"]')
+median=$(q 's["frames"]["drag_median_ms"]')
+echo "frames while dragging: $frames, median $median ms"
+if (( frame_budget > 0 )); then
+  [[ "$(g "$median <= $frame_budget")" == "true" ]] || fail "the median frame while dragging took $median ms (budget $frame_budget)"
+fi
 key space
 wait_for 's["step"] in ("done", "failed") and not s["busy"]' 120
 validated=$(q 's["validated_moves"]')
