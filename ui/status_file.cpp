@@ -70,6 +70,7 @@ void WriteStatusFile(const std::string& path, const ControllerState& state, cons
                {"y", m.y},
                {"yaw", m.yaw},
                {"stopped_by", m.stopped_by},
+               {"let_go", m.let_go},
                {"warnings", m.warnings}}}};
     if (at.shown)
       table["view"] = {

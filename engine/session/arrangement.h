@@ -55,6 +55,7 @@ struct HandMove {
   /// Why it stopped short of where the hand took it: the name of the object it touched, "the
   /// table's edge", or "" when it got there.
   std::string stopped_by;
+  bool let_go = false;  ///< the hand let go of it (the move is over; the warnings are in)
   /// After the hand let go: what the simulated teacher would not have done (too far, turned too
   /// much, out of every camera's view); the session may still follow it, or say why it could not.
   std::vector<std::string> warnings;

@@ -406,6 +406,7 @@ void SessionController::RunSlide() {
   HandMove move = table.Slide(slide.object, slide.x, slide.y, slide.yaw);
   if (slide.let_go) {
     HandMove let_go = table.LetGo(slide.object);
+    move.let_go = true;
     move.warnings = std::move(let_go.warnings);
     move.left_view = let_go.left_view;
   }

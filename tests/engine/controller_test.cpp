@@ -288,12 +288,19 @@ class TableDevices : public NoiseDevices, public Arrangement {
     objects_[static_cast<size_t>(i)].x = x;
     objects_[static_cast<size_t>(i)].y = y;
     objects_[static_cast<size_t>(i)].yaw = yaw;
-    return {object, x, y, yaw, "", {}, {}};
+    HandMove move;
+    move.object = object;
+    move.x = x, move.y = y, move.yaw = yaw;
+    return move;
   }
   HandMove LetGo(const std::string& object) override {
     ++let_go;
     const TableObject& o = objects_[static_cast<size_t>(Layout().Find(object))];
-    return {object, o.x, o.y, o.yaw, "", {"moved far"}, {}};
+    HandMove move;
+    move.object = object;
+    move.x = o.x, move.y = o.y, move.yaw = o.yaw;
+    move.warnings = {"moved far"};
+    return move;
   }
   std::string Add(const std::string& mesh) override {
     objects_.push_back({"new", mesh, 1.0, 0.3, 0.0, {}});
@@ -342,6 +349,7 @@ TEST(SessionController, AHandsSlidesRunOnTheWorkerTheLatestFirstAndTheTableIsPub
   EXPECT_NEAR(table->slides[0].y(), 0.06, 1e-12);
   EXPECT_NEAR(table->slides[1].y(), 0.07, 1e-12);
   EXPECT_EQ(table->let_go, 1);
+  EXPECT_FALSE(s->hand_move.let_go) << "the last slide did not let go";
   EXPECT_TRUE(s->error.empty()) << s->error;
   const bool warned = std::any_of(s->log.begin(), s->log.end(), [](const std::string& l) {
     return l.find("warning: moved far") != std::string::npos;

@@ -81,7 +81,7 @@ read -r ux uy < <(g "' '.join(map(str, free_direction('$name', 0.06)))")
 read -r x0 y0 yaw0 < <(g "' '.join(map(str, (objects['$name']['x'], objects['$name']['y'], objects['$name']['yaw'])))")
 read -r px0 py0 px1 py1 < <(g "' '.join('%d' % round(v) for v in screen($x0, $y0) + screen($x0 + 0.06 * $ux, $y0 + 0.06 * $uy))")
 drag_at "$px0" "$py0" "$px1" "$py1" 12 2
-wait_for "s['table']['hand_move']['object'] == '$name' and s['table']['dragged'] == ''" 20
+wait_for "s['table']['hand_move']['object'] == '$name' and s['table']['hand_move']['let_go']" 20
 # Where the pointer put it: its pixels back to metres (a pixel is a few millimetres).
 want=$(g "[$x0 + ($py0 - $py1) / view['px_per_m'], $y0 + ($px0 - $px1) / view['px_per_m']]")
 moved=$(g "[objects['$name']['x'], objects['$name']['y']]")
@@ -101,7 +101,7 @@ wait_for 's["moves"] >= 1 and (s["waiting_for_teacher"] or s["step"] in ("done",
 other=$(g "min((o for o in objects.values() if o['name'] != '$name'), key=lambda o: math.hypot(o['x'] - objects['$name']['x'], o['y'] - objects['$name']['y']))['name']")
 read -r px0 py0 px1 py1 < <(g "' '.join('%d' % round(v) for v in screen(objects['$name']['x'], objects['$name']['y']) + screen(objects['$other']['x'] + 0.05 * (objects['$other']['x'] - objects['$name']['x']) / math.dist([objects['$other']['x'], objects['$other']['y']], [objects['$name']['x'], objects['$name']['y']]), objects['$other']['y'] + 0.05 * (objects['$other']['y'] - objects['$name']['y']) / math.dist([objects['$other']['x'], objects['$other']['y']], [objects['$name']['x'], objects['$name']['y']])))")
 drag_at "$px0" "$py0" "$px1" "$py1" 16
-wait_for "s['table']['hand_move']['object'] == '$name' and s['table']['dragged'] == '' and s['table']['hand_move']['stopped_by'] != ''" 20
+wait_for "s['table']['hand_move']['object'] == '$name' and s['table']['hand_move']['let_go'] and s['table']['hand_move']['stopped_by'] != ''" 20
 [[ "$(q 's["table"]["hand_move"]["stopped_by"]')" == "$other" ]] ||
   fail "'$name' stopped at '$(q 's["table"]["hand_move"]["stopped_by"]')', not at '$other'"
 contact=$(g "gap('$name', '$other')")
