@@ -379,7 +379,12 @@ std::shared_ptr<const TableLayout> SessionController::TableNow() {
 
 void SessionController::PublishTable() {
   std::shared_ptr<const TableLayout> layout = TableNow();
-  Update([&](ControllerState& s) { s.table = std::move(layout); });
+  // (The devices' line counts the objects.)
+  const std::string description = devices_ ? devices_->Describe() : "";
+  Update([&](ControllerState& s) {
+    s.table = std::move(layout);
+    if (s.devices_ready) s.devices = description;
+  });
 }
 
 void SessionController::SlideObject(std::string object, double x, double y, double yaw, bool let_go) {

@@ -273,6 +273,7 @@ TEST(SessionController, ASessionPausedByADeviceFaultGoesOnWhenTheDeviceIsBack) {
 class TableDevices : public NoiseDevices, public Arrangement {
  public:
   TableDevices() : NoiseDevices("table") { objects_ = {{"box", "builtin:tea_box", 0.8, 0.0, 0.0, {}}}; }
+  std::string Describe() const override { return "table, " + std::to_string(objects_.size()) + " objects"; }
   Arrangement* arrangement() override { return this; }
   TableLayout Layout() const override {
     TableLayout layout;
@@ -365,6 +366,7 @@ TEST(SessionController, AHandsSlidesRunOnTheWorkerTheLatestFirstAndTheTableIsPub
   EXPECT_NE(s->error.find("no object named 'no such object'"), std::string::npos) << s->error;
   ASSERT_EQ(s->table->objects.size(), 2u);
   EXPECT_EQ(s->table->objects[1].mesh, "builtin:soup_can");
+  EXPECT_EQ(s->devices, "table, 2 objects") << "the devices' line follows the table";
   controller.RemoveObject("box");
   for (int i = 0; i < 500 && controller.State()->table->objects.size() != 1; ++i) std::this_thread::sleep_for(2ms);
   EXPECT_EQ(controller.State()->table->objects[0].name, "new");
