@@ -22,8 +22,16 @@ struct Fit {
   bool at_edge = false;
 };
 
-Fit FitAt(const LoadedScene& scene, size_t index, const SceneObject& pose, const std::vector<double>& gap_before,
-          double gap) {
+/// Every object's footprint where it stands (the others do not move while one slides).
+std::vector<Polygon> WorldFootprints(const LoadedScene& scene) {
+  std::vector<Polygon> out;
+  out.reserve(scene.scene.objects.size());
+  for (size_t k = 0; k < scene.scene.objects.size(); ++k) out.push_back(scene.WorldFootprint(k));
+  return out;
+}
+
+Fit FitAt(const LoadedScene& scene, size_t index, const SceneObject& pose, const std::vector<Polygon>& others,
+          const std::vector<double>& gap_before, double gap) {
   const Polygon footprint = Place(scene.footprints[index], pose.x, pose.y, pose.yaw);
   Fit fit;
   if (!InsideRect(footprint, scene.scene.table.Min(), scene.scene.table.Max())) {
@@ -31,13 +39,12 @@ Fit FitAt(const LoadedScene& scene, size_t index, const SceneObject& pose, const
     fit.at_edge = true;
     return fit;
   }
-  for (size_t k = 0; k < scene.scene.objects.size(); ++k) {
+  for (size_t k = 0; k < others.size(); ++k) {
     if (k == index) continue;
-    const Polygon other = scene.WorldFootprint(k);
     // Inside the other, or too near it, unless it stood nearer at the start and does not come
     // nearer still.
-    const double d = ConvexDistance(footprint, other);
-    if (ConvexOverlap(footprint, other) || (d < gap && d < gap_before[k] - 1e-9)) {
+    const double d = ConvexDistance(footprint, others[k]);
+    if (ConvexOverlap(footprint, others[k]) || (d < gap && d < gap_before[k] - 1e-9)) {
       fit.ok = false;
       fit.touched = static_cast<int>(k);
       return fit;
@@ -65,10 +72,10 @@ SlideResult SlideObject(const LoadedScene& scene, size_t index, const SceneObjec
   goal.mesh = start.mesh;
   // The shorter way round.
   goal.yaw = start.yaw + std::remainder(target.yaw - start.yaw, 2 * M_PI);
-  const Polygon at_start = scene.WorldFootprint(index);
-  std::vector<double> gap_before(scene.scene.objects.size(), 0);
-  for (size_t k = 0; k < gap_before.size(); ++k)
-    if (k != index) gap_before[k] = ConvexDistance(at_start, scene.WorldFootprint(k));
+  const std::vector<Polygon> others = WorldFootprints(scene);
+  std::vector<double> gap_before(others.size(), 0);
+  for (size_t k = 0; k < others.size(); ++k)
+    if (k != index) gap_before[k] = ConvexDistance(others[index], others[k]);
 
   const double length = std::hypot(goal.x - start.x, goal.y - start.y);
   const int steps = std::max(1, static_cast<int>(std::ceil(std::max(
@@ -78,7 +85,7 @@ SlideResult SlideObject(const LoadedScene& scene, size_t index, const SceneObjec
   double free_t = 0;
   for (int i = 1; i <= steps; ++i) {
     const double t = static_cast<double>(i) / steps;
-    const Fit fit = FitAt(scene, index, Between(start, goal, t), gap_before, options.contact_gap);
+    const Fit fit = FitAt(scene, index, Between(start, goal, t), others, gap_before, options.contact_gap);
     if (fit.ok) {
       free_t = t;
       continue;
@@ -87,7 +94,7 @@ SlideResult SlideObject(const LoadedScene& scene, size_t index, const SceneObjec
     double lo = free_t, hi = t;
     for (int j = 0; j < 12; ++j) {
       const double mid = 0.5 * (lo + hi);
-      (FitAt(scene, index, Between(start, goal, mid), gap_before, options.contact_gap).ok ? lo : hi) = mid;
+      (FitAt(scene, index, Between(start, goal, mid), others, gap_before, options.contact_gap).ok ? lo : hi) = mid;
     }
     result.pose = Between(start, goal, lo);
     result.touched = fit.touched;
@@ -104,6 +111,7 @@ std::optional<Eigen::Vector2d> FreePlace(const LoadedScene& scene, const Polygon
                                          const Eigen::Vector2d& wanted, const HandOptions& options) {
   options.Check();
   const SceneTable& table = scene.scene.table;
+  const std::vector<Polygon> others = WorldFootprints(scene);
   const double reach = table.size.norm();
   constexpr double kRing = 0.005;
   for (double r = 0; r <= reach; r += kRing) {
@@ -115,8 +123,8 @@ std::optional<Eigen::Vector2d> FreePlace(const LoadedScene& scene, const Polygon
       const Polygon placed = Place(footprint, at.x(), at.y(), 0);
       if (!InsideRect(placed, table.Min(), table.Max(), options.place_clearance)) continue;
       bool free = true;
-      for (size_t k = 0; k < scene.scene.objects.size() && free; ++k)
-        free = ConvexDistance(placed, scene.WorldFootprint(k)) >= options.place_clearance;
+      for (size_t k = 0; k < others.size() && free; ++k)
+        free = ConvexDistance(placed, others[k]) >= options.place_clearance;
       if (free) return at;
     }
   }

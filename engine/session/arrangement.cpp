@@ -16,7 +16,6 @@ TableCameraView CameraOnTable(const Isometry3d& world_from_camera, const CameraI
   TableCameraView view;
   view.foveal = foveal;
   const Eigen::Vector3d o = world_from_camera.translation();
-  view.center = o.head<2>();
   if (k.fx <= 0 || k.fy <= 0 || k.width <= 0 || k.height <= 0) return view;
   // The image border, clockwise from the top-left corner, 8 samples per side: a border ray that
   // crosses the horizon bends the outline, which the corners alone would miss.

@@ -22,11 +22,10 @@ struct TableObject {
   std::vector<Eigen::Vector2d> footprint;  ///< its outline on the table (convex, counter-clockwise)
 };
 
-/// A camera's view of the table: where its optical centre stands and the outline of what it
-/// sees of the table plane (the image's border cast onto z = 0, cut `reach` metres from the
-/// camera where the border's rays run above the horizon).
+/// A camera's view of the table: the outline of what it sees of the table plane (the image's
+/// border cast onto z = 0, cut `reach` metres from the camera where the border's rays run above
+/// the horizon).
 struct TableCameraView {
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
   std::vector<Eigen::Vector2d> outline;
   bool foveal = false;
 };
