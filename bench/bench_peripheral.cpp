@@ -11,6 +11,7 @@
 
 #include "engine/features/stereo_matcher.h"
 #include "engine/hypotheses/change.h"
+#include "engine/hypotheses/moved_segment.h"
 #include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/util/data_dir.h"
@@ -122,6 +123,7 @@ struct SimPair {
   StereoGeometry geometry;
   // The foveal pair looking at the first object (the cracker box), for the parallax segment.
   cv::Mat foveal_left, foveal_right;
+  cv::Mat foveal_moved_left;  ///< the left foveal view after the cracker box moved 6 cm, same posture
   StereoGeometry foveal;
   Eigen::Vector3d fixation = Eigen::Vector3d::Zero();
   std::string error;
@@ -150,6 +152,8 @@ struct SimPair {
     foveal_left = fov.cameras[Index(CameraId::kFovealLeft)].color;
     foveal_right = fov.cameras[Index(CameraId::kFovealRight)].color;
     foveal = HeadStereo(head, q, true);
+    renderer.UpdateObjectPoses(moved);
+    foveal_moved_left = renderer.Render(q, false).cameras[Index(CameraId::kFovealLeft)].color;
   }
 };
 
@@ -232,7 +236,29 @@ void BM_ParallaxSegmentOnTheSimulatedFovealPair(benchmark::State& state) {
   state.counters["segment_px"] = area;
 }
 
+// The part of that segment that moved when the box moved 6 cm (the changed pixels completed by
+// colour): what a plain object's move adds to the segment it already has.
+void BM_MovedPartOfTheSegmentOnTheSimulatedFovealView(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const ParallaxSegment segment =
+      SegmentAbovePlane(p.foveal_left, p.foveal_right, p.foveal, PlaneModel{}, p.fixation, {});
+  if (!segment.found) {
+    state.SkipWithError(("no segment: " + segment.reason).c_str());
+    return;
+  }
+  MovedSegment moved;
+  for (auto _ : state) moved = MovedPartOfSegment(segment.mask, p.foveal_left, p.foveal_moved_left, {});
+  state.counters["segment_px"] = segment.area;
+  state.counters["moved_px"] = moved.area;
+  state.counters["changed_share"] = moved.moved;
+}
+
 BENCHMARK(BM_ParallaxSegmentOnTheSimulatedFovealPair)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_MovedPartOfTheSegmentOnTheSimulatedFovealView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_ChangedRegionOnTheSimulatedPeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_OpenCvSiftOnTheSimulatedPeripheralPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PeripheralStageWithHypothesesOnTheSimulatedPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);

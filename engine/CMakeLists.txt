@@ -15,6 +15,7 @@ add_library(saccade_engine STATIC
   hypotheses/hypotheses.cpp
   hypotheses/change.cpp
   hypotheses/parallax.cpp
+  hypotheses/moved_segment.cpp
   hypotheses/perception.cpp
   recognition/recognition.cpp
   recognition/image_views.cpp

@@ -78,7 +78,7 @@ if(SACCADE_BUILD_DEVICES AND NOT SACCADE_TSAN)
     SOURCES devices/renderer_test.cpp devices/perception_sim_test.cpp devices/gaze_sim_test.cpp
             devices/validation_sim_test.cpp devices/learning_sim_test.cpp
             devices/recognition_sim_test.cpp devices/show_sim_test.cpp
-            devices/parallax_sim_test.cpp
+            devices/parallax_sim_test.cpp devices/moved_segment_sim_test.cpp
     LIBS saccade_sim saccade_camera LABELS display COST 30)
   # Long: 500 steps on the simulator (about 3 minutes); not in the sanitizer builds.
   if(NOT SACCADE_SANITIZE)

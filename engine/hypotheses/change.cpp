@@ -9,24 +9,36 @@ namespace saccade {
 
 void ChangeOptions::Check() const { CheckRanges(*this, "change: "); }
 
-std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
+cv::Mat ChangedPixels(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
   options.Check();
   if (before.empty() || after.empty()) throw std::invalid_argument("change: an empty image");
   if (before.size() != after.size() || before.type() != after.type())
     throw std::invalid_argument("change: the two images differ in size or type");
   if (before.depth() != CV_8U || (before.channels() != 1 && before.channels() != 3))
     throw std::invalid_argument("change: the images must be 8-bit grey or BGR");
-  cv::Mat a = before, b = after;
-  if (before.channels() == 3) {
+  cv::Mat diff, mask;
+  if (before.channels() == 3 && options.colour) {
+    cv::Mat channels[3];
+    cv::absdiff(before, after, diff);
+    cv::split(diff, channels);
+    diff = cv::max(cv::max(channels[0], channels[1]), channels[2]);
+  } else if (before.channels() == 3) {
+    cv::Mat a, b;
     cv::cvtColor(before, a, cv::COLOR_BGR2GRAY);
     cv::cvtColor(after, b, cv::COLOR_BGR2GRAY);
+    cv::absdiff(a, b, diff);
+  } else {
+    cv::absdiff(before, after, diff);
   }
-  cv::Mat diff, mask;
-  cv::absdiff(a, b, diff);
   cv::threshold(diff, mask, options.threshold, 255, cv::THRESH_BINARY);
   if (options.opening > 1)
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, {options.opening, options.opening}));
+  return mask;
+}
+
+std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
+  const cv::Mat mask = ChangedPixels(before, after, options);
   const int changed = cv::countNonZero(mask);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);

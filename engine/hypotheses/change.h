@@ -25,6 +25,9 @@ struct ChangeOptions {
   int threshold = 12;  ///< grey levels: a pixel changed when it differs by more
   int opening = 3;     ///< pixels: the structuring element of the opening (1: none)
   int min_area = 40;   ///< pixels: a smaller region is no change
+  /// BGR images are compared by the largest of their channels' differences, not by grey level: a
+  /// plain green object on a brown table may have the table's grey level.
+  bool colour = false;
   void Check() const;
   /// The fields, once (engine/util/option_fields.h).
   template <class Self, class V>
@@ -32,6 +35,7 @@ struct ChangeOptions {
     v.Field("threshold", o.threshold, Range{1, 254}, "grey levels of a changed pixel");
     v.Field("opening", o.opening, Range::AtLeast(1), "pixels of the morphological opening");
     v.Field("min_area", o.min_area, Range::AtLeast(1), "pixels of the smallest changed region");
+    v.Field("colour", o.colour, "compare BGR images by the largest channel difference (false: grey levels)");
   }
 };
 
@@ -44,6 +48,12 @@ struct ChangedRegion {
   cv::Point2f centroid;    ///< of the region
   cv::Point2f foot;        ///< the region's lowest point (mean column of its lowest row)
 };
+
+/// The pixels that changed between `before` and `after` (BGR or grey, same size and type): CV_8U,
+/// 255 where the grey levels (or, with `colour`, any channel) differ by more than the threshold,
+/// after the opening. Throws
+/// std::invalid_argument for empty images or different sizes or types.
+cv::Mat ChangedPixels(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
 
 /// The changed regions between `before` and `after` (BGR or grey, same size and type), each of
 /// at least `min_area` pixels, largest first; when there is none, one region with `found` false

@@ -1,6 +1,8 @@
 // What changed between two views in the same posture (engine/hypotheses/change.h): the region an
-// object left and went to, found among camera noise, and where it stands on the table.
+// object left and went to, found among camera noise, and where it stands on the table; and the
+// part of a plain object's segment that moved (engine/hypotheses/moved_segment.h).
 #include "engine/hypotheses/change.h"
+#include "engine/hypotheses/moved_segment.h"
 #include "engine/hypotheses/parallax.h"
 
 #include <gtest/gtest.h>
@@ -222,6 +224,86 @@ TEST(SegmentCentre, IsWhereTheSegmentCentresRayMeetsTheUprightPlaneThroughTheFix
   EXPECT_NEAR(c->x(), 0.10, 1e-9);
   EXPECT_NEAR(c->y(), 1.0, 1e-9);
   EXPECT_NEAR(c->z(), 0.25, 1e-9);
+}
+
+// A plain green object beside a blue one that stands still, both in one segment (as plane plus
+// parallax joins objects that touch in the image): the object moves 30 px, less than its 90 px
+// width, so the middle of it looks the same before and after.
+struct JoinedSegment {
+  cv::Mat background = Noise({640, 480}, 31, 60, 200);
+  cv::Mat object_mask = cv::Mat::zeros(480, 640, CV_8U), neighbour_mask = cv::Mat::zeros(480, 640, CV_8U);
+  cv::Mat before, after_move, after_nothing;
+  JoinedSegment() {
+    cv::ellipse(object_mask, {300, 240}, {45, 35}, 0, 0, 360, 255, cv::FILLED);
+    neighbour_mask(cv::Rect(344, 190, 40, 100)).setTo(255);
+    neighbour_mask &= ~object_mask;
+    before = Paint(0);
+    after_move = Paint(-30);
+    after_nothing = Paint(0, 43);
+  }
+  cv::Mat Segment() const { return object_mask | neighbour_mask; }
+  cv::Mat Paint(int shift, unsigned noise = 42) const {
+    cv::Mat img = background.clone();
+    img.setTo(cv::Scalar(200, 60, 30), neighbour_mask);
+    cv::Mat moved;
+    const cv::Mat shift_right = (cv::Mat_<double>(2, 3) << 1, 0, shift, 0, 1, 0);
+    cv::warpAffine(object_mask, moved, shift_right, object_mask.size(), cv::INTER_NEAREST);
+    img.setTo(cv::Scalar(40, 170, 60), moved);
+    return View(img, cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(0)), 0, 0, noise);
+  }
+};
+
+TEST(MovedSegment, ThePartThatMovedIsTheObjectWithoutTheNeighbourTheSegmentJoined) {
+  const JoinedSegment scene;
+  const MovedSegment part = MovedPartOfSegment(scene.Segment(), scene.before, scene.after_move, {});
+  ASSERT_TRUE(part.found) << part.reason;
+  const double object = cv::countNonZero(scene.object_mask);
+  const double on = cv::countNonZero(part.mask & scene.object_mask);
+  EXPECT_EQ(part.area, cv::countNonZero(part.mask));
+  EXPECT_GE(on / part.area, 0.98) << "precision";
+  EXPECT_GE(on / object, 0.95) << "recall: the unchanged middle joins by its colour";
+  EXPECT_LE(cv::countNonZero(part.mask & scene.neighbour_mask), 0.01 * cv::countNonZero(scene.neighbour_mask));
+  // The changed pixels alone miss the middle of the object.
+  MovedSegmentOptions changed_only;
+  changed_only.complete = false;
+  const MovedSegment crescent = MovedPartOfSegment(scene.Segment(), scene.before, scene.after_move, changed_only);
+  ASSERT_TRUE(crescent.found);
+  EXPECT_LT(cv::countNonZero(crescent.mask & scene.object_mask) / object, 0.8);
+  EXPECT_NEAR(part.moved, crescent.moved, 1e-12);
+  EXPECT_NEAR(part.moved, cv::countNonZero(crescent.mask) / static_cast<double>(cv::countNonZero(scene.Segment())),
+              1e-9);
+}
+
+TEST(MovedSegment, ThePartIsTheSameWhateverRanBefore) {
+  // GrabCut seeds its colour models from the thread's random generator; a replay must give the
+  // same views, so the part may not depend on what drew from it before.
+  const JoinedSegment scene;
+  const cv::Mat first = MovedPartOfSegment(scene.Segment(), scene.before, scene.after_move, {}).mask;
+  for (int i = 0; i < 1000; ++i) cv::theRNG().next();
+  const cv::Mat second = MovedPartOfSegment(scene.Segment(), scene.before, scene.after_move, {}).mask;
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(cv::countNonZero(first != second), 0);
+}
+
+TEST(MovedSegment, ASegmentThatDidNotMoveHasNoMovedPart) {
+  const JoinedSegment scene;
+  const MovedSegment part = MovedPartOfSegment(scene.Segment(), scene.before, scene.after_nothing, {});
+  EXPECT_FALSE(part.found);
+  EXPECT_LT(part.moved, 0.01);
+  EXPECT_NE(part.reason.find("changed with the move"), std::string::npos) << part.reason;
+  // The neighbour alone as the segment: the object's move changes a sliver of it at most.
+  EXPECT_FALSE(MovedPartOfSegment(scene.neighbour_mask, scene.before, scene.after_move, {}).found);
+}
+
+TEST(MovedSegment, RefusesMasksThatDoNotFitTheImages) {
+  const JoinedSegment scene;
+  EXPECT_THROW(MovedPartOfSegment(cv::Mat(), scene.before, scene.after_move, {}), std::invalid_argument);
+  EXPECT_THROW(MovedPartOfSegment(cv::Mat::zeros(240, 320, CV_8U), scene.before, scene.after_move, {}),
+               std::invalid_argument);
+  EXPECT_THROW(MovedPartOfSegment(scene.Segment(), scene.before, cv::Mat(), {}), std::invalid_argument);
+  MovedSegmentOptions bad;
+  bad.min_moved = 2;
+  EXPECT_THROW(MovedPartOfSegment(scene.Segment(), scene.before, scene.after_move, bad), std::invalid_argument);
 }
 
 }  // namespace
