@@ -40,6 +40,10 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
       {Addition::kStereoLineSearch, "stereo-line-search",
        "in the clouds that follow the object, a left point that no right interest point matches is looked for "
        "along its epipolar line by patch correlation (paper: the stereo matches of interest points alone)"},
+      {Addition::kMovedSegment, "moved-segment",
+       "a plain object's view is the part of its segment that moved with the teacher's move (the changed pixels, "
+       "completed by colour), and its moved segments together are recognised after a move (without: the segment "
+       "after the move, alone)"},
   }};
   return table;
 }
@@ -86,6 +90,7 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
     learning.peripheral_image_tracking.enabled = false;
   }
   if (!Has(Addition::kStereoLineSearch)) learning.stereo_line_search = false;
+  if (!Has(Addition::kMovedSegment)) learning.segment_by_motion = false;
 }
 
 }  // namespace saccade::experiment

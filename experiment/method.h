@@ -32,8 +32,9 @@ enum class Addition {
   kGuidedMatching,               ///< LearningOptions::foveal_guided
   kImageSearch,                  ///< LearningOptions::foveal_image_tracking, peripheral_image_tracking
   kStereoLineSearch,             ///< LearningOptions::stereo_line_search
+  kMovedSegment,                 ///< LearningOptions::segment_by_motion
 };
-inline constexpr size_t kNumAdditions = 15;
+inline constexpr size_t kNumAdditions = 16;
 
 struct AdditionInfo {
   Addition addition;

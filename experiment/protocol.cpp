@@ -524,6 +524,7 @@ void Protocol::RecordTrial(size_t set, Trial& trial, const std::string& truth, C
       t.features = snap.accumulated[r];
       t.correct = t.answer == truth;
       t.unconfirmed = snap.Unconfirmed(static_cast<Representation>(r));
+      t.recognised_from = RecognisedFromName(snap.recognised_from[r]);
     }
   };
   std::string error = failure;

@@ -67,6 +67,8 @@ struct ExperimentTrial {
   /// After a move: the answer is of what the head looked at, the object's motion not being
   /// confirmed (LearningOptions::recognise_unconfirmed), not of confirmed features.
   bool unconfirmed = false;
+  /// What the answer is of (RecognisedFromName: "accumulated", "moved segments", "segment", ...).
+  std::string recognised_from = "nothing";
   /// The session's message at the step (e.g. why a move was not validated, or where the object went).
   std::string message;
 };

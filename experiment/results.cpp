@@ -32,11 +32,17 @@ json PerRepresentation(const std::array<int, kNumRepresentations>& values) {
 }
 
 json TrialJson(const ExperimentTrial& t) {
-  return {{"object", t.object},     {"chosen_by", ChosenByName(t.chosen_by)},
-          {"step", t.step},         {"representation", RepresentationName(t.representation)},
-          {"truth", t.object},      {"answer", t.answer},
-          {"distance", t.distance}, {"features", t.features},
-          {"correct", t.correct},   {"unconfirmed", t.unconfirmed},
+  return {{"object", t.object},
+          {"chosen_by", ChosenByName(t.chosen_by)},
+          {"step", t.step},
+          {"representation", RepresentationName(t.representation)},
+          {"truth", t.object},
+          {"answer", t.answer},
+          {"distance", t.distance},
+          {"features", t.features},
+          {"correct", t.correct},
+          {"unconfirmed", t.unconfirmed},
+          {"recognised_from", t.recognised_from},
           {"message", t.message}};
 }
 
@@ -190,6 +196,7 @@ SeedRun SeedRunFromJson(const json& doc, const std::string& source) {
     trial.features = in.Get<int>(t, "features");
     trial.correct = in.Get<bool>(t, "correct");
     trial.unconfirmed = in.Get<bool>(t, "unconfirmed");
+    trial.recognised_from = in.Get<std::string>(t, "recognised_from");
     trial.message = in.Get<std::string>(t, "message");
     if (trial.step < 0 || trial.step > o.test_pushes)
       throw std::runtime_error(source + ": a trial's step " + std::to_string(trial.step) + " is out of range");

@@ -15,16 +15,8 @@ LearnedView AccumulatedView(const LearnedObject& object, Representation r) {
   for (const auto& v : views) all.push_back(&v);
   LearnedView out = AccumulatedFeatures(object.Get(r), all);
   // A plain object's segment views have no confirmed features: their grids are its appearance.
-  for (const auto& v : views) {
-    if (!v.segment) continue;
-    out.descriptors.push_back(v.descriptors);
-    for (size_t i = 0; i < v.image.size(); ++i) {
-      out.feature_ids.push_back(-1);
-      out.image.push_back(v.image[i]);
-      out.in_object.push_back(v.in_object[i]);
-      out.colour.push_back(v.colour[i]);
-    }
-  }
+  for (const auto& v : views)
+    if (v.segment) AppendFeatures(v, &out);
   out.thumbnail = views.back().thumbnail;
   return out;
 }

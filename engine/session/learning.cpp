@@ -393,12 +393,15 @@ RecognitionSubject LearningSession::ChooseInitialSubject(const Hypothesis& chose
                                        Isometry3d::Identity(), options_.recognition_radius),
                             nullptr};
     segment_hue_.clear();
+    before_.segment.reset();
     if (static_cast<int>(near.points.size()) >= options_.min_tracked_features) return near;
     // Too few points near the peripheral hypothesis (a plain or small object, or one found by
     // what changed): what stands where the head looks, its segment when its points are few; the
     // whole view (other objects too) only when that is too little as well.
     std::vector<int> fixation = FixationPoints(before_.foveal, target_);
-    *plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s);
+    cv::Mat mask;
+    *plain = SegmentView(frames_, target_, object_.world_from_object.inverse(), s, &mask);
+    KeepSegment(*plain, mask);
     if (!*plain && !corrected) {
       // The head looks beside the object: a corrective saccade to the segment nearest.
       if (const auto at = CorrectiveTarget(frames_, target_, s)) {
@@ -455,6 +458,27 @@ std::optional<LearnedView> LearningSession::AccumulatedSubject(Representation r,
 
 int LearningSession::FovealMinAccumulated() const {
   return std::max(options_.recognition_min_points, options_.recognition_min_confirmed);
+}
+
+std::optional<LearnedView> LearningSession::MovedSegmentsSubject(Representation r) const {
+  if (!options_.segment_by_motion) return std::nullopt;
+  std::vector<const LearnedView*> segments;
+  for (const LearnedView& v : object_.views[static_cast<size_t>(r)])
+    if (v.segment) segments.push_back(&v);
+  if (segments.empty()) return std::nullopt;
+  LearnedView together = UnionOfViews(segments);
+  if (together.descriptors.rows < options_.recognition_min_points) return std::nullopt;
+  return together;
+}
+
+RecognitionSubject LearningSession::AfterMoveSubject(Representation r, const LearnedView* pending,
+                                                     std::optional<LearnedView>* accumulated,
+                                                     const std::function<RecognitionSubject()>& otherwise) const {
+  *accumulated = AccumulatedSubject(r, pending, FovealMinAccumulated());
+  if (*accumulated) return OfAccumulated(**accumulated);
+  *accumulated = MovedSegmentsSubject(r);
+  if (*accumulated) return {RecognisedFrom::kMovedSegments, {}, &**accumulated};
+  return otherwise();
 }
 
 SubjectOptions LearningSession::Subject() const {
@@ -550,8 +574,9 @@ void LearningSession::MoveNotFollowed(MoveEvidence& evidence, const std::string&
   const RecognitionSubject looked = ChooseSubjectAfterMove(
       false, nullptr, [&] { return FixationPoints(cloud, target_); }, segment, Subject());
   for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
-    const std::optional<LearnedView> accumulated = AccumulatedSubject(r, nullptr, FovealMinAccumulated());
-    Recognise(r, accumulated ? OfAccumulated(*accumulated) : looked, cloud, frames_.Image(CameraId::kFovealLeft), s);
+    std::optional<LearnedView> accumulated;
+    const RecognitionSubject subject = AfterMoveSubject(r, nullptr, &accumulated, [&] { return looked; });
+    Recognise(r, subject, cloud, frames_.Image(CameraId::kFovealLeft), s);
   }
   const std::optional<LearnedView> peripheral =
       AccumulatedSubject(Representation::kPeripheral, nullptr, options_.recognition_min_points);
@@ -671,13 +696,23 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
   const cv::Mat& image = frames_.Image(CameraId::kFovealLeft);
   // A plain object (few features in the view): its segment where the head looks, made once.
   SegmentOutcome segment;
+  cv::Mat segment_mask;
   const SegmentSource plain = [&]() -> const std::optional<LearnedView>& {
     if (!segment.plain) {
-      segment.plain = SegmentView(frames_, target, object_from_world_after, s);
+      segment.plain = SegmentView(frames_, target, object_from_world_after, s, &segment_mask);
       if (*segment.plain && (*segment.plain)->descriptors.rows < options_.recognition_min_points)
         segment.plain->reset();
     }
     return *segment.plain;
+  };
+  // The part of the segment before the move that moved with it, made once.
+  const SegmentSource moved = [&]() -> const std::optional<LearnedView>& {
+    if (!segment.moved) {
+      const auto t_moved = SteadyClock::now();
+      segment.moved = MovedSegmentView(object_from_world_before, &segment);
+      s.timings.push_back({"foveal moved segment", MsSince(t_moved), false});
+    }
+    return *segment.moved;
   };
   for (const auto& [report, r] :
        {std::pair{&v.rbmf, Representation::kFovealRbmf}, std::pair{&v.sff, Representation::kFovealSff}}) {
@@ -689,17 +724,26 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
       rep.Reindex(Carried());
     if (!v.where_only) rep.Reacquire(after, object_.world_from_object, options_.foveal_reacquire, moves_);
     LearnedView view = MakeLearnedView(rep, after, image, object_from_world_after, moves_, options_.hue);
-    // A plain object (too few of its features in the view, the move not validated): its segment
-    // is the view, learned when it shows the object seen before the move (its hue).
-    if (view.descriptors.rows < options_.min_tracked_features && !(*report)->validated && plain())
+    // A plain object (too few of its features in the view, the move not validated): the part of
+    // its segment before the move that moved is the view (segment_by_motion), and the segment after
+    // the move is what the next move is compared with; else the segment after the move is the
+    // view, learned when it shows the object seen before the move (its hue).
+    const bool plain_view = view.descriptors.rows < options_.min_tracked_features && !(*report)->validated;
+    if (plain_view && options_.segment_by_motion) {
+      if (moved()) {
+        object_.views[static_cast<size_t>(r)].push_back(*moved());
+        segment.learned = true;
+      }
+      plain();
+    } else if (plain_view && plain()) {
       LearnSegment(r, *plain(), &segment);
+    }
     if (options_.recogniser) {
-      const std::optional<LearnedView> accumulated =
-          AccumulatedSubject(r, (*report)->validated ? &view : nullptr, FovealMinAccumulated());
-      const RecognitionSubject subject =
-          accumulated ? OfAccumulated(*accumulated)
-                      : ChooseSubjectAfterMove(
-                            true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
+      std::optional<LearnedView> accumulated;
+      const RecognitionSubject subject = AfterMoveSubject(r, (*report)->validated ? &view : nullptr, &accumulated, [&] {
+        return ChooseSubjectAfterMove(
+            true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
+      });
       Recognise(r, subject, after, image, s);
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
@@ -708,7 +752,46 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
   s.timings.push_back({"foveal accumulation", MsSince(t0), false});
   // The next move's segment is compared with this one (or the last one found before it).
   if (segment.plain && *segment.plain) segment_hue_ = (*segment.plain)->hue;
+  KeepSegment(segment.plain ? *segment.plain : std::nullopt, segment_mask);
   return segment;
+}
+
+std::optional<LearnedView> LearningSession::MovedSegmentView(const Isometry3d& object_from_world_before,
+                                                             SegmentOutcome* segment) const {
+  if (!options_.segment_by_motion || !after_ || !table_) return std::nullopt;
+  if (!before_.segment) {
+    segment->moved_reason = "no segment before the move";
+    return std::nullopt;
+  }
+  const BeforeMove::Segment& before = *before_.segment;
+  const CameraFrames& moved = after_->frames;
+  const cv::Mat& now = moved.Image(CameraId::kFovealLeft);
+  if (PostureChange(moved.joints, before.joints) > options_.max_posture_change || now.size() != before.image.size() ||
+      now.type() != before.image.type()) {
+    segment->moved_reason = "the head moved between the segment and the grab after the move";
+    return std::nullopt;
+  }
+  const MovedSegment part = MovedPartOfSegment(before.mask, before.image, now, options_.moved_segment);
+  segment->moved_share = part.moved;
+  if (!part.found) {
+    segment->moved_reason = part.reason;
+    return std::nullopt;
+  }
+  LearnedView view =
+      MaskView(before.image, part.mask, before_.fovea, *table_, target_, object_from_world_before, moves_, options_);
+  if (view.descriptors.rows < options_.recognition_min_points) {
+    segment->moved_reason = "too few grid points in the part that moved";
+    return std::nullopt;
+  }
+  return view;
+}
+
+void LearningSession::KeepSegment(const std::optional<LearnedView>& view, const cv::Mat& mask) {
+  if (!options_.segment_by_motion || !view || mask.empty()) {
+    before_.segment.reset();
+    return;
+  }
+  before_.segment = BeforeMove::Segment{mask, frames_.Image(CameraId::kFovealLeft), frames_.joints};
 }
 
 void LearningSession::LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment) {
@@ -848,7 +931,16 @@ std::string LearningSession::ValidationMessage(const FovealValidation& v, const 
   if (v.rbmf) what += "; RBMF " + std::to_string(v.rbmf->confirmed.size()) + " confirmed";
   if (v.sff) what += "; SFF " + std::to_string(v.sff->confirmed.size()) + " confirmed";
   what += "; peripheral " + std::to_string(peripheral.confirmed.size());
-  if (segment.plain) {
+  if (segment.moved) {
+    char text[200];
+    if (*segment.moved)
+      std::snprintf(text, sizeof text, "; the part of the segment that moved learned (%.0f %% of it changed)",
+                    100 * segment.moved_share);
+    else
+      std::snprintf(text, sizeof text, "; no segment learned: %s", segment.moved_reason.c_str());
+    what += text;
+  }
+  if (segment.plain && !(segment.moved && *segment.plain)) {
     char text[160];
     if (!*segment.plain)
       std::snprintf(text, sizeof text, "; no segment (%s)", s.segment_reason.c_str());
@@ -865,8 +957,8 @@ std::string LearningSession::ValidationMessage(const FovealValidation& v, const 
 // ---- Helpers over the devices --------------------------------------------------------------------
 
 std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
-                                                        const Isometry3d& object_from_world,
-                                                        LearningSnapshot& s) const {
+                                                        const Isometry3d& object_from_world, LearningSnapshot& s,
+                                                        cv::Mat* mask) const {
   if (!options_.segment_plain) return std::nullopt;
   if (!table_) {
     s.segment_reason = "no table seen: the plain object is not segmented";
@@ -882,6 +974,7 @@ std::optional<LearnedView> LearningSession::SegmentView(const CameraFrames& fram
   if (segment.view) {
     s.segment_reason.clear();
     s.segment_outline = std::move(segment.outline);
+    if (mask) *mask = segment.mask;
   } else {
     s.segment_reason = segment.reason;
   }

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "engine/hypotheses/change.h"
+#include "engine/hypotheses/moved_segment.h"
 #include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
 #include "engine/recognition/recognition.h"
@@ -170,8 +171,9 @@ struct LearningOptions {
   /// table to place it on, the changed points' centroid when there are at least `min_moved_points`.
   ChangeOptions change;
   int min_moved_points = 3;
-  /// Radians: FindByMotion compares the two views only when no joint moved more than this
-  /// between them (a real head's encoders jitter a little).
+  /// Radians: FindByMotion, and a plain object's segment with the view after the move
+  /// (segment_by_motion), compare two views only when no joint moved more than this between them
+  /// (a real head's encoders jitter a little).
   double max_posture_change = 1e-3;
   /// How the object's motion after a move is found, tried in this order (engine/session/motion.h):
   /// the foveal and the peripheral tracking (the paper's), then where the left peripheral image
@@ -237,6 +239,16 @@ struct LearningOptions {
   float segment_patch = 16.0f;
   int segment_max_points = 150;  ///< a larger segment's grid is sparser (the vocabulary is shared)
   double segment_max_hue_distance = 0.35;
+  /// A plain object's view is confirmed by the move, as the static feature filter confirms
+  /// features: the part of its segment before the move (the segment where the head looked) whose
+  /// pixels changed while the head stood still, completed by colour (engine/hypotheses/moved_segment.h),
+  /// is the view learned; the segment after the move is confirmed by the next one. After a move the
+  /// plain object's moved segments so far, together, are what is recognised (when there are no
+  /// accumulated features to recognise). A neighbour that the segment joined does not move and stays
+  /// out of the view. False: the segment after the move, learned when its hue is within
+  /// `segment_max_hue_distance` of the one before, and recognised alone.
+  bool segment_by_motion = true;
+  MovedSegmentOptions moved_segment;
   /// A corrective saccade: after the saccade to a plain object's hypothesis (fewer than
   /// `min_tracked_features` points near it) when no segment stands where the head looks, the
   /// segment nearest the fixation within `corrective_search_radius` foveal pixels (instead of
@@ -318,6 +330,9 @@ struct LearningOptions {
     v.Field("segment_max_points", o.segment_max_points, Range{1, kAnyCount}, "grid points of a large segment, about");
     v.Field("segment_max_hue_distance", o.segment_max_hue_distance, Range{0, 1},
             "chi-square of the segment's hue to the one before the move");
+    v.Field("segment_by_motion", o.segment_by_motion,
+            "a plain object's view is the part of its segment that moved with the teacher's move");
+    v.Group("moved_segment", o.moved_segment);
     v.Field("corrective_search_radius", o.corrective_search_radius, Range{0, 1e4},
             "foveal pixels of the corrective saccade's search (0: none)");
     v.Field("corrective_max_shift", o.corrective_max_shift, Range{1e-6, 10},
@@ -410,6 +425,13 @@ class LearningSession {
     FeatureCloud peripheral, foveal;
     std::vector<int> peripheral_hypothesis, foveal_hypothesis;
     StereoGeometry fovea;  ///< the foveal pair where it was (the left camera's pose in the world included)
+    /// The plain object's segment there (segment_by_motion): its mask in the left foveal image,
+    /// the image and the posture it was seen in.
+    struct Segment {
+      cv::Mat mask, image;
+      JointState joints{};
+    };
+    std::optional<Segment> segment;
   };
 
   /// The move found, until the saccade that follows it.
@@ -433,6 +455,10 @@ class LearningSession {
     std::optional<std::optional<LearnedView>> plain;  ///< made at all; found
     double hue_change = -1;                           ///< against the one before the move
     bool learned = false;
+    /// segment_by_motion: the part of the segment before the move that moved (made at all).
+    std::optional<std::optional<LearnedView>> moved;
+    double moved_share = 0;    ///< of the segment before the move, the share that changed
+    std::string moved_reason;  ///< why no part of it moved
   };
 
   // The steps (the table at the top) and the stages they sequence.
@@ -467,6 +493,12 @@ class LearningSession {
   SegmentOutcome AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after, const Eigen::Vector3d& target,
                                   const Isometry3d& object_from_world_before, LearningSnapshot& s);
   void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);
+  /// segment_by_motion: the view of the part of the segment before the move that moved, seen in
+  /// the grab right after the move (nothing, with the reason in `segment`, when none did).
+  std::optional<LearnedView> MovedSegmentView(const Isometry3d& object_from_world_before,
+                                              SegmentOutcome* segment) const;
+  /// The plain object's segment in the current view becomes the one the next move is compared with.
+  void KeepSegment(const std::optional<LearnedView>& view, const cv::Mat& mask);
   void NextFovealHypothesis(const FovealValidation& v, const FeatureCloud& after,
                             const std::function<const std::vector<FeatureMatch>&()>& carried);
   /// The peripheral tracking of the move; `foveal_object_before` are the object's points in the
@@ -495,6 +527,14 @@ class LearningSession {
   /// move's validated view, not yet stored) included; nothing without recognise_accumulated or
   /// with fewer features than `min_features`.
   std::optional<LearnedView> AccumulatedSubject(Representation r, const LearnedView* pending, int min_features) const;
+  /// segment_by_motion: the plain object's moved segments in representation `r`, together;
+  /// nothing when there are none.
+  std::optional<LearnedView> MovedSegmentsSubject(Representation r) const;
+  /// What is recognised after a move in representation `r`: the accumulated features, else the
+  /// moved segments, else `otherwise`.
+  RecognitionSubject AfterMoveSubject(Representation r, const LearnedView* pending,
+                                      std::optional<LearnedView>* accumulated,
+                                      const std::function<RecognitionSubject()>& otherwise) const;
   /// The fewest accumulated foveal features that are recognised (recognition_min_confirmed).
   int FovealMinAccumulated() const;
   MotionFindingOptions MotionSearch() const;
@@ -513,7 +553,8 @@ class LearningSession {
   /// The plain object's view where the head looks at `at` in `frames` (segment_plain), timed;
   /// nothing when there is no table or no segment (the reason and outline in the snapshot).
   std::optional<LearnedView> SegmentView(const CameraFrames& frames, const Eigen::Vector3d& at,
-                                         const Isometry3d& object_from_world, LearningSnapshot& s) const;
+                                         const Isometry3d& object_from_world, LearningSnapshot& s,
+                                         cv::Mat* mask = nullptr) const;
   /// Where a corrective saccade looks (LearningOptions::corrective_search_radius): nothing when
   /// the plain object is segmented where the head looks, or no segment is near.
   std::optional<Eigen::Vector3d> CorrectiveTarget(const CameraFrames& frames, const Eigen::Vector3d& at,

@@ -34,33 +34,66 @@ std::vector<cv::Point2f> Outline(const cv::Mat& mask) {
   return out;
 }
 
-/// The segment's view: SIFT on a grid inside it (a large segment's grid is sparser: at most about
-/// `segment_max_points` points), each placed on the upright plane through the fixation that faces
-/// the camera (the segment has no depth of its own).
-LearnedView GridView(const cv::Mat& left, const ParallaxSegment& segment, const StereoGeometry& g,
-                     const PlaneModel& table, const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
+/// The mean of the views' hue histograms (those that have one), normalised.
+std::vector<float> MeanHue(const std::vector<const LearnedView*>& views) {
+  std::vector<float> mean;
+  for (const LearnedView* v : views) {
+    if (v->hue.empty()) continue;
+    if (mean.empty()) mean.assign(v->hue.size(), 0.0f);
+    for (size_t i = 0; i < v->hue.size() && i < mean.size(); ++i) mean[i] += v->hue[i];
+  }
+  float total = 0;
+  for (float h : mean) total += h;
+  if (total > 0)
+    for (auto& h : mean) h /= total;
+  return mean;
+}
+
+}  // namespace
+
+LearnedView MaskView(const cv::Mat& left, const cv::Mat& mask, const StereoGeometry& foveal, const PlaneModel& table,
+                     const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
                      const LearningOptions& options) {
+  const int area = cv::countNonZero(mask);
   const int grid_step =
       std::max(options.segment_grid,
-               static_cast<int>(std::ceil(std::sqrt(static_cast<double>(segment.area) / options.segment_max_points))));
-  const FeatureSet grid = DescribeGrid(left, segment.mask, grid_step, options.segment_patch);
+               static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / options.segment_max_points))));
+  const FeatureSet grid = DescribeGrid(left, mask, grid_step, options.segment_patch);
   LearnedView v;
   v.step = step;
   v.segment = true;
   v.descriptors = grid.descriptors;
   for (const cv::KeyPoint& k : grid.keypoints) {
-    const Eigen::Vector3d x = OnUprightPlane(g, table.normal, at, k.pt).value_or(at);
+    const Eigen::Vector3d x = OnUprightPlane(foveal, table.normal, at, k.pt).value_or(at);
     v.feature_ids.push_back(-1);
     v.image.push_back(k.pt);
     v.in_object.push_back((object_from_world * x).cast<float>());
     v.colour.push_back(ColourAt(left, k.pt));
   }
-  v.hue = HueHistogram(left, segment.mask, options.hue);
+  v.hue = HueHistogram(left, mask, options.hue);
   if (v.image.size() >= 3) v.thumbnail = Thumbnail(left, v.image, options.hue.ellipse_sigmas);
   return v;
 }
 
-}  // namespace
+void AppendFeatures(const LearnedView& from, LearnedView* to) {
+  if (from.descriptors.rows > 0) to->descriptors.push_back(from.descriptors);
+  to->feature_ids.insert(to->feature_ids.end(), from.feature_ids.begin(), from.feature_ids.end());
+  to->image.insert(to->image.end(), from.image.begin(), from.image.end());
+  to->in_object.insert(to->in_object.end(), from.in_object.begin(), from.in_object.end());
+  to->colour.insert(to->colour.end(), from.colour.begin(), from.colour.end());
+}
+
+LearnedView UnionOfViews(const std::vector<const LearnedView*>& views) {
+  LearnedView out;
+  out.segment = true;
+  out.descriptors.create(0, 128, CV_32F);
+  for (const LearnedView* v : views) {
+    out.step = v->step;
+    AppendFeatures(*v, &out);
+  }
+  out.hue = MeanHue(views);
+  return out;
+}
 
 LearnedView MakeLearnedView(const AccumulatedObject& rep, const FeatureCloud& cloud, const cv::Mat& bgr,
                             const Isometry3d& object_from_world, int step, const HueOptions& hue) {
@@ -100,15 +133,7 @@ LearnedView AccumulatedFeatures(const AccumulatedObject& rep, const std::vector<
     const auto it = colour.find(static_cast<int>(id));
     out.colour.push_back(it == colour.end() ? cv::Vec3b() : it->second);
   }
-  for (const LearnedView* v : views) {
-    if (v->hue.empty()) continue;
-    if (out.hue.empty()) out.hue.assign(v->hue.size(), 0.0f);
-    for (size_t i = 0; i < v->hue.size() && i < out.hue.size(); ++i) out.hue[i] += v->hue[i];
-  }
-  float total = 0;
-  for (float h : out.hue) total += h;
-  if (total > 0)
-    for (auto& h : out.hue) h /= total;
+  out.hue = MeanHue(views);
   return out;
 }
 
@@ -156,7 +181,8 @@ PlainSegment SegmentPlainObject(const CameraFrames& frames, const StereoGeometry
     return out;
   }
   out.outline = Outline(segment.mask);
-  out.view = GridView(left, segment, foveal, table, at, object_from_world, step, options);
+  out.mask = segment.mask;
+  out.view = MaskView(left, segment.mask, foveal, table, at, object_from_world, step, options);
   return out;
 }
 

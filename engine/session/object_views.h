@@ -34,8 +34,24 @@ ViewState MakeView(const FeatureCloud& cloud, const std::vector<int>& hypothesis
 struct PlainSegment {
   std::optional<LearnedView> view;   ///< the segment's grid of SIFT features and its hue
   std::vector<cv::Point2f> outline;  ///< the segment's outer contour (left foveal pixels)
+  cv::Mat mask;                      ///< CV_8U, the left foveal image's size, 255 on the segment
   std::string reason;                ///< why there is none
 };
+
+/// The view of a plain object's pixels `mask` of the left foveal image `left` (a segment, or the
+/// part of one that moved with the teacher's move): SIFT on a grid inside it (a large one's grid is
+/// sparser: at most about `segment_max_points` points), each placed on the upright plane through
+/// the fixation `at` that faces the camera (a segment has no depth of its own), and its hue.
+LearnedView MaskView(const cv::Mat& left, const cv::Mat& mask, const StereoGeometry& foveal, const PlaneModel& table,
+                     const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
+                     const LearningOptions& options);
+
+/// Appends the features of `from` (descriptors, ids, positions, colours) to `to`.
+void AppendFeatures(const LearnedView& from, LearnedView* to);
+
+/// The views together as one: their descriptors and positions, and the mean of their hue
+/// histograms (a plain object's moved segments, accumulated over the moves).
+LearnedView UnionOfViews(const std::vector<const LearnedView*>& views);
 
 /// The plain object where the head looks at `at` in the foveal pair of `frames` (colour images),
 /// against `table`, as the view of move `step`.

@@ -8,10 +8,10 @@ namespace saccade {
 namespace {
 
 constexpr NamedValue<RecognisedFrom> kRecognisedFrom[] = {
-    {RecognisedFrom::kNothing, "nothing"},        {RecognisedFrom::kHypothesis, "hypothesis"},
-    {RecognisedFrom::kWholeView, "whole view"},   {RecognisedFrom::kFixation, "fixation"},
-    {RecognisedFrom::kSegment, "segment"},        {RecognisedFrom::kConfirmed, "confirmed"},
-    {RecognisedFrom::kAccumulated, "accumulated"}};
+    {RecognisedFrom::kNothing, "nothing"},         {RecognisedFrom::kHypothesis, "hypothesis"},
+    {RecognisedFrom::kWholeView, "whole view"},    {RecognisedFrom::kFixation, "fixation"},
+    {RecognisedFrom::kSegment, "segment"},         {RecognisedFrom::kConfirmed, "confirmed"},
+    {RecognisedFrom::kAccumulated, "accumulated"}, {RecognisedFrom::kMovedSegments, "moved segments"}};
 
 }  // namespace
 

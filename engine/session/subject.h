@@ -12,15 +12,17 @@ namespace saccade {
 
 /// What an answer is of.
 enum class RecognisedFrom {
-  kNothing = 0,  ///< no answer: nothing of the object to recognise
-  kHypothesis,   ///< the foveal points near the peripheral hypothesis (after the saccade)
-  kWholeView,    ///< every foveal point (the paper's initial foveal hypothesis)
-  kFixation,     ///< the points of what stands where the head looks
-  kSegment,      ///< the plain object's segment where the head looks
-  kConfirmed,    ///< the object's confirmed features in the view (after a move)
-  kAccumulated   ///< every feature the session's validated moves confirmed (after a move)
+  kNothing = 0,   ///< no answer: nothing of the object to recognise
+  kHypothesis,    ///< the foveal points near the peripheral hypothesis (after the saccade)
+  kWholeView,     ///< every foveal point (the paper's initial foveal hypothesis)
+  kFixation,      ///< the points of what stands where the head looks
+  kSegment,       ///< the plain object's segment where the head looks
+  kConfirmed,     ///< the object's confirmed features in the view (after a move)
+  kAccumulated,   ///< every feature the session's validated moves confirmed (after a move)
+  kMovedSegments  ///< the parts of a plain object's segments that moved with the moves (after a move)
 };
-/// "nothing", "hypothesis", "whole view", "fixation", "segment", "confirmed", "accumulated".
+/// "nothing", "hypothesis", "whole view", "fixation", "segment", "confirmed", "accumulated",
+/// "moved segments".
 const char* RecognisedFromName(RecognisedFrom from);
 /// After a move: an answer of what the head looks at, not of the features the move confirmed.
 inline bool IsUnconfirmed(RecognisedFrom from) {

@@ -628,8 +628,10 @@ TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {
 
 // Plain objects (a banana, a pear, a sponge, a wood block on the wooden table) give the feature
 // filters too few points; the teacher shows each with a move, and the session learns its views
-// from the object segmented where the head looks. Scored against the id pass: the views' grid
-// points lie on the object.
+// from the object segmented where the head looks, the part of the segment that each move moved.
+// Scored against the id pass of the view before the move: the views' grid points lie on the object
+// (measured: 872 of 888, 98.2 %; the segments after the moves, learned when their hue matched the
+// one before, segment_by_motion false: 931 of 993, 93.8 %).
 TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
@@ -656,16 +658,21 @@ TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
     size_t views = 0;
     bool any = false;
     const auto id = static_cast<uint16_t>(i + 2);
+    // A view learned of the part of the segment that moved is in the foveal image before the move
+    // (the last one the head saw the object in, ready for the move).
+    cv::Mat ids_before_move;
     while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
       s = session.Step();
+      const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
       const auto& v = s->object->views[static_cast<size_t>(Representation::kFovealSff)];
       if (v.size() > views && v.back().segment) {
         any = true;
-        const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
-        for (const cv::Point2f& p : v.back().image) on += test::IdAt(ids, p) == id;
+        ASSERT_FALSE(ids_before_move.empty());
+        for (const cv::Point2f& p : v.back().image) on += test::IdAt(ids_before_move, p) == id;
         points += static_cast<int>(v.back().image.size());
       }
       views = v.size();
+      if (s->step == LearningStep::kReady) ids_before_move = ids.clone();
     }
     EXPECT_NE(s->step, LearningStep::kFailed) << s->error;
     learned += any;
@@ -673,7 +680,7 @@ TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
   std::printf("learned %d, %d of %d grid points on the object\n", learned, on, points);
   EXPECT_GE(learned, 3) << "plain objects learned from segments, of 4";
   ASSERT_GT(points, 0);
-  EXPECT_GE(static_cast<double>(on) / points, 0.85) << on << " of " << points << " grid points on the object";
+  EXPECT_GE(static_cast<double>(on) / points, 0.96) << on << " of " << points << " grid points on the object";
 }
 
 }  // namespace

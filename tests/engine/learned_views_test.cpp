@@ -4,6 +4,7 @@
 #include <random>
 
 #include "engine/session/learned_views.h"
+#include "engine/session/object_views.h"
 #include "tests/support/feature_clouds.h"
 
 namespace saccade {
@@ -56,6 +57,34 @@ TEST(LearnedViews, EachValidatedViewAndTheAccumulationAreStoredPerRepresentation
   EXPECT_EQ(records[1].step, 2);
   EXPECT_TRUE(records[2].accumulated);
   EXPECT_EQ(records[2].features(), 6);
+}
+
+TEST(LearnedViews, APlainObjectsSegmentsTogetherHoldEveryGridPointAndTheirMeanHue) {
+  // Segment views have no confirmed features (ids -1): together they are what is recognised of a
+  // plain object after a move, and its accumulation stores them beside any accumulated features.
+  LearnedView a = View(1, {-1, -1, -1}, {10, 20, 30}, {0.6f, 0.4f}), b = View(2, {-1, -1}, {40, 50, 60}, {0.0f, 1.0f});
+  a.segment = b.segment = true;
+  a.descriptors.row(0).setTo(1.0f);
+  b.descriptors.row(1).setTo(2.0f);
+  const LearnedView together = UnionOfViews({&a, &b});
+  EXPECT_TRUE(together.segment);
+  EXPECT_EQ(together.step, 2);
+  ASSERT_EQ(together.descriptors.rows, 5);
+  EXPECT_EQ(together.descriptors.at<float>(0, 0), 1.0f);
+  EXPECT_EQ(together.descriptors.at<float>(4, 0), 2.0f);
+  EXPECT_EQ(together.feature_ids, (std::vector<int>{-1, -1, -1, -1, -1}));
+  ASSERT_EQ(together.colour.size(), 5u);
+  EXPECT_EQ(together.colour[4], cv::Vec3b(40, 50, 60));
+  ASSERT_EQ(together.hue.size(), 2u);
+  EXPECT_FLOAT_EQ(together.hue[0], 0.3f);
+  EXPECT_FLOAT_EQ(together.hue[1], 0.7f);
+
+  LearnedObject object;
+  object.views[static_cast<size_t>(Representation::kFovealSff)] = {a, b};
+  const LearnedView stored = AccumulatedView(object, Representation::kFovealSff);
+  EXPECT_EQ(stored.descriptors.rows, 5);
+  EXPECT_EQ(cv::norm(stored.descriptors, together.descriptors, cv::NORM_INF), 0);
+  EXPECT_EQ(stored.hue, together.hue);
 }
 
 }  // namespace

@@ -184,6 +184,9 @@ TEST(WhatIsRecognised, AfterAMoveTheConfirmedFeaturesUnlessTooFew) {
   EXPECT_TRUE(IsUnconfirmed(RecognisedFrom::kSegment));
   EXPECT_FALSE(IsUnconfirmed(RecognisedFrom::kConfirmed));
   EXPECT_STREQ(RecognisedFromName(RecognisedFrom::kWholeView), "whole view");
+  // A plain object's moved segments are what its moves confirmed, as accumulated features are.
+  EXPECT_FALSE(IsUnconfirmed(RecognisedFrom::kMovedSegments));
+  EXPECT_STREQ(RecognisedFromName(RecognisedFrom::kMovedSegments), "moved segments");
 }
 
 }  // namespace
