@@ -931,27 +931,32 @@ std::string LearningSession::ValidationMessage(const FovealValidation& v, const 
   if (v.rbmf) what += "; RBMF " + std::to_string(v.rbmf->confirmed.size()) + " confirmed";
   if (v.sff) what += "; SFF " + std::to_string(v.sff->confirmed.size()) + " confirmed";
   what += "; peripheral " + std::to_string(peripheral.confirmed.size());
-  if (segment.moved) {
-    char text[200];
-    if (*segment.moved)
-      std::snprintf(text, sizeof text, "; the part of the segment that moved learned (%.0f %% of it changed)",
-                    100 * segment.moved_share);
-    else
-      std::snprintf(text, sizeof text, "; no segment learned: %s", segment.moved_reason.c_str());
-    what += text;
-  }
-  if (segment.plain && !(segment.moved && *segment.plain)) {
-    char text[160];
-    if (!*segment.plain)
-      std::snprintf(text, sizeof text, "; no segment (%s)", s.segment_reason.c_str());
-    else if (segment.hue_change < 0)
-      std::snprintf(text, sizeof text, "; segment %s", segment.learned ? "learned" : "not learned (none before)");
-    else
-      std::snprintf(text, sizeof text, "; segment %s (hue %.2f from before)",
-                    segment.learned ? "learned" : "not learned", segment.hue_change);
-    what += text;
-  }
+  what += SegmentMessage(segment, s);
   return what + (step_ == LearningStep::kDone ? "; done" : std::string(". ") + kPrompt);
+}
+
+std::string LearningSession::SegmentMessage(const SegmentOutcome& segment, const LearningSnapshot& s) {
+  char text[200];
+  std::string out;
+  if (segment.moved && *segment.moved) {
+    std::snprintf(text, sizeof text, "; the part of the segment that moved learned (%.0f %% of it changed)",
+                  100 * segment.moved_share);
+    out = text;
+  } else if (segment.moved) {
+    out = "; no segment learned: " + segment.moved_reason;
+  }
+  if (!segment.plain) return out;
+  if (!*segment.plain) {
+    std::snprintf(text, sizeof text, "; no segment (%s)", s.segment_reason.c_str());
+    return out + text;
+  }
+  if (segment.moved) return out;  // the segment after the move is kept for the next one, not learned
+  if (segment.hue_change < 0)
+    std::snprintf(text, sizeof text, "; segment %s", segment.learned ? "learned" : "not learned (none before)");
+  else
+    std::snprintf(text, sizeof text, "; segment %s (hue %.2f from before)", segment.learned ? "learned" : "not learned",
+                  segment.hue_change);
+  return out + text;
 }
 
 // ---- Helpers over the devices --------------------------------------------------------------------

@@ -229,10 +229,9 @@ struct LearningOptions {
   /// is the object segmented where the head looks by plane plus parallax against the table
   /// (engine/hypotheses/parallax.h): SIFT on a grid inside the segment (every `segment_grid`
   /// pixels, `segment_patch` wide) and the segment's hue histogram. Such a view is learned after a
-  /// move whose motion was found but not validated when the segment's hue histogram is within
-  /// `segment_max_hue_distance` (chi-square) of the one before the move (the same object); it is
-  /// what is recognised when fewer than `min_tracked_features` points stand where the head looks
-  /// (and fewer than `recognition_min_points` are confirmed). False: the features alone.
+  /// move whose motion was found but not validated, as `segment_by_motion` says; it is what is
+  /// recognised when fewer than `min_tracked_features` points stand where the head looks and
+  /// nothing of the object is accumulated. False: the features alone.
   bool segment_plain = true;
   ParallaxOptions segment;
   int segment_grid = 10;
@@ -518,6 +517,8 @@ class LearningSession {
                                         const std::vector<int>& foveal_points) const;
   std::string ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
                                 const SegmentOutcome& segment, const LearningSnapshot& s) const;
+  /// What the move did with the plain object's segment, for the message ("" when it made none).
+  static std::string SegmentMessage(const SegmentOutcome& segment, const LearningSnapshot& s);
 
   /// Answers `subject` for representation `r` (of `cloud`, whose left image is `bgr`).
   void Recognise(Representation r, const RecognitionSubject& subject, const FeatureCloud& cloud, const cv::Mat& bgr,
