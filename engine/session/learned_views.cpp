@@ -4,20 +4,21 @@
 
 namespace saccade {
 
-LearnedView AccumulatedView(const LearnedObject& object, Representation r) {
-  const auto& views = object.views[static_cast<size_t>(r)];
-  if (views.empty()) {
-    LearnedView none;
-    none.descriptors.create(0, 128, CV_32F);
-    return none;
+std::vector<LearnedView> AccumulatedViews(const LearnedObject& object, Representation r) {
+  std::vector<const LearnedView*> features, segments;
+  for (const auto& v : object.views[static_cast<size_t>(r)]) (v.segment ? segments : features).push_back(&v);
+  std::vector<LearnedView> out;
+  if (!features.empty()) {
+    LearnedView accumulated = AccumulatedFeatures(object.Get(r), features);
+    accumulated.thumbnail = features.back()->thumbnail;
+    if (accumulated.descriptors.rows > 0) out.push_back(std::move(accumulated));
   }
-  std::vector<const LearnedView*> all;
-  for (const auto& v : views) all.push_back(&v);
-  LearnedView out = AccumulatedFeatures(object.Get(r), all);
-  // A plain object's segment views have no confirmed features: their grids are its appearance.
-  for (const auto& v : views)
-    if (v.segment) AppendFeatures(v, &out);
-  out.thumbnail = views.back().thumbnail;
+  // A segment view has no confirmed features: its grid is the object's appearance.
+  if (!segments.empty()) {
+    LearnedView together = UnionOfViews(segments);
+    together.thumbnail = segments.back()->thumbnail;
+    out.push_back(std::move(together));
+  }
   return out;
 }
 
@@ -38,9 +39,8 @@ std::vector<ViewRecord> SessionViewRecords(const LearnedObject& object, int64_t 
     out.push_back(std::move(rec));
   };
   for (Representation r : {Representation::kPeripheral, Representation::kFovealRbmf, Representation::kFovealSff}) {
-    const auto& views = object.views[static_cast<size_t>(r)];
-    for (const auto& v : views) record(v, r, false);
-    if (!views.empty()) record(AccumulatedView(object, r), r, true);
+    for (const auto& v : object.views[static_cast<size_t>(r)]) record(v, r, false);
+    for (const auto& v : AccumulatedViews(object, r)) record(v, r, true);
   }
   return out;
 }

@@ -10,14 +10,15 @@
 
 namespace saccade {
 
-/// The accumulated view of a representation: every feature of the object (its latest descriptor,
-/// image position and position in the object's frame; the colour of its latest view), the mean of
-/// the views' hue histograms and the latest view's thumbnail. Empty (no features) when no move of
-/// it was validated.
-LearnedView AccumulatedView(const LearnedObject& object, Representation r);
+/// The accumulated views of a representation, one per kind of view it has: of the views of
+/// confirmed features, every feature of the object (its latest descriptor, image position and
+/// position in the object's frame; the colour of its latest view) and the mean of those views' hue
+/// histograms; of the segment views, their grid points together and their mean hue. Each has the
+/// latest thumbnail of its kind. None when the representation has no views.
+std::vector<LearnedView> AccumulatedViews(const LearnedObject& object, Representation r);
 
-/// The records to store: per representation, one per validated view and, when there is any, the
-/// accumulated one. `session` is the SessionRecord id they came from.
+/// The records to store: per representation, one per learned view and the accumulated ones. `session` is the
+/// SessionRecord id they came from.
 std::vector<ViewRecord> SessionViewRecords(const LearnedObject& object, int64_t session);
 
 /// What storing a learned object did.

@@ -1,6 +1,7 @@
 // What a session stores: per representation, each validated view and the accumulation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "engine/session/learned_views.h"
@@ -36,7 +37,9 @@ TEST(LearnedViews, EachValidatedViewAndTheAccumulationAreStoredPerRepresentation
   views.push_back(View(1, {0, 1, 2, 3}, {10, 20, 30}, {1.0f, 0.0f}));
   views.push_back(View(2, {2, 3, 4, 5}, {40, 50, 60}, {0.0f, 1.0f}));
 
-  const LearnedView acc = AccumulatedView(object, Representation::kFovealRbmf);
+  const std::vector<LearnedView> accumulated = AccumulatedViews(object, Representation::kFovealRbmf);
+  ASSERT_EQ(accumulated.size(), 1u);  // of the one kind of view it has
+  const LearnedView& acc = accumulated[0];
   EXPECT_EQ(acc.step, 2);
   ASSERT_EQ(acc.descriptors.rows, static_cast<int>(rbmf.size()));
   EXPECT_EQ(cv::norm(acc.descriptors, b.descriptors, cv::NORM_INF), 0);  // the latest observations
@@ -45,7 +48,7 @@ TEST(LearnedViews, EachValidatedViewAndTheAccumulationAreStoredPerRepresentation
   EXPECT_EQ(acc.colour[3], cv::Vec3b(40, 50, 60));
   EXPECT_EQ(acc.hue, (std::vector<float>{0.5f, 0.5f}));  // the mean of the views'
   EXPECT_EQ(acc.thumbnail.at<cv::Vec3b>(0, 0), cv::Vec3b(2, 2, 2));
-  EXPECT_TRUE(AccumulatedView(object, Representation::kPeripheral).descriptors.empty());
+  EXPECT_TRUE(AccumulatedViews(object, Representation::kPeripheral).empty());
 
   const auto records = SessionViewRecords(object, 7);
   ASSERT_EQ(records.size(), 3u);  // two views and the accumulation, of the one representation with views
@@ -81,10 +84,40 @@ TEST(LearnedViews, APlainObjectsSegmentsTogetherHoldEveryGridPointAndTheirMeanHu
 
   LearnedObject object;
   object.views[static_cast<size_t>(Representation::kFovealSff)] = {a, b};
-  const LearnedView stored = AccumulatedView(object, Representation::kFovealSff);
-  EXPECT_EQ(stored.descriptors.rows, 5);
-  EXPECT_EQ(cv::norm(stored.descriptors, together.descriptors, cv::NORM_INF), 0);
-  EXPECT_EQ(stored.hue, together.hue);
+  const std::vector<LearnedView> stored = AccumulatedViews(object, Representation::kFovealSff);
+  ASSERT_EQ(stored.size(), 1u);
+  EXPECT_EQ(stored[0].descriptors.rows, 5);
+  EXPECT_EQ(cv::norm(stored[0].descriptors, together.descriptors, cv::NORM_INF), 0);
+  EXPECT_EQ(stored[0].hue, together.hue);
+}
+
+TEST(LearnedViews, AnObjectWithViewsOfBothKindsStoresOneAccumulationOfEach) {
+  // Its confirmed features and its segments' grids are two descriptions, each compared with the
+  // views of its own kind: neither is mixed into the other's histograms.
+  LearnedObject object;
+  const FeatureCloud a = test::RandomCloud(4, 1), b = test::RandomCloud(4, 2);
+  std::vector<FeatureMatch> all;
+  for (int i = 0; i < 4; ++i) all.push_back({i, i, 0});
+  object.representations[static_cast<size_t>(Representation::kFovealRbmf)].Add(a, b, all, Isometry3d::Identity(),
+                                                                               Isometry3d::Identity(), 1);
+  LearnedView features = View(1, {0, 1, 2, 3}, {10, 20, 30}, {1.0f, 0.0f});
+  LearnedView segment = View(2, {-1, -1, -1}, {40, 50, 60}, {0.0f, 1.0f});
+  segment.segment = true;
+  object.views[static_cast<size_t>(Representation::kFovealRbmf)] = {features, segment};
+
+  const std::vector<LearnedView> stored = AccumulatedViews(object, Representation::kFovealRbmf);
+  ASSERT_EQ(stored.size(), 2u);
+  EXPECT_FALSE(stored[0].segment);
+  EXPECT_EQ(stored[0].descriptors.rows, 4);
+  EXPECT_EQ(stored[0].hue, (std::vector<float>{1.0f, 0.0f}));  // the feature views' hue alone
+  EXPECT_TRUE(stored[1].segment);
+  EXPECT_EQ(stored[1].descriptors.rows, 3);
+  EXPECT_EQ(stored[1].hue, (std::vector<float>{0.0f, 1.0f}));
+  EXPECT_EQ(stored[1].thumbnail.at<cv::Vec3b>(0, 0), cv::Vec3b(2, 2, 2));
+
+  const auto records = SessionViewRecords(object, 3);
+  ASSERT_EQ(records.size(), 4u);  // two views and two accumulations
+  EXPECT_EQ(std::count_if(records.begin(), records.end(), [](const ViewRecord& r) { return r.accumulated; }), 2);
 }
 
 }  // namespace
