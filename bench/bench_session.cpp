@@ -104,7 +104,7 @@ void BM_TeacherDoneToFovealResult(benchmark::State& state) {
     ++n;
   }
   for (const auto& [name, ms] : stages) state.counters[name + " ms"] = ms / n;
-  state.counters["peripheral update after the result ms"] = after_result / n;
+  state.counters["after the result (peripheral update, segments) ms"] = after_result / n;
 }
 BENCHMARK(BM_TeacherDoneToFovealResult)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(20);
 

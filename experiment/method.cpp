@@ -44,6 +44,10 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "a plain object's view is the part of its segment that moved with the teacher's move (the changed pixels, "
        "completed by colour), and its moved segments together are recognised after a move (without: the segment "
        "after the move, alone)"},
+      {Addition::kSegmentEveryView, "segment-every-view",
+       "every view's segment is made after the step's result, so that every move learns the part of it that moved, "
+       "and after a move the nearer of the answers of the accumulated features and of the moved segments is given "
+       "(without: the moved part of a plain object's segment only, recognised when no features are accumulated)"},
   }};
   return table;
 }
@@ -91,6 +95,7 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   }
   if (!Has(Addition::kStereoLineSearch)) learning.stereo_line_search = false;
   if (!Has(Addition::kMovedSegment)) learning.segment_by_motion = false;
+  if (!Has(Addition::kSegmentEveryView)) learning.segment_every_view = false;
 }
 
 }  // namespace saccade::experiment

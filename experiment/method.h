@@ -33,8 +33,9 @@ enum class Addition {
   kImageSearch,                  ///< LearningOptions::foveal_image_tracking, peripheral_image_tracking
   kStereoLineSearch,             ///< LearningOptions::stereo_line_search
   kMovedSegment,                 ///< LearningOptions::segment_by_motion
+  kSegmentEveryView,             ///< LearningOptions::segment_every_view
 };
-inline constexpr size_t kNumAdditions = 16;
+inline constexpr size_t kNumAdditions = 17;
 
 struct AdditionInfo {
   Addition addition;

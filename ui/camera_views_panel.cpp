@@ -78,7 +78,7 @@ void CameraViewsPanel::Draw(PanelContext& c) {
       }
       if (snap && cam == CameraId::kFovealLeft) {
         if (snap->segment_outline.size() >= 3) {
-          // The plain object's segment (plane plus parallax against the table).
+          // The object's segment where the head looks (plane plus parallax against the table).
           std::vector<ImVec2> outline;
           for (const cv::Point2f& p : snap->segment_outline) outline.push_back(at.ToScreen(p));
           draw->AddPolyline(outline.data(), static_cast<int>(outline.size()), kSegmentColour, ImDrawFlags_Closed, 2.0f);
@@ -112,7 +112,7 @@ void CameraViewsPanel::Draw(PanelContext& c) {
   dot(StateColour(FeatureState::kHypothesis), "hypothesis");
   dot(StateColour(FeatureState::kOther), "other");
   dot(IM_COL32(255, 0, 255, 255), "recognised");
-  dot(kSegmentColour, "segment (plain object)");
+  dot(kSegmentColour, "segment where the head looks");
   ImGui::NewLine();
   ImGui::End();
 }

@@ -77,6 +77,7 @@ void ParametersPanel::Draw(PanelContext& c) {
   if (ImGui::Checkbox("follow an untracked move by the change", &by_change))
     o.motion_strategies = by_change ? DefaultMotionStrategies() : Without(o.motion_strategies, MotionSource::kChange);
   ImGui::Checkbox("segment plain objects", &o.segment_plain);
+  ImGui::Checkbox("segment every view", &o.segment_every_view);
   ImGui::InputInt("min tracked features", &o.min_tracked_features);
   ImGui::NextColumn();
   ImGui::TextDisabled("validation");

@@ -356,6 +356,7 @@ void LearningSession::StepLook(LearningSnapshot& s) {
   if (step_ == LearningStep::kFailed || step_ == LearningStep::kPaused) return;
   s.recognised = subject.points;
   if (options_.recogniser) RecogniseInitial(subject, s);
+  if (!before_.segment) KeepNextSegment(target_, {}, before_.foveal, subject.points, s);
   step_ = LearningStep::kReady;
   s.peripheral = MakeView(before_.peripheral, before_.peripheral_hypothesis);
   s.foveal = MakeView(before_.foveal, before_.foveal_hypothesis);
@@ -437,10 +438,33 @@ void LearningSession::Recognise(Representation r, const RecognitionSubject& subj
                                 const cv::Mat& bgr, LearningSnapshot& s) const {
   s.recognised_from[static_cast<size_t>(r)] = subject.from;
   if (subject.from == RecognisedFrom::kNothing) return;
+  s.recognition[static_cast<size_t>(r)] = Answer(r, subject, cloud, bgr);
+}
+
+RecognitionAnswer LearningSession::Answer(Representation r, const RecognitionSubject& subject,
+                                          const FeatureCloud& cloud, const cv::Mat& bgr) const {
   const Recogniser& rec = *options_.recogniser;
   const Appearance a = subject.view ? Describe(rec.vocabulary, subject.view->descriptors, subject.view->hue)
                                     : DescribePoints(rec, cloud, subject.points, bgr, options_.hue);
-  s.recognition[static_cast<size_t>(r)] = rec.Recognise(RepresentationName(r), a);
+  return rec.Recognise(RepresentationName(r), a);
+}
+
+void LearningSession::RecogniseAfterMove(Representation r, const LearnedView* pending,
+                                         const std::function<RecognitionSubject()>& otherwise,
+                                         const FeatureCloud& cloud, const cv::Mat& bgr, LearningSnapshot& s) const {
+  std::optional<LearnedView> accumulated;
+  const RecognitionSubject subject = AfterMoveSubject(r, pending, &accumulated, otherwise);
+  Recognise(r, subject, cloud, bgr, s);
+  if (!options_.segment_every_view || subject.from != RecognisedFrom::kAccumulated) return;
+  // Both descriptions of the object were confirmed by its moves; the one that a stored view
+  // resembles more is the one that describes it as it was learned.
+  const std::optional<LearnedView> segments = MovedSegmentsSubject(r);
+  if (!segments) return;
+  RecognitionAnswer by_segments = Answer(r, {RecognisedFrom::kMovedSegments, {}, &*segments}, cloud, bgr);
+  std::optional<RecognitionAnswer>& answer = s.recognition[static_cast<size_t>(r)];
+  if (by_segments.object < 0 || (answer && answer->object >= 0 && answer->distance <= by_segments.distance)) return;
+  answer = std::move(by_segments);
+  s.recognised_from[static_cast<size_t>(r)] = RecognisedFrom::kMovedSegments;
 }
 
 std::optional<LearnedView> LearningSession::AccumulatedSubject(Representation r, const LearnedView* pending,
@@ -573,11 +597,9 @@ void LearningSession::MoveNotFollowed(MoveEvidence& evidence, const std::string&
   };
   const RecognitionSubject looked = ChooseSubjectAfterMove(
       false, nullptr, [&] { return FixationPoints(cloud, target_); }, segment, Subject());
-  for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
-    std::optional<LearnedView> accumulated;
-    const RecognitionSubject subject = AfterMoveSubject(r, nullptr, &accumulated, [&] { return looked; });
-    Recognise(r, subject, cloud, frames_.Image(CameraId::kFovealLeft), s);
-  }
+  for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff})
+    RecogniseAfterMove(
+        r, nullptr, [&] { return looked; }, cloud, frames_.Image(CameraId::kFovealLeft), s);
   const std::optional<LearnedView> peripheral =
       AccumulatedSubject(Representation::kPeripheral, nullptr, options_.recognition_min_points);
   if (peripheral) Recognise(Representation::kPeripheral, OfAccumulated(*peripheral), before_.peripheral, {}, s);
@@ -604,10 +626,12 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   const Isometry3d object_from_world_before = object_.world_from_object.inverse();
   object_.world_from_object = v.motion * object_.world_from_object;
   const std::vector<int> foveal_object_before = FovealObjectPointsBefore(v);
-  const SegmentOutcome segment = AccumulateFoveal(v, foveal_after, target, object_from_world_before, s);
-  // The foveal result is in. The peripheral representation is updated after it.
+  SegmentOutcome segment = AccumulateFoveal(v, foveal_after, target, object_from_world_before, s);
+  // The foveal result is in. The peripheral representation and the segments are updated after it.
   const ValidationReport& peripheral = UpdatePeripheral(v, foveal_object_before, object_from_world_before, s);
   TransferPeripheral(!v.where_only, foveal_after, s);
+  LearnMovedPartBesideFeatures(v, object_from_world_before, &segment, s);
+  KeepNextSegment(target, segment, foveal_after, FovealObjectPoints(), s);
   const bool validated = v.Validated();
   object_.validated.push_back(validated);
   validated_moves_ += validated;
@@ -733,18 +757,20 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
       if (moved()) {
         object_.views[static_cast<size_t>(r)].push_back(*moved());
         segment.learned = true;
+        segment.moved_learned[static_cast<size_t>(r)] = true;
       }
       plain();
     } else if (plain_view && plain()) {
       LearnSegment(r, *plain(), &segment);
     }
     if (options_.recogniser) {
-      std::optional<LearnedView> accumulated;
-      const RecognitionSubject subject = AfterMoveSubject(r, (*report)->validated ? &view : nullptr, &accumulated, [&] {
-        return ChooseSubjectAfterMove(
-            true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
-      });
-      Recognise(r, subject, after, image, s);
+      RecogniseAfterMove(
+          r, (*report)->validated ? &view : nullptr,
+          [&] {
+            return ChooseSubjectAfterMove(
+                true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
+          },
+          after, image, s);
     }
     if ((*report)->validated) object_.views[static_cast<size_t>(r)].push_back(std::move(view));
   }
@@ -752,7 +778,7 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
   s.timings.push_back({"foveal accumulation", MsSince(t0), false});
   // The next move's segment is compared with this one (or the last one found before it).
   if (segment.plain && *segment.plain) segment_hue_ = (*segment.plain)->hue;
-  KeepSegment(segment.plain ? *segment.plain : std::nullopt, segment_mask);
+  segment.plain_mask = segment_mask;
   return segment;
 }
 
@@ -792,6 +818,62 @@ void LearningSession::KeepSegment(const std::optional<LearnedView>& view, const 
     return;
   }
   before_.segment = BeforeMove::Segment{mask, frames_.Image(CameraId::kFovealLeft), frames_.joints};
+}
+
+void LearningSession::LearnMovedPartBesideFeatures(const FovealValidation& v,
+                                                   const Isometry3d& object_from_world_before, SegmentOutcome* segment,
+                                                   LearningSnapshot& s) {
+  if (!options_.segment_every_view || !options_.segment_by_motion) return;
+  std::vector<Representation> wanting;
+  for (const auto& [report, r] :
+       {std::pair{&v.rbmf, Representation::kFovealRbmf}, std::pair{&v.sff, Representation::kFovealSff}})
+    if (*report && !segment->moved_learned[static_cast<size_t>(r)]) wanting.push_back(r);
+  if (wanting.empty()) return;
+  if (!segment->moved) {
+    // Made here only to stand beside the features: when no part moved, the message says nothing.
+    const auto t0 = SteadyClock::now();
+    SegmentOutcome made;
+    std::optional<LearnedView> view = MovedSegmentView(object_from_world_before, &made);
+    s.timings.push_back({"foveal moved segment", MsSince(t0), false, true});
+    if (!view) return;
+    segment->moved = std::move(view);
+    segment->moved_share = made.moved_share;
+  }
+  if (!*segment->moved) return;
+  for (Representation r : wanting) {
+    object_.views[static_cast<size_t>(r)].push_back(**segment->moved);
+    segment->moved_learned[static_cast<size_t>(r)] = true;
+  }
+  segment->learned = true;
+}
+
+void LearningSession::KeepNextSegment(const Eigen::Vector3d& at, const SegmentOutcome& segment,
+                                      const FeatureCloud& cloud, const std::vector<int>& object_points,
+                                      LearningSnapshot& s) {
+  if (segment.plain) {
+    KeepSegment(*segment.plain, segment.plain_mask);
+    return;
+  }
+  before_.segment.reset();
+  if (!options_.segment_every_view || !options_.segment_by_motion || moves_ >= options_.pushes) return;
+  cv::Mat mask;
+  const size_t timed = s.timings.size();
+  const std::optional<LearnedView> view = SegmentView(frames_, at, object_.world_from_object.inverse(), s, &mask);
+  for (size_t i = timed; i < s.timings.size(); ++i) s.timings[i].after_result = true;
+  // The head may look at a neighbour of the object: a segment that does not hold the object's own
+  // points is not the object's, and the part of it that the move changes would be the neighbour.
+  if (view && HoldsMostOf(mask, cloud, object_points)) KeepSegment(view, mask);
+}
+
+bool LearningSession::HoldsMostOf(const cv::Mat& mask, const FeatureCloud& cloud, const std::vector<int>& points) {
+  if (static_cast<int>(points.size()) < kMinPointsToCheckASegment) return true;
+  int inside = 0;
+  for (int p : points) {
+    const cv::Point2f& x = cloud.image[static_cast<size_t>(p)];
+    const int u = static_cast<int>(std::lround(x.x)), v = static_cast<int>(std::lround(x.y));
+    inside += u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<uint8_t>(v, u) != 0;
+  }
+  return 2 * inside >= static_cast<int>(points.size());
 }
 
 void LearningSession::LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment) {

@@ -248,6 +248,16 @@ struct LearningOptions {
   /// `segment_max_hue_distance` of the one before, and recognised alone.
   bool segment_by_motion = true;
   MovedSegmentOptions moved_segment;
+  /// With `segment_by_motion`, every object is described both ways, not only the plain ones: the
+  /// segment where the head looks is made at every view, after the step's foveal result (the
+  /// teacher does not wait on it), so that every move also learns the part of it that moved, a
+  /// validated move as well. After a move, the object's accumulated features and its moved
+  /// segments are both recognised and the nearer answer is given. An object of few features is
+  /// validated by them in some sessions and not in others (the sponge, the pear): a view of one
+  /// kind is then compared with the other's views of the same kind. False: a move learns the moved
+  /// part only when its features left the object plain, and the accumulated features, when there
+  /// are enough, are what is recognised.
+  bool segment_every_view = true;
   /// A corrective saccade: after the saccade to a plain object's hypothesis (fewer than
   /// `min_tracked_features` points near it) when no segment stands where the head looks, the
   /// segment nearest the fixation within `corrective_search_radius` foveal pixels (instead of
@@ -332,6 +342,9 @@ struct LearningOptions {
     v.Field("segment_by_motion", o.segment_by_motion,
             "a plain object's view is the part of its segment that moved with the teacher's move");
     v.Group("moved_segment", o.moved_segment);
+    v.Field("segment_every_view", o.segment_every_view,
+            "every view's segment is made after the result: every move learns its moved part, recognised beside the "
+            "accumulated features");
     v.Field("corrective_search_radius", o.corrective_search_radius, Range{0, 1e4},
             "foveal pixels of the corrective saccade's search (0: none)");
     v.Field("corrective_max_shift", o.corrective_max_shift, Range{1e-6, 10},
@@ -458,6 +471,9 @@ class LearningSession {
     std::optional<std::optional<LearnedView>> moved;
     double moved_share = 0;    ///< of the segment before the move, the share that changed
     std::string moved_reason;  ///< why no part of it moved
+    /// Per representation: the moved part was learned as its view.
+    std::array<bool, kNumRepresentations> moved_learned{};
+    cv::Mat plain_mask;  ///< the segment after the move's mask, when it was found
   };
 
   // The steps (the table at the top) and the stages they sequence.
@@ -498,6 +514,21 @@ class LearningSession {
                                               SegmentOutcome* segment) const;
   /// The plain object's segment in the current view becomes the one the next move is compared with.
   void KeepSegment(const std::optional<LearnedView>& view, const cv::Mat& mask);
+  /// segment_every_view, after the step's foveal result: the part of the segment before the move
+  /// that moved, learned in each foveal representation that did not learn it already (a validated
+  /// move's, or one whose features were carried).
+  void LearnMovedPartBesideFeatures(const FovealValidation& v, const Isometry3d& object_from_world_before,
+                                    SegmentOutcome* segment, LearningSnapshot& s);
+  /// The segment where the head looks at `at` now becomes the one the next move is compared with:
+  /// the plain object's found in the step, else (segment_every_view, after the result, when a move
+  /// follows) made now, when it holds most of `object_points` of `cloud` (the object's points in
+  /// the current foveal view); none otherwise.
+  void KeepNextSegment(const Eigen::Vector3d& at, const SegmentOutcome& segment, const FeatureCloud& cloud,
+                       const std::vector<int>& object_points, LearningSnapshot& s);
+  /// Whether `mask` (of the left foveal image) holds at least half of `points` of `cloud`; true
+  /// when there are too few points to tell.
+  static bool HoldsMostOf(const cv::Mat& mask, const FeatureCloud& cloud, const std::vector<int>& points);
+  static constexpr int kMinPointsToCheckASegment = 3;
   void NextFovealHypothesis(const FovealValidation& v, const FeatureCloud& after,
                             const std::function<const std::vector<FeatureMatch>&()>& carried);
   /// The peripheral tracking of the move; `foveal_object_before` are the object's points in the
@@ -523,6 +554,14 @@ class LearningSession {
   /// Answers `subject` for representation `r` (of `cloud`, whose left image is `bgr`).
   void Recognise(Representation r, const RecognitionSubject& subject, const FeatureCloud& cloud, const cv::Mat& bgr,
                  LearningSnapshot& s) const;
+  RecognitionAnswer Answer(Representation r, const RecognitionSubject& subject, const FeatureCloud& cloud,
+                           const cv::Mat& bgr) const;
+  /// The answer after a move in foveal representation `r`: AfterMoveSubject's; with
+  /// segment_every_view, when it is of the accumulated features and the object has moved
+  /// segments too, the nearer of the two answers.
+  void RecogniseAfterMove(Representation r, const LearnedView* pending,
+                          const std::function<RecognitionSubject()>& otherwise, const FeatureCloud& cloud,
+                          const cv::Mat& bgr, LearningSnapshot& s) const;
   SubjectOptions Subject() const;
   /// The object as its validated moves accumulated it in representation `r`, `pending` (this
   /// move's validated view, not yet stored) included; nothing without recognise_accumulated or

@@ -83,6 +83,9 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   int after_first_move = 0, after_second_move = 0;
   // The RBMF representations' features, and those of them that are one point of the object twice.
   int rbmf_model_features = 0, rbmf_twice = 0;
+  // The textured objects' validated moves that learned the moved part of the segment beside the
+  // features (segment_every_view), and those parts' grid points on the object before the move.
+  int segments_beside = 0, segment_points = 0, segment_points_on = 0;
   std::vector<double> engine_ms;
   std::set<std::string> objects_taught;
   // Every YCB object once: the sorted objects in sets of five, each set a random scene.
@@ -132,6 +135,8 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
       double push_ms = 0;
       int after_first = -1;
       while (session.Current() == LearningStep::kReady) {
+        const cv::Mat ids_before_move = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids.clone();
+        const size_t sff_views = session.Object().views[static_cast<size_t>(Representation::kFovealSff)].size();
         s = session.Step();  // the teacher moves it, the peripheral view validates
         push_ms = s->ResultMs();
         const bool motion_found = s->step == LearningStep::kTracked;
@@ -178,6 +183,15 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
           tracked[static_cast<size_t>(r)].Add(view, truth, fovea_pose, object);
         }
         const bool ok = session.Object().validated.back();
+        if (motion_found && textured && ok) {
+          const auto& views = session.Object().views[static_cast<size_t>(Representation::kFovealSff)];
+          for (size_t v = sff_views; v < views.size(); ++v) {
+            if (!views[v].segment) continue;
+            ++segments_beside;
+            for (const cv::Point2f& p : views[v].image) segment_points_on += test::IdAt(ids_before_move, p) == object;
+            segment_points += static_cast<int>(views[v].image.size());
+          }
+        }
         const int rbmf_features = s->accumulated[static_cast<size_t>(Representation::kFovealRbmf)];
         if (s->moves == 1 && ok) after_first = rbmf_features;
         if (s->moves == 2 && ok && after_first >= 0) {
@@ -229,6 +243,11 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
                 RepresentationName(static_cast<Representation>(r)), 100 * sc.Precision(), sc.correct, sc.confirmed,
                 100 * sc.Recall());
   }
+  std::printf(
+      "[ measured ] textured validated moves with the moved part of the segment learned: %d of %d; its grid "
+      "points on the object %d of %d (%.1f %%)\n",
+      segments_beside, textured_validated, segment_points_on, segment_points,
+      100.0 * segment_points_on / std::max(1, segment_points));
   if (!engine_ms.empty())
     std::printf("[ measured ] engine time per move (teacher done -> foveal result): median %.0f ms, max %.0f ms\n",
                 engine_ms[engine_ms.size() / 2], engine_ms.back());
@@ -267,6 +286,10 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   EXPECT_LE(rbmf_twice, 0.02 * rbmf_model_features);
   EXPECT_GE(score[1].MeanAccumulated(), 3 * score[0].MeanAccumulated());
   EXPECT_GE(score[2].MeanAccumulated(), 3 * score[0].MeanAccumulated());
+  // A textured object's validated moves learn the part of its segment that moved beside its
+  // features (segment_every_view), and that part is the object.
+  EXPECT_GE(segments_beside, 0.8 * textured_validated);
+  EXPECT_GE(segment_points_on, 0.93 * segment_points);
 }
 
 /// A teacher who says "done" without moving anything.

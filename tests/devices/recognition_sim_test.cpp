@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -118,7 +119,8 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
     if (t.last->validated_moves == 0) continue;
     const int64_t session = store.AddSession({-1, SessionKind::kSimulated, "random scene 610", "{}", ""});
     const auto views = SessionViewRecords(*t.last->object, session);
-    // Per representation: one view per validated move, and the accumulation.
+    // Per representation: one view per learned view, and an accumulation of each kind of view
+    // (confirmed features, segments) it has.
     for (int r = 0; r < kNumRepresentations; ++r) {
       const auto rep = static_cast<Representation>(r);
       const auto& v = t.last->object->views[static_cast<size_t>(r)];
@@ -126,9 +128,11 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
       for (const auto& rec : views)
         if (rec.representation == RepresentationName(rep)) (rec.accumulated ? accumulated : in_records) += 1;
       EXPECT_EQ(in_records, static_cast<int>(v.size()));
-      EXPECT_EQ(accumulated, v.empty() ? 0 : 1);
-      if (!v.empty()) {
-        const LearnedView acc = AccumulatedView(*t.last->object, rep);
+      const bool features = std::any_of(v.begin(), v.end(), [](const LearnedView& x) { return !x.segment; });
+      const bool segments = std::any_of(v.begin(), v.end(), [](const LearnedView& x) { return x.segment; });
+      EXPECT_EQ(accumulated, int{features} + int{segments});
+      for (const LearnedView& acc : AccumulatedViews(*t.last->object, rep)) {
+        if (acc.segment) continue;
         EXPECT_EQ(acc.descriptors.rows, t.last->accumulated[static_cast<size_t>(r)]);
       }
     }
@@ -214,12 +218,14 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
     EXPECT_EQ(answers.answered, 2 * n);
   }
 
-  // A move not followed after one that was (the teacher moves the object once, then nothing): the
-  // features the first move confirmed still describe the object, and answer as they did.
+  // A move not followed after one that was (the teacher moves the object once, then nothing): what
+  // the first move confirmed still describes the object: its features, which answer as they did,
+  // or the part of its segment that moved, learned after that answer, when its answer is nearer
+  // (segment_every_view), which may only make a wrong answer right.
   {
     LoadedScene again = second_before;
     std::map<std::string, std::array<std::string, kNumRepresentations>> after_first;
-    int objects = 0, kept = 0;
+    int objects = 0, kept = 0, by_segments = 0;
     TeachAll(
         setup, again, 611, 2, recogniser,
         [&](const std::string& truth, const LearningSnapshot& s) {
@@ -234,18 +240,28 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
           for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
             const auto i = static_cast<size_t>(r);
             if (s.accumulated[i] < min_confirmed) continue;
-            EXPECT_EQ(s.recognised_from[i], RecognisedFrom::kAccumulated) << truth << ", " << RepresentationName(r);
+            const RecognisedFrom from = s.recognised_from[i];
+            EXPECT_TRUE(from == RecognisedFrom::kAccumulated || from == RecognisedFrom::kMovedSegments)
+                << truth << ", " << RepresentationName(r) << ": " << RecognisedFromName(from);
             EXPECT_FALSE(s.Unconfirmed(r)) << truth << ", " << RepresentationName(r);
             ASSERT_TRUE(s.recognition[i]) << truth << ", " << RepresentationName(r);
             const std::string answer = recogniser->Name(s.recognition[i]->object);
             kept += answer == after_first[truth][i];
-            EXPECT_EQ(answer, after_first[truth][i]) << truth << ", " << RepresentationName(r);
+            by_segments += from == RecognisedFrom::kMovedSegments;
+            if (from == RecognisedFrom::kAccumulated)
+              EXPECT_EQ(answer, after_first[truth][i]) << truth << ", " << RepresentationName(r);
+            else
+              EXPECT_TRUE(answer == after_first[truth][i] || answer == truth)
+                  << truth << ", " << RepresentationName(r) << ": " << answer << " after " << after_first[truth][i];
           }
         },
         nullptr, true, min_confirmed, 1);
-    std::printf("[ measured ] a move not followed after a validated one: %d objects, %d foveal answers kept\n", objects,
-                kept);
+    std::printf(
+        "[ measured ] a move not followed after a validated one: %d objects, %d foveal answers kept, %d by the moved "
+        "segments\n",
+        objects, kept, by_segments);
     ASSERT_GE(objects, 3);
+    EXPECT_GT(by_segments, 0) << "no moved segments were nearer than the features (segment_every_view)";
   }
 
   // A move the session cannot follow (here the teacher moves nothing): nothing is confirmed, and

@@ -194,6 +194,8 @@ TEST(Method, ThePaperTurnsEveryAdditionOffAndEachSwitchOne) {
   EXPECT_TRUE(LearningOptions{}.stereo_line_search);
   EXPECT_FALSE(lo.stereo_line_search);
   EXPECT_EQ(lo.hue.chroma_bins, 1);
+  EXPECT_TRUE(LearningOptions{}.segment_every_view);
+  EXPECT_FALSE(lo.segment_every_view);
   EXPECT_EQ(to.min_visible_shown, 0);
   EXPECT_NO_THROW(lo.Check());
   EXPECT_NO_THROW(to.Check());
