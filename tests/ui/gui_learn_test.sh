@@ -137,9 +137,10 @@ click_widget recheck
 wait_for '"foveal_rbmf" in s["recheck"] and not s["busy"]' 30
 sleep 0.3
 screenshot "$out/9_recheck.png"
-# The soup can's 4 foveal views of one move (3 + 1, two sessions) are checked; the tea box has one
-# session and cannot be. The window shows what `saccade db recheck` computes.
-(( $(q 's["recheck"]["foveal_rbmf"][1]') == 4 )) || fail "re-check: $(q 's["recheck"]["foveal_rbmf"][1]') foveal RBMF views checked, not 4"
+# The soup can's 8 foveal views of one move are checked: of its 3 + 1 moves (two sessions), each
+# move's confirmed features and the part of its segment that moved; the tea box has one session
+# and cannot be. The window shows what `saccade db recheck` computes.
+(( $(q 's["recheck"]["foveal_rbmf"][1]') == 8 )) || fail "re-check: $(q 's["recheck"]["foveal_rbmf"][1]') foveal RBMF views checked, not 8"
 python3 - "$saccade" "$db" "$(q 's["recheck"]')" <<'PY' || fail "the window's re-check differs from saccade db recheck"
 import json, subprocess, sys
 cli = json.loads(subprocess.run([sys.argv[1], "db", "recheck", "--db", sys.argv[2], "--json"], check=True,
