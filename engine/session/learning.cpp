@@ -738,8 +738,7 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
     }
     return *segment.moved;
   };
-  for (const auto& [report, r] :
-       {std::pair{&v.rbmf, Representation::kFovealRbmf}, std::pair{&v.sff, Representation::kFovealSff}}) {
+  for (const auto& [report, r] : v.Reports()) {
     if (!*report) continue;
     AccumulatedObject& rep = object_.representations[static_cast<size_t>(r)];
     if ((*report)->validated)
@@ -825,8 +824,7 @@ void LearningSession::LearnMovedPartBesideFeatures(const FovealValidation& v,
                                                    LearningSnapshot& s) {
   if (!options_.segment_every_view || !options_.segment_by_motion) return;
   std::vector<Representation> wanting;
-  for (const auto& [report, r] :
-       {std::pair{&v.rbmf, Representation::kFovealRbmf}, std::pair{&v.sff, Representation::kFovealSff}})
+  for (const auto& [report, r] : v.Reports())
     if (*report && !segment->moved_learned[static_cast<size_t>(r)]) wanting.push_back(r);
   if (wanting.empty()) return;
   if (!segment->moved) {

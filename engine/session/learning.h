@@ -460,6 +460,10 @@ class LearningSession {
     Isometry3d motion = Isometry3d::Identity();  ///< the object's motion: the RBMF's, else the search's
     bool where_only = false;                     ///< the motion only says where the object went
     bool Validated() const { return (!rbmf || rbmf->validated) && (!sff || sff->validated); }
+    /// Each filter's report (empty when the filter is off) with its representation.
+    std::array<std::pair<const std::optional<ValidationReport>*, Representation>, 2> Reports() const {
+      return {{{&rbmf, Representation::kFovealRbmf}, {&sff, Representation::kFovealSff}}};
+    }
   };
 
   /// The plain object's segment at the moved object, and whether it was learned (for the message).
