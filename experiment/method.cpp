@@ -21,7 +21,8 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
       {Addition::kChangeSearch, "change-search",
        "a move no view tracked: the object is looked for where the peripheral image changed"},
       {Addition::kPeripheralUnderFovealMotion, "peripheral-under-foveal-motion",
-       "the peripheral features are matched under the foveal motion when the peripheral RBMF does not validate"},
+       "the peripheral features are matched under the foveal motion when the peripheral RBMF does not validate, or "
+       "validates with fewer features than the foveal filters need"},
       {Addition::kChromaLevels, "chroma-levels", "the views' hue histograms have 3 chroma levels (paper: hue alone)"},
       {Addition::kTeacherShows, "teacher-shows",
        "the simulated teacher moves a half-hidden object to where the camera sees it in full"},

@@ -61,14 +61,20 @@ double LearningSnapshot::ResultMs() const {
   return ms;
 }
 
+ValidationOptions PeripheralRbmfOptions(const LearningOptions& options) {
+  ValidationOptions v = options.validation;
+  v.candidates_per_feature = options.peripheral_candidates;
+  v.min_confirmed = options.peripheral_min_confirmed;
+  return v;
+}
+
 LearningSession::LearningSession(const Head& head, HeadActuator& actuator, FrameSource& cameras, Teacher& teacher,
                                  LearningOptions options)
     : head_(head), actuator_(actuator), cameras_(cameras), teacher_(teacher), options_(std::move(options)) {
   options_.Check();
   foveal_validation_ = options_.validation;
   if (options_.foveal_guided.enabled) foveal_validation_.guided = options_.foveal_guided;
-  peripheral_validation_ = options_.validation;
-  peripheral_validation_.candidates_per_feature = options_.peripheral_candidates;
+  peripheral_validation_ = PeripheralRbmfOptions(options_);
   peripheral_under_motion_ = options_.validation;
   peripheral_under_motion_.guided = options_.peripheral_under_motion;
   peripheral_under_motion_.rigid.ransac.inlier_threshold = options_.peripheral_under_motion.radius;
@@ -921,9 +927,15 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   if (options_.peripheral_near_foveal && !v.where_only)
     before_.peripheral_hypothesis = Union(
         before_.peripheral_hypothesis, PeripheralNearFoveal(before_.peripheral, before_.foveal, foveal_object_before));
-  if (!moved.peripheral_tracking->validated && options_.peripheral_under_foveal_motion && !v.where_only)
-    moved.peripheral_tracking = ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion,
-                                                    peripheral_under_motion_);
+  // The peripheral RBMF's own motion, fitted to a few peripheral points, is kept when as many
+  // features follow it as the foveal filters need; else the fovea's, validated by many more.
+  const ValidationReport& own = *moved.peripheral_tracking;
+  const bool own_is_weak = !own.validated || static_cast<int>(own.confirmed.size()) < options_.validation.min_confirmed;
+  if (own_is_weak && options_.peripheral_under_foveal_motion && !v.where_only) {
+    ValidationReport under = ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion,
+                                                 peripheral_under_motion_);
+    if (under.validated || !own.validated) moved.peripheral_tracking = std::move(under);
+  }
   if (moved.peripheral_tracking->validated && options_.peripheral_image_tracking.enabled) {
     // The head did not move during the push: one geometry before and after it.
     const StereoGeometry g = HeadStereo(head_, moved.frames.joints, false);

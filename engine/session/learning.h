@@ -96,8 +96,11 @@ struct LearningOptions {
   /// Metres: when no hypothesis has a point this near the hint, the session stops and says so
   /// (the object shown has no hypothesis in the peripheral view) instead of learning another one.
   double max_hint_distance = 0.1;
-  /// When the peripheral RBMF does not validate but the object's motion was found in the foveal
-  /// view, the peripheral features are matched under that motion (guided matching).
+  /// When the object's motion was found in the foveal view, the peripheral features are matched
+  /// under that motion (guided matching) where the peripheral RBMF does not validate, or validates
+  /// with fewer features than the foveal filters need (`validation.min_confirmed`): a motion fitted
+  /// to 4 or 5 peripheral points is what the peripheral view has alone, but the fovea's is
+  /// validated by many more, to a few millimetres.
   bool peripheral_under_foveal_motion = true;
   /// Under the foveal motion the peripheral features are matched within `radius` of where it puts
   /// them, and that is also the residual they may keep; `peripheral_under_motion_min_features` of
@@ -131,6 +134,16 @@ struct LearningOptions {
   /// The peripheral RBMF's candidates per hypothesis feature (ValidationOptions::
   /// candidates_per_feature): the peripheral hypotheses have a few features only.
   int peripheral_candidates = 3;
+  /// The peripheral RBMF validates a move that at least this many features follow, hypothesis and
+  /// candidates together (ValidationOptions::min_confirmed; at least `validation.
+  /// min_hypothesis_support` of them the hypothesis's). A peripheral hypothesis holds about 11
+  /// features at a metre, of which 7 are found again within a centimetre after a push: the
+  /// foveal views' 6 refuses most moves. Against ground truth (every object hypothesis of 40 random
+  /// scenes, one push each; tests/devices/validation_sim_test.cpp), 4 validates 52 % of the pushes
+  /// instead of 38 %, every motion within 3 cm of the true one, 99.7 % of the confirmed features
+  /// on the object, and no scene in which nothing moved. Three pairs always fit a rigid motion:
+  /// the fourth is the one that verifies it.
+  int peripheral_min_confirmed = 4;
   /// The peripheral hypothesis is carried into a new view (after a saccade: the scene did not move;
   /// after a move: by the object's motion) as the points of the new cloud within this many metres
   /// of where its points went.
@@ -300,6 +313,8 @@ struct LearningOptions {
     v.Group("peripheral_image_tracking", o.peripheral_image_tracking);
     v.Field("peripheral_candidates", o.peripheral_candidates, Range{1, 1000},
             "the peripheral RBMF's candidates per hypothesis feature");
+    v.Field("peripheral_min_confirmed", o.peripheral_min_confirmed, Range::AtLeast(1),
+            "features following the peripheral RBMF's motion that validate the move");
     v.Field("transfer_radius", o.transfer_radius, Range{1e-6, 1}, "metres: the hypothesis carried into a new view");
     v.Group("transfer", o.transfer);
     v.Group("foveal_reacquire", o.foveal_reacquire);
@@ -353,6 +368,10 @@ struct LearningOptions {
   }
   void Check() const;
 };
+
+/// The peripheral RBMF's options: the validation's, with the peripheral hypotheses' candidates per
+/// feature and least support.
+ValidationOptions PeripheralRbmfOptions(const LearningOptions& options);
 
 /// Everything a front end shows after a step. Immutable once published.
 struct LearningSnapshot {
@@ -610,7 +629,7 @@ class LearningSession {
   Teacher& teacher_;
   LearningOptions options_;
   ValidationOptions foveal_validation_;        // options_.validation with the foveal guided matching
-  ValidationOptions peripheral_validation_;    // options_.validation with the peripheral candidates
+  ValidationOptions peripheral_validation_;    // PeripheralRbmfOptions(options_)
   ValidationOptions peripheral_under_motion_;  // and under the foveal motion, with its gate
   LearningStep step_ = LearningStep::kStart;
   LearningStep paused_in_ = LearningStep::kStart;  // kPaused: the step to try again

@@ -266,7 +266,7 @@ TEST(LearningOnSimulatedYcbScenes, ConfirmsPreciseFeaturesAndAccumulatesMoreInTh
   // by descriptors first, confirms less often.
   EXPECT_GE(score[1].Recall(), 0.66);
   EXPECT_GE(score[2].Recall(), 0.62);
-  // The peripheral view searches its images both ways too: 54 %.
+  // The peripheral view searches its images both ways too: 55 %.
   EXPECT_GE(score[0].Recall(), 0.5);
   // The peripheral view follows the moves the fovea validated, also where its own RBMF could not
   // (the fovea's motion and its features seed it).
@@ -372,6 +372,7 @@ TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLo
       LearningOptions options;
       options.pushes = 1;
       options.validation.min_confirmed = 1000;
+      options.peripheral_min_confirmed = 1000;
       options.motion_strategies = {MotionSource::kFoveal, MotionSource::kPeripheral};
       if (guess) options.motion_strategies.push_back(MotionSource::kWeakTracking);
       LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
