@@ -55,28 +55,43 @@ FeatureCloud PairCloud(const Head& head, const RenderedFrames& f, bool foveal, c
                                                      HeadStereo(head, f.joints, foveal), perception));
 }
 
+/// A random arrangement of the YCB objects on the simulated head at its initial posture: its first
+/// render and the peripheral perception of it (the hypotheses the session starts from).
+struct FirstView {
+  LoadedScene scene;
+  SceneRenderer renderer;
+  SimHead actuator;
+  SimCameras cameras;
+  bool grabbed;
+  RenderedFrames start;
+  PeripheralPerception perceived;
+  FirstView(const test::YcbScenes& setup, uint64_t seed, const PerceptionOptions& perception)
+      : scene(RandomScene(setup.base, setup.library, seed)),
+        renderer(scene, setup.head),
+        actuator(setup.head.model, setup.base.joints),
+        cameras(renderer, actuator),
+        grabbed(cameras.Grab().ok),
+        start(cameras.LastRender()),
+        perceived(PerceivePeripheral(Left().color, start.cameras[Index(CameraId::kPeripheralRight)].color,
+                                     HeadStereo(setup.head, start.joints, false), perception)) {}
+  const CameraRender& Left() const { return start.cameras[Index(CameraId::kPeripheralLeft)]; }
+};
+
 TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndStillScenesAreNotValidated) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
-  const MeshLibrary& library = setup.library;
   const Head& head = setup.head;
-  const Scene& base = setup.base;
   const PerceptionOptions perception;
   const ValidationOptions validation;
   const ValidationOptions peripheral_rbmf = PeripheralRbmfOptions(LearningOptions{});
   Score peripheral, foveal_rbmf, foveal_sff;
   int still_validated = 0, still_trials = 0;
   for (uint64_t seed = 0; seed < 12; ++seed) {
-    LoadedScene scene = RandomScene(base, library, 300 + seed);
-    SceneRenderer renderer(scene, head);
-    SimHead actuator(head.model, base.joints);
-    SimCameras cameras(renderer, actuator);
-    ASSERT_TRUE(cameras.Grab().ok);
-    const RenderedFrames start = cameras.LastRender();
-    const auto& pl = start.cameras[Index(CameraId::kPeripheralLeft)];
-    const PeripheralPerception p = PerceivePeripheral(pl.color, start.cameras[Index(CameraId::kPeripheralRight)].color,
-                                                      HeadStereo(head, base.joints, false), perception);
+    FirstView v(setup, 300 + seed, perception);
+    ASSERT_TRUE(v.grabbed);
+    const auto& pl = v.Left();
+    const PeripheralPerception& p = v.perceived;
     // The largest hypothesis whose majority is an object.
     const Hypothesis* chosen = nullptr;
     uint16_t object = 0;
@@ -91,10 +106,10 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
     if (!chosen) continue;
     const FeatureCloud peripheral_before = FeatureCloud::FromStereo(p.cloud);
     // Saccade, foveal cloud before the push.
-    const LookReport look = LookAt(head, actuator, cameras, chosen->centroid);
+    const LookReport look = LookAt(head, v.actuator, v.cameras, chosen->centroid);
     ASSERT_TRUE(look.ok) << look.error;
-    const RenderedFrames at_object = cameras.LastRender();
-    const JointState q1 = actuator.State();
+    const RenderedFrames at_object = v.cameras.LastRender();
+    const JointState q1 = v.actuator.State();
     const FeatureCloud foveal_before = PairCloud(head, at_object, true, perception);
     std::vector<int> all_foveal(foveal_before.size());
     for (size_t i = 0; i < all_foveal.size(); ++i) all_foveal[i] = static_cast<int>(i);
@@ -114,12 +129,12 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
 
     // The teacher pushes the object.
     const Eigen::Vector3d viewer = head.WorldFromCamera(CameraId::kPeripheralLeft, q1).translation();
-    const TeacherMove move = PlanTeacherMove(scene, scene.scene.objects[object - 2].name, seed, viewer);
+    const TeacherMove move = PlanTeacherMove(v.scene, v.scene.scene.objects[object - 2].name, seed, viewer);
     ASSERT_TRUE(move.ok) << move.error;
-    ApplyTeacherMove(scene, move);
-    renderer.UpdateObjectPoses(scene);
-    ASSERT_TRUE(cameras.Grab().ok);
-    const RenderedFrames pushed = cameras.LastRender();
+    ApplyTeacherMove(v.scene, move);
+    v.renderer.UpdateObjectPoses(v.scene);
+    ASSERT_TRUE(v.cameras.Grab().ok);
+    const RenderedFrames pushed = v.cameras.LastRender();
     const ValidationReport rp =
         ValidateHypothesis(peripheral_before, chosen->points, PairCloud(head, pushed, false, perception),
                            ValidationFilter::kRigidBodyMotion, Isometry3d::Identity(), peripheral_rbmf);
@@ -130,10 +145,10 @@ TEST(ValidationOnSimulatedYcbScenes, ValidatedPushesConfirmPreciseFeaturesAndSti
     if (!rp.validated) continue;
     // Saccade to where the object went, foveal cloud after the push.
     const Isometry3d world_from_fovea_before = head.WorldFromCamera(CameraId::kFovealLeft, q1);
-    const LookReport again = LookAt(head, actuator, cameras, rp.motion * chosen->centroid);
+    const LookReport again = LookAt(head, v.actuator, v.cameras, rp.motion * chosen->centroid);
     ASSERT_TRUE(again.ok) << again.error;
-    const JointState q2 = actuator.State();
-    const RenderedFrames at_moved = cameras.LastRender();
+    const JointState q2 = v.actuator.State();
+    const RenderedFrames at_moved = v.cameras.LastRender();
     const FeatureCloud foveal_after = PairCloud(head, at_moved, true, perception);
     const Isometry3d after_from_before =
         head.WorldFromCamera(CameraId::kFovealLeft, q2).inverse() * world_from_fovea_before;
@@ -173,15 +188,10 @@ TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFe
   int foveal_trials = 0, foveal_validated = 0, peripheral_trials = 0, peripheral_validated = 0;
   int confirmed = 0, on_moved = 0, on_other = 0;
   for (uint64_t seed = 300; seed < 324; ++seed) {
-    LoadedScene scene = RandomScene(setup.base, setup.library, seed);
-    SceneRenderer renderer(scene, head);
-    SimHead actuator(head.model, setup.base.joints);
-    SimCameras cameras(renderer, actuator);
-    ASSERT_TRUE(cameras.Grab().ok);
-    const RenderedFrames start = cameras.LastRender();
-    const auto& pl = start.cameras[Index(CameraId::kPeripheralLeft)];
-    const PeripheralPerception p = PerceivePeripheral(pl.color, start.cameras[Index(CameraId::kPeripheralRight)].color,
-                                                      HeadStereo(head, start.joints, false), perception);
+    FirstView v(setup, seed, perception);
+    ASSERT_TRUE(v.grabbed);
+    const auto& pl = v.Left();
+    const PeripheralPerception& p = v.perceived;
     // The two largest hypotheses on two different objects.
     std::vector<std::pair<const Hypothesis*, uint16_t>> on_objects;
     for (const Hypothesis& h : p.hypotheses.hypotheses) {
@@ -196,9 +206,9 @@ TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFe
     auto [h2, other] = on_objects[1];
     if ((h1->centroid - h2->centroid).norm() > 0.25) continue;  // not both in the foveal view
     // Look between them.
-    const LookReport look = LookAt(head, actuator, cameras, 0.5 * (h1->centroid + h2->centroid));
+    const LookReport look = LookAt(head, v.actuator, v.cameras, 0.5 * (h1->centroid + h2->centroid));
     if (!look.ok) continue;
-    const RenderedFrames before = cameras.LastRender();
+    const RenderedFrames before = v.cameras.LastRender();
     const FeatureCloud foveal_before = PairCloud(head, before, true, perception),
                        peripheral_before = PairCloud(head, before, false, perception);
     // The teacher moves the one with more foveal features (a plain object gives nothing to match).
@@ -227,12 +237,12 @@ TEST(ValidationOnSimulatedYcbScenes, AHypothesisSpanningTwoObjectsKeepsOnlyTheFe
       }
     }
     const Eigen::Vector3d viewer = head.WorldFromCamera(CameraId::kPeripheralLeft, before.joints).translation();
-    const TeacherMove move = PlanTeacherMove(scene, scene.scene.objects[moved - 2].name, seed, viewer);
+    const TeacherMove move = PlanTeacherMove(v.scene, v.scene.scene.objects[moved - 2].name, seed, viewer);
     if (!move.ok) continue;
-    ApplyTeacherMove(scene, move);
-    renderer.UpdateObjectPoses(scene);
-    ASSERT_TRUE(cameras.Grab().ok);
-    const RenderedFrames after = cameras.LastRender();
+    ApplyTeacherMove(v.scene, move);
+    v.renderer.UpdateObjectPoses(v.scene);
+    ASSERT_TRUE(v.cameras.Grab().ok);
+    const RenderedFrames after = v.cameras.LastRender();
     std::vector<int> all(foveal_before.size());
     for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
     struct Case {
@@ -310,31 +320,27 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
   int pushes = 0, validated = 0, wrong_motion = 0, confirmed = 0, on_object = 0, still_validated = 0;
   int hypothesis_points = 0, found_again = 0;  // the points that the push left a point of the cloud near
   for (uint64_t seed = 500; seed < 540; ++seed) {
-    LoadedScene scene = RandomScene(setup.base, setup.library, seed);
-    SceneRenderer renderer(scene, head);
-    SimHead actuator(head.model, setup.base.joints);
-    SimCameras cameras(renderer, actuator);
-    ASSERT_TRUE(cameras.Grab().ok);
-    const RenderedFrames start = cameras.LastRender();
-    const auto& pl = start.cameras[Index(CameraId::kPeripheralLeft)];
-    const PeripheralPerception p = PerceivePeripheral(pl.color, start.cameras[Index(CameraId::kPeripheralRight)].color,
-                                                      HeadStereo(head, start.joints, false), perception);
+    FirstView v(setup, seed, perception);
+    ASSERT_TRUE(v.grabbed);
+    const auto& pl = v.Left();
+    const PeripheralPerception& p = v.perceived;
     const FeatureCloud before = FeatureCloud::FromStereo(p.cloud);
-    const FeatureCloud still = PairCloud(head, start, false, perception);  // a new render: new camera noise
-    const Eigen::Vector3d viewer = head.WorldFromCamera(CameraId::kPeripheralLeft, start.joints).translation();
+    // Nothing moved: the same view (the simulator's noise is a function of the scene and the posture).
+    const FeatureCloud still = PairCloud(head, v.start, false, perception);
+    const Eigen::Vector3d viewer = head.WorldFromCamera(CameraId::kPeripheralLeft, v.start.joints).translation();
     std::set<uint16_t> pushed;
     for (const Hypothesis& h : p.hypotheses.hypotheses) {
       const uint16_t object = test::MajorityId(
           pl.ids, h.points, [&](int i) { return p.cloud.stereo.matches[static_cast<size_t>(i)].left_px; });
       if (object <= kIdBackground || !pushed.insert(object).second) continue;  // the first hypothesis of each
-      LoadedScene moved = scene;
+      LoadedScene moved = v.scene;
       const TeacherMove move = PlanTeacherMove(moved, moved.scene.objects[object - 2].name, seed, viewer);
       if (!move.ok) continue;
       ApplyTeacherMove(moved, move);
-      renderer.UpdateObjectPoses(moved);
-      ASSERT_TRUE(cameras.Grab().ok);
-      const FeatureCloud after = PairCloud(head, cameras.LastRender(), false, perception);
-      renderer.UpdateObjectPoses(scene);
+      v.renderer.UpdateObjectPoses(moved);
+      ASSERT_TRUE(v.cameras.Grab().ok);
+      const FeatureCloud after = PairCloud(head, v.cameras.LastRender(), false, perception);
+      v.renderer.UpdateObjectPoses(v.scene);
       const Isometry3d truth = TrueMotion(move);
       for (int i : h.points) {
         const Eigen::Vector3d there = truth * before.world[static_cast<size_t>(i)];
