@@ -872,11 +872,7 @@ void LearningSession::KeepNextSegment(const Eigen::Vector3d& at, const SegmentOu
 bool LearningSession::HoldsMostOf(const cv::Mat& mask, const FeatureCloud& cloud, const std::vector<int>& points) {
   if (static_cast<int>(points.size()) < kMinPointsToCheckASegment) return true;
   int inside = 0;
-  for (int p : points) {
-    const cv::Point2f& x = cloud.image[static_cast<size_t>(p)];
-    const int u = static_cast<int>(std::lround(x.x)), v = static_cast<int>(std::lround(x.y));
-    inside += u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<uint8_t>(v, u) != 0;
-  }
+  for (int p : points) inside += InMask(cloud.image[static_cast<size_t>(p)], mask);
   return 2 * inside >= static_cast<int>(points.size());
 }
 
@@ -929,12 +925,13 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
         before_.peripheral_hypothesis, PeripheralNearFoveal(before_.peripheral, before_.foveal, foveal_object_before));
   // The peripheral RBMF's own motion, fitted to a few peripheral points, is kept when as many
   // features follow it as the foveal filters need; else the fovea's, validated by many more.
-  const ValidationReport& own = *moved.peripheral_tracking;
-  const bool own_is_weak = !own.validated || static_cast<int>(own.confirmed.size()) < options_.validation.min_confirmed;
+  const bool own_validated = moved.peripheral_tracking->validated;
+  const bool own_is_weak = !own_validated || static_cast<int>(moved.peripheral_tracking->confirmed.size()) <
+                                                 options_.validation.min_confirmed;
   if (own_is_weak && options_.peripheral_under_foveal_motion && !v.where_only) {
     ValidationReport under = ValidateUnderMotion(before_.peripheral, before_.peripheral_hypothesis, after, v.motion,
                                                  peripheral_under_motion_);
-    if (under.validated || !own.validated) moved.peripheral_tracking = std::move(under);
+    if (under.validated || !own_validated) moved.peripheral_tracking = std::move(under);
   }
   if (moved.peripheral_tracking->validated && options_.peripheral_image_tracking.enabled) {
     // The head did not move during the push: one geometry before and after it.

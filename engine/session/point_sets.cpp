@@ -72,12 +72,15 @@ std::vector<int> Union(std::vector<int> a, const std::vector<int>& b) {
   return SortedUnique(std::move(a));
 }
 
+bool InMask(const cv::Point2f& image_point, const cv::Mat& mask) {
+  const int u = static_cast<int>(std::lround(image_point.x)), v = static_cast<int>(std::lround(image_point.y));
+  return u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<uchar>(v, u) != 0;
+}
+
 std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask) {
   std::vector<int> out;
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const int u = static_cast<int>(std::lround(cloud.image[i].x)), v = static_cast<int>(std::lround(cloud.image[i].y));
-    if (u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<uchar>(v, u)) out.push_back(static_cast<int>(i));
-  }
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (InMask(cloud.image[i], mask)) out.push_back(static_cast<int>(i));
   return out;
 }
 

@@ -25,6 +25,8 @@ std::vector<int> AfterPoints(const std::vector<FeatureMatch>& matches);
 std::vector<int> BeforePoints(const std::vector<FeatureMatch>& matches);
 /// Sorted, unique union.
 std::vector<int> Union(std::vector<int> a, const std::vector<int>& b);
+/// Whether the pixel nearest `image_point` lies in `mask` (CV_8U, non-zero inside).
+bool InMask(const cv::Point2f& image_point, const cv::Mat& mask);
 /// The points of `cloud` whose left image position lies in `mask` (CV_8U, non-zero inside).
 std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask);
 /// The points of `cloud` where the head looks at `at`. With a table (normal up): those more than
