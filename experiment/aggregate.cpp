@@ -69,6 +69,7 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
   a.test_pushes = first.options.test_pushes;
   const int steps = a.test_pushes + 1;
   a.correct = a.unconfirmed = a.none = Sized<Tally>(steps);
+  for (PerStep<Tally>& by : a.correct_by_chooser) by = Sized<Tally>(steps);
   a.features = Sized<double>(steps);
   std::set<uint64_t> seen_seeds;
   for (const SeedRun& run : runs) {
@@ -81,6 +82,7 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
       const auto r = static_cast<size_t>(t.representation);
       const auto k = static_cast<size_t>(t.step);
       a.correct[r][k].Add(t.correct);
+      a.correct_by_chooser[static_cast<size_t>(t.chosen_by)][r][k].Add(t.correct);
       a.unconfirmed[r][k].Add(t.unconfirmed && t.answer != "none");
       a.none[r][k].Add(t.answer == "none");
       a.features[r][k] += t.features;
@@ -130,6 +132,10 @@ json ToJson(const Aggregate& a) {
           {"test_pushes", a.test_pushes},
           {"interval", "95 % Wilson score, pooled over the seeds' trials"},
           {"recognition_rate", TalliesJson(a.correct)},
+          {"recognition_rate_by_chooser",
+           {{ChosenByName(ChosenBy::kRobot), TalliesJson(a.correct_by_chooser[static_cast<size_t>(ChosenBy::kRobot)])},
+            {ChosenByName(ChosenBy::kTeacher),
+             TalliesJson(a.correct_by_chooser[static_cast<size_t>(ChosenBy::kTeacher)])}}},
           {"features", features},
           {"unconfirmed_answers", TalliesJson(a.unconfirmed)},
           {"none_answers", TalliesJson(a.none)},

@@ -48,6 +48,10 @@ struct Aggregate {
   std::array<double, kNumRepresentations> learned_features{}, learned_features_after_3{};
   int learned = 0, not_learned = 0;
   int chosen_by_robot = 0, chosen_by_teacher = 0;  ///< trials
+  /// Right answers apart by who chose the trial (indexed by ChosenBy): the robot's trials are
+  /// those of the paper's protocol (the hypothesis it looked at); the teacher's are the objects no
+  /// look of the robot reached, mostly plain, small or hidden ones that have no hypothesis.
+  std::array<PerStep<Tally>, 2> correct_by_chooser;
   int looks_at_no_object = 0, looks_at_tested_object = 0;
   std::map<std::string, PerStep<Tally>> per_object;  ///< right answers per object
   std::vector<double> wall_seconds;                  ///< per seed
@@ -58,8 +62,10 @@ struct Aggregate {
 Aggregate Pool(const std::vector<SeedRun>& runs);
 
 /// aggregate.json: "seeds", "method", "recognition_rate": {representation: [{"rate", "low",
-/// "high", "trials"} per step]}, the features per step, the shares of answers from unconfirmed
-/// views and of "none", the looks and choices, per-object results across seeds.
+/// "high", "trials"} per step]}, the same apart by who chose the trial
+/// ("recognition_rate_by_chooser": {"robot", "teacher"}), the features per step, the shares of
+/// answers from unconfirmed views and of "none", the looks and choices, per-object results across
+/// seeds.
 nlohmann::json ToJson(const Aggregate& a);
 
 }  // namespace saccade::experiment

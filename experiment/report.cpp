@@ -1,5 +1,7 @@
 #include "experiment/report.h"
 
+#include <algorithm>
+
 #include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
@@ -208,6 +210,25 @@ std::string ConfusionCsv(const SeedRun& run, Representation rep) {
   return csv.str();
 }
 
+// "93 % (86-97)": a rate with its 95 % Wilson interval; "-" for no trials.
+std::string RateCell(const Tally& t) {
+  if (t.trials == 0) return "-";
+  const Interval ci = t.Wilson();
+  return Percent(t.Rate()) + " (" + Fixed(100 * ci.low, "%.0f") + "-" + Fixed(100 * ci.high, "%.0f") + ")";
+}
+
+// One row per representation: its rate per step, with the interval (none for no trials at all).
+std::string RateRows(const PerStep<Tally>& tallies, const std::string& prefix) {
+  std::ostringstream md;
+  for (size_t r = 0; r < kNumRepresentations; ++r) {
+    if (std::all_of(tallies[r].begin(), tallies[r].end(), [](const Tally& t) { return t.trials == 0; })) continue;
+    md << "| " << prefix << kTitles[r];
+    for (const Tally& t : tallies[r]) md << " | " << RateCell(t);
+    md << " |\n";
+  }
+  return md.str();
+}
+
 std::string AggregateTable(const Aggregate& a) {
   std::ostringstream md;
   std::string seeds;
@@ -222,11 +243,7 @@ std::string AggregateTable(const Aggregate& a) {
   md << Header(a.test_pushes, {"features after " + std::to_string(a.test_pushes) + " pushes"});
   for (size_t r = 0; r < kNumRepresentations; ++r) {
     md << "| " << kTitles[r];
-    for (const Tally& t : a.correct[r]) {
-      const Interval ci = t.Wilson();
-      md << " | " << Percent(t.Rate()) << " (" << Fixed(100 * ci.low, "%.0f") << "-" << Fixed(100 * ci.high, "%.0f")
-         << ")";
-    }
+    for (const Tally& t : a.correct[r]) md << " | " << RateCell(t);
     md << " | " << Fixed(a.features[r].back()) << " |\n";
   }
   md << PaperRows(a.test_pushes);
@@ -240,6 +257,13 @@ std::string AggregateTable(const Aggregate& a) {
   md << "Trials: " << a.chosen_by_robot << " chosen by the robot, " << a.chosen_by_teacher
      << " shown by the teacher. Looks that made no trial: " << a.looks_at_no_object << " at no object, "
      << a.looks_at_tested_object << " at an object already tested.\n\n";
+  md << "Apart by who chose the trial: the robot (the hypothesis it looked at, as in the paper; " << a.chosen_by_robot
+     << " trials per cell) and the teacher (an object no look of the robot reached, shown by a "
+     << "move; " << a.chosen_by_teacher << "):\n\n";
+  md << Header(a.test_pushes, {});
+  md << RateRows(a.correct_by_chooser[static_cast<size_t>(ChosenBy::kRobot)], "robot's, ");
+  md << RateRows(a.correct_by_chooser[static_cast<size_t>(ChosenBy::kTeacher)], "teacher's, ");
+  md << "\n";
   md << "Learning: " << a.learned << " objects learned, " << a.not_learned
      << " not; features per object after the last push (after 3): ";
   for (size_t r = 0; r < kNumRepresentations; ++r)

@@ -4,6 +4,7 @@
 
 #include "experiment/aggregate.h"
 #include "experiment/method.h"
+#include "experiment/report.h"
 #include "experiment/results.h"
 
 namespace saccade::experiment {
@@ -96,6 +97,17 @@ TEST(Pool, CountsEveryTrialOfEverySeedInItsCell) {
   EXPECT_EQ(a.per_object.at("b")[0][1].trials, 2);
   EXPECT_EQ(a.chosen_by_robot, 2);
   EXPECT_EQ(a.chosen_by_teacher, 2);
+  // Apart by who chose the trial ("a" the robot's, "b" the teacher's): peripheral initial b
+  // (wrong), a (right) for the robot; none, b for the teacher.
+  const auto& robot = a.correct_by_chooser[static_cast<size_t>(ChosenBy::kRobot)];
+  const auto& teacher = a.correct_by_chooser[static_cast<size_t>(ChosenBy::kTeacher)];
+  EXPECT_EQ(robot[0][0].successes, 1);
+  EXPECT_EQ(robot[0][0].trials, 2);
+  EXPECT_EQ(teacher[0][1].successes, 1);
+  EXPECT_EQ(teacher[0][1].trials, 2);
+  EXPECT_EQ(robot[1][1].successes, 1);
+  EXPECT_EQ(teacher[1][1].successes, 0);
+  EXPECT_EQ(teacher[1][1].trials, 1);
   EXPECT_EQ(a.looks_at_no_object, 2);
   EXPECT_EQ(a.learned, 2);
   EXPECT_EQ(a.not_learned, 2);
@@ -106,6 +118,12 @@ TEST(Pool, CountsEveryTrialOfEverySeedInItsCell) {
   EXPECT_EQ(doc["recognition_rate"]["peripheral"][0]["trials"], 4);
   EXPECT_DOUBLE_EQ(doc["recognition_rate"]["peripheral"][0]["rate"].get<double>(), 0.5);
   EXPECT_NEAR(doc["recognition_rate"]["peripheral"][0]["low"].get<double>(), WilsonInterval(2, 4).low, 1e-12);
+  EXPECT_EQ(doc["recognition_rate_by_chooser"]["robot"]["peripheral"][0]["trials"], 2);
+  EXPECT_DOUBLE_EQ(doc["recognition_rate_by_chooser"]["teacher"]["foveal_rbmf"][1]["rate"].get<double>(), 0.0);
+  const std::string table = AggregateTable(a);
+  EXPECT_NE(table.find("| robot's, peripheral | 50 % ("), std::string::npos) << table;
+  EXPECT_NE(table.find("| teacher's, foveal (RBMF) | - | 0 % ("), std::string::npos) << table;
+  EXPECT_EQ(table.find("| teacher's, foveal (SFF)"), std::string::npos) << "a representation without trials";
 }
 
 TEST(Pool, RefusesSeedsOfAnotherProtocolOrMethodAndASeedTwice) {
