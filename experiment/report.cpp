@@ -1,7 +1,6 @@
 #include "experiment/report.h"
 
 #include <algorithm>
-
 #include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
