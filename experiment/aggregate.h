@@ -50,7 +50,7 @@ struct Aggregate {
   int chosen_by_robot = 0, chosen_by_teacher = 0;  ///< trials
   /// Right answers apart by who chose the trial (indexed by ChosenBy): the robot's trials are
   /// those of the paper's protocol (the hypothesis it looked at); the teacher's are the objects no
-  /// look of the robot reached, mostly plain, small or hidden ones that have no hypothesis.
+  /// look of the robot landed on, shown by a move: mostly plain, small or hidden ones.
   std::array<PerStep<Tally>, 2> correct_by_chooser;
   int looks_at_no_object = 0, looks_at_tested_object = 0;
   std::map<std::string, PerStep<Tally>> per_object;  ///< right answers per object
