@@ -37,7 +37,7 @@ using namespace saccade::experiment;
 namespace {
 
 struct ExperimentArgs {
-  std::string objects, out = "saccade-experiment", select, head, seeds;
+  std::string objects, out = "saccade-experiment", select, head, seeds, learned;
   uint64_t seed = 1;
   int count = 20, set_size = 5, learn_pushes = 6, test_pushes = 3, jobs = 0;
   bool paper = false;
@@ -93,6 +93,12 @@ Method MethodOf(const ExperimentArgs& a) {
   return method;
 }
 
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ",") + n;
+  return out;
+}
+
 std::vector<uint64_t> SeedList(const std::string& text) {
   std::vector<uint64_t> seeds;
   for (const auto& item : SplitNames(text)) {
@@ -120,6 +126,35 @@ void WriteSeedOutputs(const fs::path& out, const SeedRun& run) {
     WriteText(out / (std::string("confusion_") + RepresentationName(r) + ".csv"), ConfusionCsv(run, r));
 }
 
+// The learning stage of an earlier run of the same protocol and seed (its output folder), for the
+// recognition stage to run on again.
+LearnedStage ReadLearnedStage(const fs::path& dir, const ExperimentOptions& options) {
+  const std::string results = (dir / "results.json").string();
+  const SeedRun run = ReadSeedRun(results);
+  const ExperimentOptions& was = run.options;
+  std::vector<std::string> names;
+  for (const auto& ref : options.objects) names.push_back(ObjectName(ref));
+  auto differs = [&](const char* what, const std::string& then, const std::string& now) {
+    return std::runtime_error(results + ": learned with " + what + " " + then + ", not " + now +
+                              " (--learned needs the same objects, seed, set size and learning moves)");
+  };
+  if (was.objects != names) throw differs("other objects:", JoinNames(was.objects), JoinNames(names));
+  if (was.seed != options.seed) throw differs("seed", std::to_string(was.seed), std::to_string(options.seed));
+  if (was.set_size != options.set_size)
+    throw differs("sets of", std::to_string(was.set_size), std::to_string(options.set_size));
+  if (was.learn_pushes != options.learn_pushes)
+    throw differs("learning moves", std::to_string(was.learn_pushes), std::to_string(options.learn_pushes));
+  if (run.result.facing.empty())
+    throw std::runtime_error(results + ": no 'learned_facing_rad' (how each object faced the head after learning)");
+  LearnedStage stage;
+  stage.database = (dir / "objects.db").string();
+  stage.facing = run.result.facing;
+  stage.learned = run.result.learned;
+  stage.features_learned = run.result.features_learned;
+  stage.features_after_3 = run.result.features_after_3;
+  return stage;
+}
+
 void RunOneSeed(const ExperimentArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!sim::HaveDisplay())
@@ -131,11 +166,14 @@ void RunOneSeed(const ExperimentArgs& a) {
   options.learn_pushes = a.learn_pushes;
   options.test_pushes = a.test_pushes;
   options.method = MethodOf(a);
+  if (!a.learned.empty()) options.learned = ReadLearnedStage(a.learned, options);
   fs::create_directories(a.out);
-  options.database = (fs::path(a.out) / "objects.db").string();
+  if (!options.learned) {
+    options.database = (fs::path(a.out) / "objects.db").string();
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(options.database + suffix);
+  }
   options.scenes_dir = (fs::path(a.out) / "scenes").string();
   fs::create_directories(options.scenes_dir);
-  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(options.database + suffix);
   const std::string head_dir = a.head.empty() ? DefaultHeadDirectory() : a.head;
   Head head = LoadHead(head_dir);
   const sim::Scene base = sim::ReadSceneFile(AssetsDir() + "/scenes/ycb_five.json", head.model);
@@ -174,6 +212,8 @@ std::vector<std::string> SeedCommand(const ExperimentArgs& a, uint64_t seed, con
   if (!a.head.empty()) argv.insert(argv.end(), {"--head", a.head});
   if (a.paper) argv.push_back("--paper");
   for (const auto& w : a.without) argv.insert(argv.end(), {"--without", w});
+  if (!a.learned.empty())
+    argv.insert(argv.end(), {"--learned", (fs::path(a.learned) / ("seed-" + std::to_string(seed))).string()});
   return argv;
 }
 
@@ -310,6 +350,8 @@ void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands) {
       "table.md, recognition.png, the confusion matrices and the arrangements. --seeds runs each seed into\n"
       "DIR/seed-N/ and pools them into aggregate.json, table.md and recognition.png with 95 % intervals.\n"
       "--paper runs the paper's method alone; --without NAME turns one addition off (docs/method.md).\n"
+      "--learned DIR recognises again on the objects an earlier run learned (its objects.db), in the same\n"
+      "arrangements: recognition with one method or addition against another, on one learning.\n"
       "The protocol and the figures: docs/evaluation.md.");
   auto a = std::make_shared<ExperimentArgs>();
   sub->add_option("--objects", a->objects, "folder of objects in the YCB layout (NAME/textured.obj)")->required();
@@ -337,6 +379,9 @@ void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands) {
       ->capture_default_str()
       ->check(CLI::Range(1, 50));
   sub->add_flag("--paper", a->paper, "the paper's method alone: every addition below off");
+  sub->add_option("--learned", a->learned,
+                  "an earlier run's output folder (of the same objects, seed, set size and learning moves; with "
+                  "--seeds, holding seed-N for each): recognise again on its learned objects, without learning");
   sub->add_option("--without", a->without, AdditionsHelp())->delimiter(',');
   commands.push_back({sub, [a] {
                         if (a->seeds.empty())

@@ -222,10 +222,20 @@ void ExperimentOptions::Check() const {
     throw std::invalid_argument("experiment: fixation_disc in (0, 0.5]");
   if (!(min_fixation_share > 0 && min_fixation_share <= 1))
     throw std::invalid_argument("experiment: min_fixation_share in (0, 1]");
+  if (learned) {
+    if (!std::filesystem::exists(learned->database))
+      throw std::invalid_argument(learned->database + ": no such database (the learning stage's)");
+    for (const auto& ref : objects)
+      if (!learned->facing.count(ObjectName(ref)))
+        throw std::invalid_argument("experiment: the learning stage did not face '" + ObjectName(ref) + "'");
+    return;
+  }
   if (database.empty()) throw std::invalid_argument("experiment: no database file");
   if (std::filesystem::exists(database))
     throw std::invalid_argument(database + ": exists already (the experiment makes a new database)");
 }
+
+std::string ObjectName(const std::string& reference) { return std::filesystem::path(reference).filename().string(); }
 
 namespace {
 
@@ -239,7 +249,8 @@ class Protocol {
         base_(base),
         options_(options),
         progress_(progress),
-        store_(options.database, ObjectStore::Mode::kCreate) {
+        store_(options.learned ? options.learned->database : options.database,
+               options.learned ? ObjectStore::Mode::kReadOnly : ObjectStore::Mode::kCreate) {
     const size_t n = options.objects.size(), size = static_cast<size_t>(options.set_size);
     sets_ = (n + size - 1) / size;
     placement_.clearance = options.clearance;
@@ -247,9 +258,13 @@ class Protocol {
   }
 
   ExperimentResult Run() {
-    Learn();
-    const auto recogniser = BuildRecogniser();
-    Recognise(recogniser);
+    if (options_.learned) {
+      TakeLearnedStage(*options_.learned);
+      Recognise(LoadRecogniser());
+    } else {
+      Learn();
+      Recognise(BuildRecogniser());
+    }
     return std::move(result_);
   }
 
@@ -274,6 +289,9 @@ class Protocol {
   void Learn();
   void LearnObject(size_t set, LoadedScene& scene, SceneRenderer& renderer, const sim::MeshLibrary& library, size_t i);
   std::shared_ptr<const Recogniser> BuildRecogniser();
+  // The learning stage's outputs, from a stage already run, and its recogniser as stored.
+  void TakeLearnedStage(const LearnedStage& stage);
+  std::shared_ptr<const Recogniser> LoadRecogniser();
   void Recognise(const std::shared_ptr<const Recogniser>& recogniser);
   LoadedScene RecognitionScene(size_t set, const sim::MeshLibrary& library) const;
   // The robot's trials in one arrangement, then the teacher's for the objects it did not reach.
@@ -366,7 +384,8 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
       learned.features_after_3 = after3;
     }
   }
-  facing_[options_.objects[First(set) + LibraryIndex(library, object.mesh)]] = object.yaw - Bearing(object);
+  const std::string& reference = options_.objects[First(set) + LibraryIndex(library, object.mesh)];
+  facing_[reference] = result_.facing[ObjectName(reference)] = object.yaw - Bearing(object);
   if (end && end->object && end->object->HasViews() && learned.error.empty()) {
     const auto t0 = SteadyClock::now();
     SessionRecord record;
@@ -407,6 +426,22 @@ std::shared_ptr<const Recogniser> Protocol::BuildRecogniser() {
       std::count_if(result_.learned.begin(), result_.learned.end(), [](auto& l) { return l.error.empty(); });
   Say("vocabulary of " + std::to_string(recogniser->vocabulary.size()) + " words from " +
       std::to_string(descriptors.rows) + " features of " + std::to_string(learned_n) + " learned objects");
+  return recogniser;
+}
+
+void Protocol::TakeLearnedStage(const LearnedStage& stage) {
+  result_.learned = stage.learned;
+  result_.features_learned = stage.features_learned;
+  result_.features_after_3 = stage.features_after_3;
+  result_.facing = stage.facing;
+  for (const auto& reference : options_.objects) facing_[reference] = stage.facing.at(ObjectName(reference));
+}
+
+std::shared_ptr<const Recogniser> Protocol::LoadRecogniser() {
+  const auto t0 = SteadyClock::now();
+  auto recogniser = std::make_shared<const Recogniser>(store_.LoadRecogniser());
+  result_.stage_seconds["vocabulary"] = SecondsSince(t0);
+  Say("recognising with " + store_.path() + ": " + std::to_string(recogniser->vocabulary.size()) + " words");
   return recogniser;
 }
 

@@ -13,6 +13,7 @@
 #include <array>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,29 @@
 #include "experiment/method.h"
 
 namespace saccade::experiment {
+
+struct ExperimentLearned {
+  std::string object;
+  int moves = 0, validated_moves = 0;
+  std::vector<std::string> messages;                        ///< per move: what the session said after it
+  std::array<int, kNumRepresentations> features{};          ///< after the last move
+  std::array<int, kNumRepresentations> features_after_3{};  ///< after move 3 (or the last before it)
+  std::string error;                                        ///< why it was not learned (empty: learned)
+  bool shown = false;  ///< it had no hypothesis of its own: the teacher moved it to show it
+};
+
+/// A learning stage already run (`saccade experiment --learned`): its object database and what
+/// the recognition stage takes from it. Recognising again on it compares changes to the
+/// recognition stage paired, on the same learned objects in the same arrangements, apart from how
+/// one learning session leads into the next.
+struct LearnedStage {
+  std::string database;  ///< the object database the learning stage wrote (opened read-only)
+  /// Each object's yaw at the end of its learning, relative to the head's line of sight to it, by
+  /// the object's name (its reference's last component)
+  std::map<std::string, double> facing;
+  std::vector<ExperimentLearned> learned;  ///< as the learning stage reported them
+  std::array<double, kNumRepresentations> features_learned{}, features_after_3{};
+};
 
 struct ExperimentOptions {
   std::vector<std::string> objects;  ///< mesh references ("data:ycb/NAME", a folder, "builtin:NAME")
@@ -44,11 +68,16 @@ struct ExperimentOptions {
   /// height) that one object must cover for the teacher to see the robot looking at it.
   double fixation_disc = 0.1;
   double min_fixation_share = 0.2;
-  Method method;           ///< the additions to the paper's method that are on
-  std::string database;    ///< the object database to create (must not exist)
+  Method method;         ///< the additions to the paper's method that are on
+  std::string database;  ///< the object database to create (must not exist); unused with `learned`
+  /// When set, the learning stage is not run: recognition runs on this one's database.
+  std::optional<LearnedStage> learned;
   std::string scenes_dir;  ///< when set, each arrangement is written there as a scene file
   void Check() const;
 };
+
+/// An object's name in the outputs: its reference's last component (a YCB folder's name).
+std::string ObjectName(const std::string& reference);
 
 /// Who chose the object of a recognition trial: the robot looked at it by its own choice, or no
 /// look of the robot reached it and the teacher showed it by a move.
@@ -73,16 +102,6 @@ struct ExperimentTrial {
   std::string message;
 };
 
-struct ExperimentLearned {
-  std::string object;
-  int moves = 0, validated_moves = 0;
-  std::vector<std::string> messages;                        ///< per move: what the session said after it
-  std::array<int, kNumRepresentations> features{};          ///< after the last move
-  std::array<int, kNumRepresentations> features_after_3{};  ///< after move 3 (or the last before it)
-  std::string error;                                        ///< why it was not learned (empty: learned)
-  bool shown = false;  ///< it had no hypothesis of its own: the teacher moved it to show it
-};
-
 /// A look of the robot in recognition that made no trial.
 struct IdleLook {
   enum class Seen { kNoObject, kTestedObject };
@@ -104,6 +123,9 @@ struct ExperimentResult {
   std::array<double, kNumRepresentations> features_after_last_push{};
   std::array<double, kNumRepresentations> features_learned{};  ///< learning: mean after the last move
   std::array<double, kNumRepresentations> features_after_3{};  ///< learning: mean after move 3
+  /// Each object's yaw at the end of its learning, relative to the head's line of sight to it, by
+  /// name: the recognition arrangements turn the objects to face the head so.
+  std::map<std::string, double> facing;
   int tested = 0;
   /// Wall seconds per stage: "scenes" (loading and arranging), "learning: devices" (rendering,
   /// head, teacher), "learning: engine", "learning: untimed" (the rest of the sessions' wall

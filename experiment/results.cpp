@@ -149,6 +149,8 @@ json ToJson(const SeedRun& run) {
             {"tested_object", r.IdleLooks(IdleLook::Seen::kTestedObject)},
             {"looks", looks}}},
           {"learned", learned},
+          {"learned_facing_rad", r.facing},
+          {"learned_from", o.learned ? json(o.learned->database) : json(nullptr)},
           {"confusion_after_pushes", confusion_json},
           {"trials", trials},
           {"stage_seconds", r.stage_seconds},
@@ -227,6 +229,8 @@ SeedRun SeedRunFromJson(const json& doc, const std::string& source) {
     look.fixation = Eigen::Vector3d(fixation[0], fixation[1], fixation[2]);
     r.idle_looks.push_back(look);
   }
+  // Optional: a results.json without it pools as any other, but cannot be recognised on again.
+  if (doc.contains("learned_facing_rad")) r.facing = in.Get<std::map<std::string, double>>(doc, "learned_facing_rad");
   r.stage_seconds = in.Get<std::map<std::string, double>>(doc, "stage_seconds");
   run.wall_seconds = in.Get<double>(doc, "wall_seconds");
   return run;

@@ -3,7 +3,8 @@
 # move): two seeds run as an aggregate (each in its own process, two at a time), one seed alone,
 # and the paper's method. The outputs exist and hold together, the aggregate pools what the seeds
 # wrote with Wilson intervals, a seed gives the same results alone as in the aggregate, the robot
-# chooses, bad input is refused. With `once` (the sanitizer builds: the experiment's code under
+# chooses, recognition runs again on a stored learning (the same trials with the same method), bad
+# input is refused. With `once` (the sanitizer builds: the experiment's code under
 # ASan, its figures checked by the release build) one seed alone runs, and bad input.
 # Usage: cli_experiment_test.sh SACCADE_BINARY DATA_DIR [once] (skipped without the data)
 set -u
@@ -92,6 +93,37 @@ for rep in reps:
     assert len(agg["features"][rep]) == 2
 assert set(agg["per_object"]) == set(one["protocol"]["objects"])
 PY
+# Recognition again on a stored learning: the same method gives the same trials; another method
+# recognises the same learned objects in the same arrangements.
+"$saccade" experiment "${small[@]}" --seed 3 --learned "$work/one" --out "$work/again" >"$work/again.txt" 2>&1 ||
+  fail "experiment --learned: $(tail -5 "$work/again.txt")"
+[ -e "$work/again/objects.db" ] && fail "experiment --learned: wrote a database of its own"
+grep -q "^learn " "$work/again.txt" && fail "experiment --learned: learned again: $(grep -m1 '^learn ' "$work/again.txt")"
+"$saccade" experiment "${small[@]}" --seeds 3,4 --jobs 2 --paper --learned "$work/agg" --out "$work/agg-paper" \
+  >"$work/agg-paper.txt" 2>&1 || fail "experiment --seeds --learned: $(tail -5 "$work/agg-paper.txt")"
+python3 - "$work" <<'PY' || fail "recognition on a stored learning differs from the run that learned"
+import json, sys
+work = sys.argv[1]
+load = lambda p: json.load(open(f"{work}/{p}"))
+one, again = load("one/results.json"), load("again/results.json")
+assert len(one["learned_facing_rad"]) == 4 and one["learned_from"] is None
+assert again["learned_from"] == f"{work}/one/objects.db", again["learned_from"]
+for d in (one, again):
+    for key in ("wall_seconds", "stage_seconds", "learned_from"):
+        d.pop(key)
+assert one == again, [k for k in one if one[k] != again[k]]
+for seed in (3, 4):
+    learned, paper = load(f"agg/seed-{seed}/results.json"), load(f"agg-paper/seed-{seed}/results.json")
+    assert paper["method"] == "paper" and learned["method"] == "saccade"
+    assert paper["learned"] == learned["learned"] and paper["learned_facing_rad"] == learned["learned_facing_rad"]
+    assert paper["tested"] == 4 and len(paper["trials"]) == 24
+    assert not any("learn  set" in m for m in open(f"{work}/agg-paper.txt"))
+assert load("agg-paper/aggregate.json")["method"] == "paper"
+PY
+expect_error "--learned without a run" "results.json: cannot be read" \
+  "$saccade" experiment "${small[@]}" --seed 3 --learned "$work/nothing" --out "$work/c"
+expect_error "--learned, another seed" "learned with seed 3, not 4" \
+  "$saccade" experiment "${small[@]}" --seed 4 --learned "$work/one" --out "$work/c"
 head -1 "$work/one/table.md" | grep -q "initial hypothesis | push 1" || fail "table.md: $(head -2 "$work/one/table.md")"
 grep -q "| paper: foveal (RBMF) | 60 % | 95 %" "$work/agg/table.md" || fail "aggregate table.md: $(head -12 "$work/agg/table.md")"
 fi

@@ -1,5 +1,6 @@
 // The experiment's evaluation without the simulator: the Wilson interval against published
-// values, the pooling of seeds, results.json read back as written, the method's switches.
+// values, the pooling of seeds, results.json read back as written, the method's switches, the
+// options of a recognition on a stored learning.
 #include <gtest/gtest.h>
 
 #include "experiment/aggregate.h"
@@ -147,6 +148,7 @@ TEST(SeedRunJson, ReadsBackWhatItWrote) {
   run.result.rate = {std::vector<double>{0.5, 0.0}, std::vector<double>{0.0, 0.0}, std::vector<double>{0.0, 0.0}};
   run.result.idle_looks.push_back({2, IdleLook::Seen::kTestedObject, "a", 30, Eigen::Vector3d(1, 2, 3)});
   run.result.stage_seconds["scenes"] = 1.5;
+  run.result.facing = {{"a", 0.25}, {"b", -1.5}};
   const auto doc = ToJson(run);
   EXPECT_EQ(doc["method"], "saccade");
   EXPECT_EQ(doc["additions"]["segments"], false);
@@ -165,6 +167,8 @@ TEST(SeedRunJson, ReadsBackWhatItWrote) {
   ASSERT_EQ(back.result.idle_looks.size(), 2u);
   EXPECT_EQ(back.result.idle_looks[1].object, "a");
   EXPECT_EQ(back.result.learned[1].error, "no view was learned");
+  EXPECT_EQ(back.result.facing, run.result.facing);
+  EXPECT_TRUE(doc["learned_from"].is_null());
   EXPECT_EQ(ToJson(back), doc);
 
   auto broken = doc;
@@ -182,6 +186,30 @@ TEST(SeedRunJson, ReadsBackWhatItWrote) {
   broken = doc;
   broken["trials"][0]["step"] = 5;
   EXPECT_THROW(SeedRunFromJson(broken, "x"), std::runtime_error);
+}
+
+TEST(ExperimentOptions, ALearnedStageNeedsItsDatabaseAndEveryObjectsFacing) {
+  ExperimentOptions o;
+  o.objects = {"/data/ycb/003_cracker_box", "/data/ycb/004_sugar_box"};
+  o.learned = LearnedStage{};
+  o.learned->database = ::testing::TempDir() + "/no_such_learning.db";
+  o.learned->facing = {{"003_cracker_box", 0.1}, {"004_sugar_box", 0.2}};
+  try {
+    o.Check();
+    FAIL() << "a learned stage without its database was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_learning.db"), std::string::npos) << e.what();
+  }
+  o.learned->database = ::testing::TempDir();  // exists; the store opens it when the experiment runs
+  EXPECT_NO_THROW(o.Check());
+  o.learned->facing.erase("004_sugar_box");
+  try {
+    o.Check();
+    FAIL() << "an object the learning stage did not face was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'004_sugar_box'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(ObjectName("/data/ycb/003_cracker_box"), "003_cracker_box");
 }
 
 TEST(Method, ThePaperTurnsEveryAdditionOffAndEachSwitchOne) {
