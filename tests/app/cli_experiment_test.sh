@@ -93,14 +93,15 @@ for rep in reps:
     assert len(agg["features"][rep]) == 2
 assert set(agg["per_object"]) == set(one["protocol"]["objects"])
 PY
-# Recognition again on a stored learning: the same method gives the same trials; another method
-# recognises the same learned objects in the same arrangements.
+# Recognition again on a stored learning: the same method gives the same trials; another
+# recognition (here without the fallback to unconfirmed views) recognises the same learned objects
+# in the same arrangements.
 "$saccade" experiment "${small[@]}" --seed 3 --learned "$work/one" --out "$work/again" >"$work/again.txt" 2>&1 ||
   fail "experiment --learned: $(tail -5 "$work/again.txt")"
 [ -e "$work/again/objects.db" ] && fail "experiment --learned: wrote a database of its own"
 grep -q "^learn " "$work/again.txt" && fail "experiment --learned: learned again: $(grep -m1 '^learn ' "$work/again.txt")"
-"$saccade" experiment "${small[@]}" --seeds 3,4 --jobs 2 --paper --learned "$work/agg" --out "$work/agg-paper" \
-  >"$work/agg-paper.txt" 2>&1 || fail "experiment --seeds --learned: $(tail -5 "$work/agg-paper.txt")"
+"$saccade" experiment "${small[@]}" --seeds 3,4 --jobs 2 --without unconfirmed-views --learned "$work/agg" \
+  --out "$work/agg-other" >"$work/agg-other.txt" 2>&1 || fail "experiment --seeds --learned: $(tail -5 "$work/agg-other.txt")"
 python3 - "$work" <<'PY' || fail "recognition on a stored learning differs from the run that learned"
 import json, sys
 work = sys.argv[1]
@@ -113,17 +114,23 @@ for d in (one, again):
         d.pop(key)
 assert one == again, [k for k in one if one[k] != again[k]]
 for seed in (3, 4):
-    learned, paper = load(f"agg/seed-{seed}/results.json"), load(f"agg-paper/seed-{seed}/results.json")
-    assert paper["method"] == "paper" and learned["method"] == "saccade"
-    assert paper["learned"] == learned["learned"] and paper["learned_facing_rad"] == learned["learned_facing_rad"]
-    assert paper["tested"] == 4 and len(paper["trials"]) == 24
-    assert not any("learn  set" in m for m in open(f"{work}/agg-paper.txt"))
-assert load("agg-paper/aggregate.json")["method"] == "paper"
+    learned, other = load(f"agg/seed-{seed}/results.json"), load(f"agg-other/seed-{seed}/results.json")
+    assert learned["method"] == "saccade" and other["additions"]["unconfirmed-views"] is False
+    assert other["learned"] == learned["learned"] and other["learned_facing_rad"] == learned["learned_facing_rad"]
+    assert other["tested"] == 4 and len(other["trials"]) == 24
+    # The same objects in the same arrangements, each recognised: its initial answers are those of
+    # the run that learned (the fallback acts after a move only).
+    initial = lambda d: [(t["object"], t["representation"], t["answer"]) for t in d["trials"] if t["step"] == 0]
+    assert initial(other) == initial(learned), (initial(other), initial(learned))
+    assert sum(t["correct"] for t in other["trials"]) >= 6, other["trials"]
+assert not any("learn  set" in m for m in open(f"{work}/agg-other.txt"))
 PY
 expect_error "--learned without a run" "results.json: cannot be read" \
   "$saccade" experiment "${small[@]}" --seed 3 --learned "$work/nothing" --out "$work/c"
 expect_error "--learned, another seed" "learned with seed 3, not 4" \
   "$saccade" experiment "${small[@]}" --seed 4 --learned "$work/one" --out "$work/c"
+expect_error "--learned, views described otherwise" "learned with chroma-levels on, and this method has it off" \
+  "$saccade" experiment "${small[@]}" --seed 3 --paper --learned "$work/one" --out "$work/c"
 head -1 "$work/one/table.md" | grep -q "initial hypothesis | push 1" || fail "table.md: $(head -2 "$work/one/table.md")"
 grep -q "| paper: foveal (RBMF) | 60 % | 95 %" "$work/agg/table.md" || fail "aggregate table.md: $(head -12 "$work/agg/table.md")"
 fi
