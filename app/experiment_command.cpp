@@ -358,7 +358,7 @@ void RegisterExperimentCommand(CLI::App& app, std::vector<Command>& commands) {
       "DIR/seed-N/ and pools them into aggregate.json, table.md and recognition.png with 95 % intervals.\n"
       "--paper runs the paper's method alone; --without NAME turns one addition off (docs/method.md).\n"
       "--learned DIR recognises again on the objects an earlier run learned (its objects.db), in the same\n"
-      "arrangements: recognition with one method or addition against another, on one learning.\n"
+      "arrangements: one recognition against another (--without NAME) on one learning.\n"
       "The protocol and the figures: docs/evaluation.md.");
   auto a = std::make_shared<ExperimentArgs>();
   sub->add_option("--objects", a->objects, "folder of objects in the YCB layout (NAME/textured.obj)")->required();
