@@ -144,17 +144,11 @@ LearnedStage ReadLearnedStage(const fs::path& dir, const ExperimentOptions& opti
     throw differs("sets of", std::to_string(was.set_size), std::to_string(options.set_size));
   if (was.learn_pushes != options.learn_pushes)
     throw differs("learning moves", std::to_string(was.learn_pushes), std::to_string(options.learn_pushes));
-  // The stored views' hue histograms are compared bin by bin: both methods must describe a view alike.
-  const bool chroma_then = was.method.Has(Addition::kChromaLevels),
-             chroma_now = options.method.Has(Addition::kChromaLevels);
-  if (chroma_then != chroma_now)
-    throw std::runtime_error(results + ": learned with chroma-levels " + (chroma_then ? "on" : "off") +
-                             ", and this method has it " + (chroma_now ? "on" : "off") +
-                             ": the stored views' hue histograms cannot be compared with its own");
   if (run.result.facing.empty())
     throw std::runtime_error(results + ": no 'learned_facing_rad' (how each object faced the head after learning)");
   LearnedStage stage;
   stage.database = (dir / "objects.db").string();
+  stage.method = was.method;
   stage.facing = run.result.facing;
   stage.learned = run.result.learned;
   stage.features_learned = run.result.features_learned;

@@ -228,6 +228,12 @@ void ExperimentOptions::Check() const {
     for (const auto& ref : objects)
       if (!learned->facing.count(ObjectName(ref)))
         throw std::invalid_argument("experiment: the learning stage did not face '" + ObjectName(ref) + "'");
+    // The stored views' hue histograms are compared bin by bin: both methods must describe a view alike.
+    const bool chroma_then = learned->method.Has(Addition::kChromaLevels);
+    if (chroma_then != method.Has(Addition::kChromaLevels))
+      throw std::invalid_argument(learned->database + ": learned with chroma-levels " + (chroma_then ? "on" : "off") +
+                                  ", and this method has it " + (chroma_then ? "off" : "on") +
+                                  ": the stored views' hue histograms cannot be compared with its own");
     return;
   }
   if (database.empty()) throw std::invalid_argument("experiment: no database file");

@@ -40,6 +40,7 @@ struct ExperimentLearned {
 /// one learning session leads into the next.
 struct LearnedStage {
   std::string database;  ///< the object database the learning stage wrote (opened read-only)
+  Method method;         ///< the method that learned
   /// Each object's yaw at the end of its learning, relative to the head's line of sight to it, by
   /// the object's name (its reference's last component)
   std::map<std::string, double> facing;

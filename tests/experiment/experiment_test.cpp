@@ -188,7 +188,7 @@ TEST(SeedRunJson, ReadsBackWhatItWrote) {
   EXPECT_THROW(SeedRunFromJson(broken, "x"), std::runtime_error);
 }
 
-TEST(ExperimentOptions, ALearnedStageNeedsItsDatabaseAndEveryObjectsFacing) {
+TEST(ExperimentOptions, ALearnedStageNeedsItsDatabaseEveryObjectsFacingAndViewsDescribedAlike) {
   ExperimentOptions o;
   o.objects = {"/data/ycb/003_cracker_box", "/data/ycb/004_sugar_box"};
   o.learned = LearnedStage{};
@@ -209,6 +209,17 @@ TEST(ExperimentOptions, ALearnedStageNeedsItsDatabaseAndEveryObjectsFacing) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'004_sugar_box'"), std::string::npos) << e.what();
   }
+  o.learned->facing["004_sugar_box"] = 0.2;
+  o.method = Method::Paper();  // hue alone, where the program learned with chroma levels
+  try {
+    o.Check();
+    FAIL() << "a method that describes views otherwise was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("chroma-levels on, and this method has it off"), std::string::npos)
+        << e.what();
+  }
+  o.learned->method = Method::Paper();
+  EXPECT_NO_THROW(o.Check());
   EXPECT_EQ(ObjectName("/data/ycb/003_cracker_box"), "003_cracker_box");
 }
 
