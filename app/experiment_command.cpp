@@ -190,7 +190,7 @@ void RunOneSeed(const ExperimentArgs& a) {
   run.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.options = options;
   run.options.objects.clear();
-  for (const auto& ref : options.objects) run.options.objects.push_back(fs::path(ref).filename().string());
+  for (const auto& ref : options.objects) run.options.objects.push_back(ObjectName(ref));
   WriteSeedOutputs(a.out, run);
   std::printf("\n%s\nwall time %.0f s; stages:", SeedTable(run).c_str(), run.wall_seconds);
   for (const auto& [stage, s] : run.result.stage_seconds) std::printf(" %s %.1f s;", stage.c_str(), s);

@@ -316,9 +316,7 @@ class Protocol {
   sim::RandomSceneOptions placement_;
   LearningOptions session_options_;      // under the method
   sim::TeacherOptions teacher_options_;  // under the method
-  // Each object's yaw at the end of its learning, relative to the head's line of sight to it.
-  std::map<std::string, double> facing_;
-  std::vector<std::string> order_;  // the recognition's order of the objects
+  std::vector<std::string> order_;       // the recognition's order of the objects
   Timing learn_timing_, test_timing_;
   ExperimentResult result_;
 };
@@ -391,7 +389,7 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
     }
   }
   const std::string& reference = options_.objects[First(set) + LibraryIndex(library, object.mesh)];
-  facing_[reference] = result_.facing[ObjectName(reference)] = object.yaw - Bearing(object);
+  result_.facing[ObjectName(reference)] = object.yaw - Bearing(object);
   if (end && end->object && end->object->HasViews() && learned.error.empty()) {
     const auto t0 = SteadyClock::now();
     SessionRecord record;
@@ -440,7 +438,6 @@ void Protocol::TakeLearnedStage(const LearnedStage& stage) {
   result_.features_learned = stage.features_learned;
   result_.features_after_3 = stage.features_after_3;
   result_.facing = stage.facing;
-  for (const auto& reference : options_.objects) facing_[reference] = stage.facing.at(ObjectName(reference));
 }
 
 std::shared_ptr<const Recogniser> Protocol::LoadRecogniser() {
@@ -460,8 +457,8 @@ LoadedScene Protocol::RecognitionScene(size_t set, const sim::MeshLibrary& libra
   const uint64_t seed = options_.seed * 1000 + 500 + set;
   const LoadedScene where = RandomScene(base_, library, seed, placement);
   for (const auto& o : where.scene.objects) {
-    const auto f = facing_.find(order_[First(set) + LibraryIndex(library, o.mesh)]);
-    if (f != facing_.end()) turned.yaw[o.mesh] = f->second + Bearing(o);
+    const auto f = result_.facing.find(ObjectName(order_[First(set) + LibraryIndex(library, o.mesh)]));
+    if (f != result_.facing.end()) turned.yaw[o.mesh] = f->second + Bearing(o);
   }
   return RandomScene(base_, library, seed, turned);
 }
