@@ -144,15 +144,12 @@ LearnedStage ReadLearnedStage(const fs::path& dir, const ExperimentOptions& opti
     throw differs("sets of", std::to_string(was.set_size), std::to_string(options.set_size));
   if (was.learn_pushes != options.learn_pushes)
     throw differs("learning moves", std::to_string(was.learn_pushes), std::to_string(options.learn_pushes));
-  if (run.result.facing.empty())
+  if (run.result.learning.facing.empty())
     throw std::runtime_error(results + ": no 'learned_facing_rad' (how each object faced the head after learning)");
   LearnedStage stage;
   stage.database = (dir / "objects.db").string();
   stage.method = was.method;
-  stage.facing = run.result.facing;
-  stage.learned = run.result.learned;
-  stage.features_learned = run.result.features_learned;
-  stage.features_after_3 = run.result.features_after_3;
+  stage.learning = run.result.learning;
   return stage;
 }
 

@@ -94,7 +94,7 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
     a.chosen_by_teacher += run.result.TrialsChosenBy(ChosenBy::kTeacher);
     a.looks_at_no_object += run.result.IdleLooks(IdleLook::Seen::kNoObject);
     a.looks_at_tested_object += run.result.IdleLooks(IdleLook::Seen::kTestedObject);
-    for (const ExperimentLearned& l : run.result.learned) {
+    for (const ExperimentLearned& l : run.result.learning.objects) {
       if (!l.error.empty()) {
         ++a.not_learned;
         continue;

@@ -226,7 +226,7 @@ void ExperimentOptions::Check() const {
     if (!std::filesystem::exists(learned->database))
       throw std::invalid_argument(learned->database + ": no such database (the learning stage's)");
     for (const auto& ref : objects)
-      if (!learned->facing.count(ObjectName(ref)))
+      if (!learned->learning.facing.count(ObjectName(ref)))
         throw std::invalid_argument("experiment: the learning stage did not face '" + ObjectName(ref) + "'");
     // The stored views' hue histograms are compared bin by bin: both methods must describe a view alike.
     const bool chroma_then = learned->method.Has(Addition::kChromaLevels);
@@ -242,6 +242,27 @@ void ExperimentOptions::Check() const {
 }
 
 std::string ObjectName(const std::string& reference) { return std::filesystem::path(reference).filename().string(); }
+
+int LearningOutcome::LearnedCount() const {
+  return static_cast<int>(std::count_if(objects.begin(), objects.end(), [](auto& l) { return l.error.empty(); }));
+}
+
+void LearningOutcome::AverageFeatures() {
+  features = {};
+  features_after_3 = {};
+  for (const ExperimentLearned& l : objects) {
+    if (!l.error.empty()) continue;
+    for (size_t r = 0; r < kNumRepresentations; ++r) {
+      features[r] += l.features[r];
+      features_after_3[r] += l.features_after_3[r];
+    }
+  }
+  const int learned = LearnedCount();
+  for (size_t r = 0; r < kNumRepresentations && learned > 0; ++r) {
+    features[r] /= learned;
+    features_after_3[r] /= learned;
+  }
+}
 
 namespace {
 
@@ -337,19 +358,7 @@ void Protocol::Learn() {
   result_.stage_seconds["learning: devices"] = learn_timing_.device;
   result_.stage_seconds["learning: engine"] = learn_timing_.engine;
   result_.stage_seconds["learning: untimed"] = learn_timing_.Untimed();
-  int learned_n = 0;
-  for (const auto& l : result_.learned) {
-    if (!l.error.empty()) continue;
-    ++learned_n;
-    for (size_t r = 0; r < kNumRepresentations; ++r) {
-      result_.features_learned[r] += l.features[r];
-      result_.features_after_3[r] += l.features_after_3[r];
-    }
-  }
-  for (size_t r = 0; r < kNumRepresentations && learned_n > 0; ++r) {
-    result_.features_learned[r] /= learned_n;
-    result_.features_after_3[r] /= learned_n;
-  }
+  result_.learning.AverageFeatures();
 }
 
 void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& renderer, const sim::MeshLibrary& library,
@@ -389,7 +398,7 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
     }
   }
   const std::string& reference = options_.objects[First(set) + LibraryIndex(library, object.mesh)];
-  result_.facing[ObjectName(reference)] = object.yaw - Bearing(object);
+  result_.learning.facing[ObjectName(reference)] = object.yaw - Bearing(object);
   if (end && end->object && end->object->HasViews() && learned.error.empty()) {
     const auto t0 = SteadyClock::now();
     SessionRecord record;
@@ -412,7 +421,7 @@ void Protocol::LearnObject(size_t set, LoadedScene& scene, SceneRenderer& render
                                       std::to_string(learned.features[1]) + " / " + std::to_string(learned.features[2])
                                 : "not learned: " + learned.error;
   Say(line);
-  result_.learned.push_back(learned);
+  result_.learning.objects.push_back(learned);
 }
 
 std::shared_ptr<const Recogniser> Protocol::BuildRecogniser() {
@@ -426,19 +435,13 @@ std::shared_ptr<const Recogniser> Protocol::BuildRecogniser() {
   store_.LearnUnknownThresholds();
   auto recogniser = std::make_shared<const Recogniser>(store_.LoadRecogniser());
   result_.stage_seconds["vocabulary"] = SecondsSince(t0);
-  const auto learned_n =
-      std::count_if(result_.learned.begin(), result_.learned.end(), [](auto& l) { return l.error.empty(); });
   Say("vocabulary of " + std::to_string(recogniser->vocabulary.size()) + " words from " +
-      std::to_string(descriptors.rows) + " features of " + std::to_string(learned_n) + " learned objects");
+      std::to_string(descriptors.rows) + " features of " + std::to_string(result_.learning.LearnedCount()) +
+      " learned objects");
   return recogniser;
 }
 
-void Protocol::TakeLearnedStage(const LearnedStage& stage) {
-  result_.learned = stage.learned;
-  result_.features_learned = stage.features_learned;
-  result_.features_after_3 = stage.features_after_3;
-  result_.facing = stage.facing;
-}
+void Protocol::TakeLearnedStage(const LearnedStage& stage) { result_.learning = stage.learning; }
 
 std::shared_ptr<const Recogniser> Protocol::LoadRecogniser() {
   const auto t0 = SteadyClock::now();
@@ -457,8 +460,8 @@ LoadedScene Protocol::RecognitionScene(size_t set, const sim::MeshLibrary& libra
   const uint64_t seed = options_.seed * 1000 + 500 + set;
   const LoadedScene where = RandomScene(base_, library, seed, placement);
   for (const auto& o : where.scene.objects) {
-    const auto f = result_.facing.find(ObjectName(order_[First(set) + LibraryIndex(library, o.mesh)]));
-    if (f != result_.facing.end()) turned.yaw[o.mesh] = f->second + Bearing(o);
+    const auto f = result_.learning.facing.find(ObjectName(order_[First(set) + LibraryIndex(library, o.mesh)]));
+    if (f != result_.learning.facing.end()) turned.yaw[o.mesh] = f->second + Bearing(o);
   }
   return RandomScene(base_, library, seed, turned);
 }

@@ -34,6 +34,22 @@ struct ExperimentLearned {
   bool shown = false;  ///< it had no hypothesis of its own: the teacher moved it to show it
 };
 
+/// What the learning stage gives the recognition stage and the reports: each object as it was
+/// learned, the representations' mean features, and how each object faced the head at the end.
+struct LearningOutcome {
+  std::vector<ExperimentLearned> objects;
+  /// Per representation, the means over the objects learned: after the last move, after move 3.
+  std::array<double, kNumRepresentations> features{}, features_after_3{};
+  /// Each object's yaw at the end of its learning, relative to the head's line of sight to it, by
+  /// the object's name (its reference's last component): the recognition arrangements turn the
+  /// objects to face the head so.
+  std::map<std::string, double> facing;
+  /// The objects learned (those without an error).
+  int LearnedCount() const;
+  /// Sets `features` and `features_after_3` from `objects`.
+  void AverageFeatures();
+};
+
 /// A learning stage already run (`saccade experiment --learned`): its object database and what
 /// the recognition stage takes from it. Recognising again on it compares changes to the
 /// recognition stage paired, on the same learned objects in the same arrangements, apart from how
@@ -41,11 +57,7 @@ struct ExperimentLearned {
 struct LearnedStage {
   std::string database;  ///< the object database the learning stage wrote (opened read-only)
   Method method;         ///< the method that learned
-  /// Each object's yaw at the end of its learning, relative to the head's line of sight to it, by
-  /// the object's name (its reference's last component)
-  std::map<std::string, double> facing;
-  std::vector<ExperimentLearned> learned;  ///< as the learning stage reported them
-  std::array<double, kNumRepresentations> features_learned{}, features_after_3{};
+  LearningOutcome learning;
 };
 
 struct ExperimentOptions {
@@ -114,7 +126,7 @@ struct IdleLook {
 };
 
 struct ExperimentResult {
-  std::vector<ExperimentLearned> learned;
+  LearningOutcome learning;
   std::vector<ExperimentTrial> trials;
   std::vector<IdleLook> idle_looks;
   /// Per representation, per step (0 = initial, 1..test_pushes): correct answers / objects tested.
@@ -122,11 +134,6 @@ struct ExperimentResult {
   /// Recognition (as the paper's Table I counts them): mean features accumulated in the
   /// recognition session after its last move, over the objects tested.
   std::array<double, kNumRepresentations> features_after_last_push{};
-  std::array<double, kNumRepresentations> features_learned{};  ///< learning: mean after the last move
-  std::array<double, kNumRepresentations> features_after_3{};  ///< learning: mean after move 3
-  /// Each object's yaw at the end of its learning, relative to the head's line of sight to it, by
-  /// name: the recognition arrangements turn the objects to face the head so.
-  std::map<std::string, double> facing;
   int tested = 0;
   /// Wall seconds per stage: "scenes" (loading and arranging), "learning: devices" (rendering,
   /// head, teacher), "learning: engine", "learning: untimed" (the rest of the sessions' wall

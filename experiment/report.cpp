@@ -154,8 +154,8 @@ std::string SeedTable(const SeedRun& run) {
   for (size_t rep = 0; rep < kNumRepresentations; ++rep) {
     md << "| " << kTitles[rep];
     for (double x : r.rate[rep]) md << " | " << Percent(x);
-    md << " | " << Fixed(r.features_after_last_push[rep]) << " | " << Fixed(r.features_learned[rep]) << " ("
-       << Fixed(r.features_after_3[rep]) << ") |\n";
+    md << " | " << Fixed(r.features_after_last_push[rep]) << " | " << Fixed(r.learning.features[rep]) << " ("
+       << Fixed(r.learning.features_after_3[rep]) << ") |\n";
   }
   // How many right answers after a push came from the view the head looked at, the object's
   // motion not being confirmed (the session's recognise_unconfirmed).

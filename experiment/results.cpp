@@ -114,7 +114,7 @@ json ToJson(const SeedRun& run) {
   for (size_t rep = 0; rep < kNumRepresentations; ++rep)
     confusion_json[RepresentationName(static_cast<Representation>(rep))] = confusion[rep];
   json learned = json::array();
-  for (const auto& l : r.learned) learned.push_back(LearnedJson(l));
+  for (const auto& l : r.learning.objects) learned.push_back(LearnedJson(l));
   json looks = json::array();
   for (const auto& l : r.idle_looks) {
     looks.push_back({{"set", l.set},
@@ -138,8 +138,8 @@ json ToJson(const SeedRun& run) {
           {"session_options", SessionOptionsJson(o.method)},
           {"recognition_rate", rates},
           {"features_after_last_push", PerRepresentation(r.features_after_last_push)},
-          {"learning_features_after_last_push", PerRepresentation(r.features_learned)},
-          {"learning_features_after_3_pushes", PerRepresentation(r.features_after_3)},
+          {"learning_features_after_last_push", PerRepresentation(r.learning.features)},
+          {"learning_features_after_3_pushes", PerRepresentation(r.learning.features_after_3)},
           {"tested", r.tested},
           {"chosen_by",
            {{ChosenByName(ChosenBy::kRobot), r.TrialsChosenBy(ChosenBy::kRobot)},
@@ -149,7 +149,7 @@ json ToJson(const SeedRun& run) {
             {"tested_object", r.IdleLooks(IdleLook::Seen::kTestedObject)},
             {"looks", looks}}},
           {"learned", learned},
-          {"learned_facing_rad", r.facing},
+          {"learned_facing_rad", r.learning.facing},
           {"learned_from", o.learned ? json(o.learned->database) : json(nullptr)},
           {"confusion_after_pushes", confusion_json},
           {"trials", trials},
@@ -182,8 +182,8 @@ SeedRun SeedRunFromJson(const json& doc, const std::string& source) {
   for (size_t rep = 0; rep < kNumRepresentations; ++rep)
     r.rate[rep] = in.Get<std::vector<double>>(rates, RepresentationName(static_cast<Representation>(rep)));
   r.features_after_last_push = in.PerRep<double>(doc, "features_after_last_push");
-  r.features_learned = in.PerRep<double>(doc, "learning_features_after_last_push");
-  r.features_after_3 = in.PerRep<double>(doc, "learning_features_after_3_pushes");
+  r.learning.features = in.PerRep<double>(doc, "learning_features_after_last_push");
+  r.learning.features_after_3 = in.PerRep<double>(doc, "learning_features_after_3_pushes");
   r.tested = in.Get<int>(doc, "tested");
   for (const json& t : in.At(doc, "trials")) {
     ExperimentTrial trial;
@@ -214,7 +214,7 @@ SeedRun SeedRunFromJson(const json& doc, const std::string& source) {
     learned.features = in.PerRep<int>(l, "features");
     learned.features_after_3 = in.PerRep<int>(l, "features_after_3");
     learned.error = in.Get<std::string>(l, "error");
-    r.learned.push_back(std::move(learned));
+    r.learning.objects.push_back(std::move(learned));
   }
   for (const json& l : in.At(in.At(doc, "idle_looks"), "looks")) {
     IdleLook look;
@@ -230,7 +230,8 @@ SeedRun SeedRunFromJson(const json& doc, const std::string& source) {
     r.idle_looks.push_back(look);
   }
   // Optional: a results.json without it pools as any other, but cannot be recognised on again.
-  if (doc.contains("learned_facing_rad")) r.facing = in.Get<std::map<std::string, double>>(doc, "learned_facing_rad");
+  if (doc.contains("learned_facing_rad"))
+    r.learning.facing = in.Get<std::map<std::string, double>>(doc, "learned_facing_rad");
   r.stage_seconds = in.Get<std::map<std::string, double>>(doc, "stage_seconds");
   run.wall_seconds = in.Get<double>(doc, "wall_seconds");
   return run;

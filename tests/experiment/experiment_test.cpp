@@ -57,10 +57,10 @@ SeedRun TwoObjectRun(uint64_t seed,
   learned.object = "a";
   learned.features = {4, 40, 60};
   learned.features_after_3 = {2, 20, 30};
-  run.result.learned.push_back(learned);
+  run.result.learning.objects.push_back(learned);
   learned.object = "b";
   learned.error = "no view was learned";
-  run.result.learned.push_back(learned);
+  run.result.learning.objects.push_back(learned);
   return run;
 }
 
@@ -142,13 +142,31 @@ TEST(Pool, RefusesSeedsOfAnotherProtocolOrMethodAndASeedTwice) {
   EXPECT_THROW(Pool({}), std::invalid_argument);
 }
 
+TEST(LearningOutcome, AveragesTheFeaturesOfTheObjectsLearnedOnly) {
+  LearningOutcome learning = TwoObjectRun(1, {}).result.learning;
+  learning.objects[1].features = {100, 100, 100};  // not learned: its error is set
+  ExperimentLearned c;
+  c.object = "c";
+  c.features = {8, 60, 61};
+  c.features_after_3 = {4, 30, 31};
+  learning.objects.push_back(c);
+  learning.AverageFeatures();
+  EXPECT_EQ(learning.LearnedCount(), 2);
+  EXPECT_EQ(learning.features, (std::array<double, kNumRepresentations>{6, 50, 60.5}));
+  EXPECT_EQ(learning.features_after_3, (std::array<double, kNumRepresentations>{3, 25, 30.5}));
+  learning.objects = {learning.objects[1]};
+  learning.AverageFeatures();
+  EXPECT_EQ(learning.LearnedCount(), 0);
+  EXPECT_EQ(learning.features, (std::array<double, kNumRepresentations>{}));
+}
+
 TEST(SeedRunJson, ReadsBackWhatItWrote) {
   SeedRun run = TwoObjectRun(7, {{"a", 0, kP, "a", false}, {"b", 1, kR, "none", true}});
   run.options.method.TurnOff(Addition::kSegments);
   run.result.rate = {std::vector<double>{0.5, 0.0}, std::vector<double>{0.0, 0.0}, std::vector<double>{0.0, 0.0}};
   run.result.idle_looks.push_back({2, IdleLook::Seen::kTestedObject, "a", 30, Eigen::Vector3d(1, 2, 3)});
   run.result.stage_seconds["scenes"] = 1.5;
-  run.result.facing = {{"a", 0.25}, {"b", -1.5}};
+  run.result.learning.facing = {{"a", 0.25}, {"b", -1.5}};
   const auto doc = ToJson(run);
   EXPECT_EQ(doc["method"], "saccade");
   EXPECT_EQ(doc["additions"]["segments"], false);
@@ -166,8 +184,8 @@ TEST(SeedRunJson, ReadsBackWhatItWrote) {
   EXPECT_EQ(back.result.trials[1].chosen_by, ChosenBy::kTeacher);
   ASSERT_EQ(back.result.idle_looks.size(), 2u);
   EXPECT_EQ(back.result.idle_looks[1].object, "a");
-  EXPECT_EQ(back.result.learned[1].error, "no view was learned");
-  EXPECT_EQ(back.result.facing, run.result.facing);
+  EXPECT_EQ(back.result.learning.objects[1].error, "no view was learned");
+  EXPECT_EQ(back.result.learning.facing, run.result.learning.facing);
   EXPECT_TRUE(doc["learned_from"].is_null());
   EXPECT_EQ(ToJson(back), doc);
 
@@ -193,7 +211,7 @@ TEST(ExperimentOptions, ALearnedStageNeedsItsDatabaseEveryObjectsFacingAndViewsD
   o.objects = {"/data/ycb/003_cracker_box", "/data/ycb/004_sugar_box"};
   o.learned = LearnedStage{};
   o.learned->database = ::testing::TempDir() + "/no_such_learning.db";
-  o.learned->facing = {{"003_cracker_box", 0.1}, {"004_sugar_box", 0.2}};
+  o.learned->learning.facing = {{"003_cracker_box", 0.1}, {"004_sugar_box", 0.2}};
   try {
     o.Check();
     FAIL() << "a learned stage without its database was taken";
@@ -202,14 +220,14 @@ TEST(ExperimentOptions, ALearnedStageNeedsItsDatabaseEveryObjectsFacingAndViewsD
   }
   o.learned->database = ::testing::TempDir();  // exists; the store opens it when the experiment runs
   EXPECT_NO_THROW(o.Check());
-  o.learned->facing.erase("004_sugar_box");
+  o.learned->learning.facing.erase("004_sugar_box");
   try {
     o.Check();
     FAIL() << "an object the learning stage did not face was taken";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'004_sugar_box'"), std::string::npos) << e.what();
   }
-  o.learned->facing["004_sugar_box"] = 0.2;
+  o.learned->learning.facing["004_sugar_box"] = 0.2;
   o.method = Method::Paper();  // hue alone, where the program learned with chroma levels
   try {
     o.Check();
