@@ -72,6 +72,7 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
   for (PerStep<Tally>& by : a.correct_by_chooser) by = Sized<Tally>(steps);
   a.features = Sized<double>(steps);
   std::set<uint64_t> seen_seeds;
+  LearningOutcome learning;  // every seed's objects, pooled for their means (the facing is a seed's own)
   for (const SeedRun& run : runs) {
     CheckSameProtocol(first, run);
     if (!seen_seeds.insert(run.options.seed).second)
@@ -94,23 +95,16 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
     a.chosen_by_teacher += run.result.TrialsChosenBy(ChosenBy::kTeacher);
     a.looks_at_no_object += run.result.IdleLooks(IdleLook::Seen::kNoObject);
     a.looks_at_tested_object += run.result.IdleLooks(IdleLook::Seen::kTestedObject);
-    for (const ExperimentLearned& l : run.result.learning.objects) {
-      if (!l.error.empty()) {
-        ++a.not_learned;
-        continue;
-      }
-      ++a.learned;
-      for (size_t r = 0; r < kNumRepresentations; ++r) {
-        a.learned_features[r] += l.features[r];
-        a.learned_features_after_3[r] += l.features_after_3[r];
-      }
-    }
+    const std::vector<ExperimentLearned>& objects = run.result.learning.objects;
+    learning.objects.insert(learning.objects.end(), objects.begin(), objects.end());
   }
-  for (size_t r = 0; r < kNumRepresentations; ++r) {
+  for (size_t r = 0; r < kNumRepresentations; ++r)
     for (size_t k = 0; k < a.features[r].size(); ++k) a.features[r][k] /= std::max(1, a.correct[r][k].trials);
-    a.learned_features[r] /= std::max(1, a.learned);
-    a.learned_features_after_3[r] /= std::max(1, a.learned);
-  }
+  learning.AverageFeatures();
+  a.learned = learning.LearnedCount();
+  a.not_learned = static_cast<int>(learning.objects.size()) - a.learned;
+  a.learned_features = learning.features;
+  a.learned_features_after_3 = learning.features_after_3;
   return a;
 }
 
