@@ -456,15 +456,16 @@ RecognitionAnswer LearningSession::Answer(Representation r, const RecognitionSub
 }
 
 void LearningSession::RecogniseAfterMove(Representation r, const LearnedView* pending,
+                                         const LearnedView* pending_segment,
                                          const std::function<RecognitionSubject()>& otherwise,
                                          const FeatureCloud& cloud, const cv::Mat& bgr, LearningSnapshot& s) const {
   std::optional<LearnedView> accumulated;
-  const RecognitionSubject subject = AfterMoveSubject(r, pending, &accumulated, otherwise);
+  const RecognitionSubject subject = AfterMoveSubject(r, pending, pending_segment, &accumulated, otherwise);
   Recognise(r, subject, cloud, bgr, s);
   if (!options_.segment_every_view || subject.from != RecognisedFrom::kAccumulated) return;
   // Both descriptions of the object were confirmed by its moves; the one that a stored view
   // resembles more is the one that describes it as it was learned.
-  const std::optional<LearnedView> segments = MovedSegmentsSubject(r);
+  const std::optional<LearnedView> segments = MovedSegmentsSubject(r, pending_segment);
   if (!segments) return;
   RecognitionAnswer by_segments = Answer(r, {RecognisedFrom::kMovedSegments, {}, &*segments}, cloud, bgr);
   std::optional<RecognitionAnswer>& answer = s.recognition[static_cast<size_t>(r)];
@@ -490,11 +491,13 @@ int LearningSession::FovealMinAccumulated() const {
   return std::max(options_.recognition_min_points, options_.recognition_min_confirmed);
 }
 
-std::optional<LearnedView> LearningSession::MovedSegmentsSubject(Representation r) const {
+std::optional<LearnedView> LearningSession::MovedSegmentsSubject(Representation r,
+                                                                 const LearnedView* pending_segment) const {
   if (!options_.segment_by_motion) return std::nullopt;
   std::vector<const LearnedView*> segments;
   for (const LearnedView& v : object_.views[static_cast<size_t>(r)])
     if (v.segment) segments.push_back(&v);
+  if (pending_segment) segments.push_back(pending_segment);
   if (segments.empty()) return std::nullopt;
   LearnedView together = UnionOfViews(segments);
   if (together.descriptors.rows < options_.recognition_min_points) return std::nullopt;
@@ -502,11 +505,12 @@ std::optional<LearnedView> LearningSession::MovedSegmentsSubject(Representation 
 }
 
 RecognitionSubject LearningSession::AfterMoveSubject(Representation r, const LearnedView* pending,
+                                                     const LearnedView* pending_segment,
                                                      std::optional<LearnedView>* accumulated,
                                                      const std::function<RecognitionSubject()>& otherwise) const {
   *accumulated = AccumulatedSubject(r, pending, FovealMinAccumulated());
   if (*accumulated) return OfAccumulated(**accumulated);
-  *accumulated = MovedSegmentsSubject(r);
+  *accumulated = MovedSegmentsSubject(r, pending_segment);
   if (*accumulated) return {RecognisedFrom::kMovedSegments, {}, &**accumulated};
   return otherwise();
 }
@@ -605,7 +609,7 @@ void LearningSession::MoveNotFollowed(MoveEvidence& evidence, const std::string&
       false, nullptr, [&] { return FixationPoints(cloud, target_); }, segment, Subject());
   for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff})
     RecogniseAfterMove(
-        r, nullptr, [&] { return looked; }, cloud, frames_.Image(CameraId::kFovealLeft), s);
+        r, nullptr, nullptr, [&] { return looked; }, cloud, frames_.Image(CameraId::kFovealLeft), s);
   const std::optional<LearnedView> peripheral =
       AccumulatedSubject(Representation::kPeripheral, nullptr, options_.recognition_min_points);
   if (peripheral) Recognise(Representation::kPeripheral, OfAccumulated(*peripheral), before_.peripheral, {}, s);
@@ -769,8 +773,14 @@ LearningSession::SegmentOutcome LearningSession::AccumulateFoveal(const FovealVa
       LearnSegment(r, *plain(), &segment);
     }
     if (options_.recogniser) {
+      // The part of the segment that this move moved is recognised beside the features it
+      // confirmed: both are this move's (without a recogniser it is made after the result).
+      const LearnedView* moved_now =
+          (*report)->validated && options_.segment_every_view
+              ? MovedPartBesideFeatures(object_from_world_before, &segment, /*after_result=*/false, s)
+              : nullptr;
       RecogniseAfterMove(
-          r, (*report)->validated ? &view : nullptr,
+          r, (*report)->validated ? &view : nullptr, moved_now,
           [&] {
             return ChooseSubjectAfterMove(
                 true, &view, [&] { return FixationPoints(after, target); }, plain, Subject());
@@ -833,22 +843,31 @@ void LearningSession::LearnMovedPartBesideFeatures(const FovealValidation& v,
   for (const auto& [report, r] : v.Reports())
     if (*report && !segment->moved_learned[static_cast<size_t>(r)]) wanting.push_back(r);
   if (wanting.empty()) return;
-  if (!segment->moved) {
-    // Made here only to stand beside the features: when no part moved, the message says nothing.
-    const auto t0 = SteadyClock::now();
-    SegmentOutcome made;
-    std::optional<LearnedView> view = MovedSegmentView(object_from_world_before, &made);
-    s.timings.push_back({"foveal moved segment", MsSince(t0), false, true});
-    if (!view) return;
-    segment->moved = std::move(view);
-    segment->moved_share = made.moved_share;
-  }
-  if (!*segment->moved) return;
+  const LearnedView* moved = MovedPartBesideFeatures(object_from_world_before, segment, /*after_result=*/true, s);
+  if (!moved) return;
   for (Representation r : wanting) {
-    object_.views[static_cast<size_t>(r)].push_back(**segment->moved);
+    object_.views[static_cast<size_t>(r)].push_back(*moved);
     segment->moved_learned[static_cast<size_t>(r)] = true;
   }
   segment->learned = true;
+}
+
+const LearnedView* LearningSession::MovedPartBesideFeatures(const Isometry3d& object_from_world_before,
+                                                            SegmentOutcome* segment, bool after_result,
+                                                            LearningSnapshot& s) const {
+  if (!segment->moved && !segment->moved_beside_features) {
+    // Made here only to stand beside the features: when no part moved, the message says nothing.
+    segment->moved_beside_features = true;
+    const auto t0 = SteadyClock::now();
+    SegmentOutcome made;
+    std::optional<LearnedView> view = MovedSegmentView(object_from_world_before, &made);
+    s.timings.push_back({"foveal moved segment", MsSince(t0), false, after_result});
+    if (view) {
+      segment->moved = std::move(view);
+      segment->moved_share = made.moved_share;
+    }
+  }
+  return segment->moved && *segment->moved ? &**segment->moved : nullptr;
 }
 
 void LearningSession::KeepNextSegment(const Eigen::Vector3d& at, const SegmentOutcome& segment,

@@ -496,6 +496,8 @@ class LearningSession {
     std::string moved_reason;  ///< why no part of it moved
     /// Per representation: the moved part was learned as its view.
     std::array<bool, kNumRepresentations> moved_learned{};
+    /// The moved part was made to stand beside the features (MovedPartBesideFeatures), found or not.
+    bool moved_beside_features = false;
     cv::Mat plain_mask;  ///< the segment after the move's mask, when it was found
   };
 
@@ -542,6 +544,11 @@ class LearningSession {
   /// move's, or one whose features were carried).
   void LearnMovedPartBesideFeatures(const FovealValidation& v, const Isometry3d& object_from_world_before,
                                     SegmentOutcome* segment, LearningSnapshot& s);
+  /// segment_every_view: the part of the segment before the move that moved, beside the move's
+  /// confirmed features; made once per move (timed as after the result or not), kept in `segment`
+  /// when found, without a reason for the message when not. Null when none moved.
+  const LearnedView* MovedPartBesideFeatures(const Isometry3d& object_from_world_before, SegmentOutcome* segment,
+                                             bool after_result, LearningSnapshot& s) const;
   /// The segment where the head looks at `at` now becomes the one the next move is compared with:
   /// the plain object's found in the step, else (segment_every_view, after the result, when a move
   /// follows) made now, when it holds most of `object_points` of `cloud` (the object's points in
@@ -581,8 +588,9 @@ class LearningSession {
                            const cv::Mat& bgr) const;
   /// The answer after a move in foveal representation `r`: AfterMoveSubject's; with
   /// segment_every_view, when it is of the accumulated features and the object has moved
-  /// segments too, the nearer of the two answers.
-  void RecogniseAfterMove(Representation r, const LearnedView* pending,
+  /// segments too, the nearer of the two answers. `pending` and `pending_segment`: this move's
+  /// validated view and the part of its segment that it moved, not yet stored (may be null).
+  void RecogniseAfterMove(Representation r, const LearnedView* pending, const LearnedView* pending_segment,
                           const std::function<RecognitionSubject()>& otherwise, const FeatureCloud& cloud,
                           const cv::Mat& bgr, LearningSnapshot& s) const;
   SubjectOptions Subject() const;
@@ -590,12 +598,12 @@ class LearningSession {
   /// move's validated view, not yet stored) included; nothing without recognise_accumulated or
   /// with fewer features than `min_features`.
   std::optional<LearnedView> AccumulatedSubject(Representation r, const LearnedView* pending, int min_features) const;
-  /// segment_by_motion: the plain object's moved segments in representation `r`, together;
-  /// nothing when there are none.
-  std::optional<LearnedView> MovedSegmentsSubject(Representation r) const;
+  /// segment_by_motion: the object's moved segments in representation `r`, `pending_segment`
+  /// (this move's, not yet stored; may be null) included, together; nothing when there are none.
+  std::optional<LearnedView> MovedSegmentsSubject(Representation r, const LearnedView* pending_segment) const;
   /// What is recognised after a move in representation `r`: the accumulated features, else the
   /// moved segments, else `otherwise`.
-  RecognitionSubject AfterMoveSubject(Representation r, const LearnedView* pending,
+  RecognitionSubject AfterMoveSubject(Representation r, const LearnedView* pending, const LearnedView* pending_segment,
                                       std::optional<LearnedView>* accumulated,
                                       const std::function<RecognitionSubject()>& otherwise) const;
   /// The fewest accumulated foveal features that are recognised (recognition_min_confirmed).

@@ -55,15 +55,22 @@ struct Taught {
   std::shared_ptr<const LearningSnapshot> last;
 };
 
+// What a test changes of the session's options, and after how many pushes the teacher stops
+// moving anything (0: never).
+struct SessionChanges {
+  bool recognise_unconfirmed = true;
+  int recognition_min_confirmed = LearningOptions{}.recognition_min_confirmed;
+  bool segment_every_view = LearningOptions{}.segment_every_view;
+  int still_after = 0;
+};
+
 // Teaches every object of `scene`, in turn: the hypothesis whose majority it is when it has one
 // (the largest), else the one the session finds when the teacher moves it (FindByMotion);
 // `on_step` sees every snapshot after that.
 template <typename OnStep>
 std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, uint64_t seed, int pushes,
                              std::shared_ptr<const Recogniser> recogniser, OnStep on_step,
-                             Teacher* teacher_instead = nullptr, bool recognise_unconfirmed = true,
-                             int recognition_min_confirmed = LearningOptions{}.recognition_min_confirmed,
-                             int still_after = 0) {
+                             Teacher* teacher_instead = nullptr, const SessionChanges& changes = {}) {
   SceneRenderer renderer(scene, setup.head);
   std::vector<Taught> out;
   for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
@@ -72,12 +79,13 @@ std::vector<Taught> TeachAll(const test::YcbScenes& setup, LoadedScene& scene, u
     LearningOptions options;
     options.pushes = pushes;
     options.recogniser = recogniser;
-    options.recognise_unconfirmed = recognise_unconfirmed;
-    options.recognition_min_confirmed = recognition_min_confirmed;
+    options.recognise_unconfirmed = changes.recognise_unconfirmed;
+    options.recognition_min_confirmed = changes.recognition_min_confirmed;
+    options.segment_every_view = changes.segment_every_view;
     const std::string name = scene.scene.objects[i].name;
     SimTeacher sim_teacher(scene, renderer, setup.head, actuator, name, seed * 100 + i);
-    StillAfter still(sim_teacher, still_after);
-    Teacher& teacher = still_after > 0 ? static_cast<Teacher&>(still) : sim_teacher;
+    StillAfter still(sim_teacher, changes.still_after);
+    Teacher& teacher = changes.still_after > 0 ? static_cast<Teacher&>(still) : sim_teacher;
     LearningSession session(setup.head, actuator, cameras, teacher_instead ? *teacher_instead : teacher, options);
     auto s = session.Step();
     if (s->step != LearningStep::kHypotheses) continue;
@@ -154,7 +162,7 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   LoadedScene second = RandomScene(setup.base, set, 611, placement);
   const LoadedScene second_before = second;  // the teacher's moves change `second`
   std::array<int, kNumRepresentations> initial_ok{}, moved_ok{};
-  int initial_n = 0, moved_n = 0, few_confirmed = 0;
+  int initial_n = 0, moved_n = 0, few_confirmed = 0, by_moved_part = 0;
   const int min_confirmed = LearningOptions{}.recognition_min_confirmed;
   TeachAll(setup, second, 611, 1, recogniser, [&](const std::string& truth, const LearningSnapshot& s) {
     if (!known.count(truth)) return;
@@ -172,44 +180,56 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
               recogniser->Name(a->object) + (ok ? "" : "(wrong)");
     }
     std::printf("[ %s ] %s:%s\n", initial ? "initial" : "moved 1", truth.c_str(), line.c_str());
-    // After the move: the object's accumulated features are recognised when there are enough of
-    // them; a handful is not, and what the head looks at is (an unconfirmed view).
+    // After the move: what it confirmed is recognised, the object's accumulated features when there
+    // are enough of them, or the part of its segment that the move moved when that answer is nearer
+    // (segment_every_view); a handful of features is not, and the part that moved or, without one,
+    // what the head looks at (an unconfirmed view) is.
     for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
       if (!moved) break;
       const int confirmed = s.accumulated[static_cast<size_t>(r)];
+      const RecognisedFrom from = s.recognised_from[static_cast<size_t>(r)];
       if (confirmed < min_confirmed) ++few_confirmed;
-      EXPECT_EQ(s.Unconfirmed(r), confirmed < min_confirmed)
+      by_moved_part += from == RecognisedFrom::kMovedSegments;
+      EXPECT_EQ(s.Unconfirmed(r), confirmed < min_confirmed && from != RecognisedFrom::kMovedSegments)
           << truth << ", " << RepresentationName(r) << ": " << confirmed << " accumulated features";
-      EXPECT_EQ(s.recognised_from[static_cast<size_t>(r)] == RecognisedFrom::kAccumulated, confirmed >= min_confirmed)
-          << truth << ", " << RepresentationName(r);
+      if (confirmed >= min_confirmed)
+        EXPECT_TRUE(from == RecognisedFrom::kAccumulated || from == RecognisedFrom::kMovedSegments)
+            << truth << ", " << RepresentationName(r) << ": " << RecognisedFromName(from);
+      else
+        EXPECT_NE(from, RecognisedFrom::kAccumulated) << truth << ", " << RepresentationName(r);
     }
   });
-  std::printf("[ measured ] foveal representations after 1 move with fewer than %d accumulated features: %d\n",
-              min_confirmed, few_confirmed);
+  std::printf(
+      "[ measured ] foveal representations after 1 move with fewer than %d accumulated features: %d; answered by the "
+      "part of the segment that the move moved: %d\n",
+      min_confirmed, few_confirmed, by_moved_part);
   std::printf("[ measured ] initial hypothesis, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n",
               initial_n, initial_ok[0], initial_ok[1], initial_ok[2]);
   std::printf("[ measured ] after 1 move, correct of %d: peripheral %d, foveal RBMF %d, foveal SFF %d\n", moved_n,
               moved_ok[0], moved_ok[1], moved_ok[2]);
   ASSERT_GE(moved_n, 3);
+  // The part of the segment that the first move moved answers at that move already, beside the
+  // features it confirmed.
+  EXPECT_GT(by_moved_part, 0);
   // After a move the object's own features describe it: the foveal representations recognise it.
   EXPECT_GE(moved_ok[1], moved_n - 1);
   EXPECT_GE(moved_ok[2], moved_n - 1);
 
   // A move that confirmed fewer features than `recognition_min_confirmed` is recognised by what
-  // the head looks at, where the object went: with that minimum out of reach, every foveal answer
-  // after the move is of the points there (on the arrangement as it was before these moves).
+  // the head looks at, where the object went: with that minimum out of reach, and no part of a
+  // segment learned beside the features (segment_every_view), every foveal answer after the move
+  // is of the points there (on the arrangement as it was before these moves).
   {
     LoadedScene again = second_before;
     int n = 0;
     FovealAnswers answers;
-    TeachAll(
-        setup, again, 611, 1, recogniser,
-        [&](const std::string& truth, const LearningSnapshot& s) {
-          if (!known.count(truth) || s.step != LearningStep::kDone || s.validated_moves != 1) return;
-          ++n;
-          answers.Add(s, truth, *recogniser);
-        },
-        nullptr, true, 1 << 20);
+    TeachAll(setup, again, 611, 1, recogniser,
+             [&](const std::string& truth, const LearningSnapshot& s) {
+               if (!known.count(truth) || s.step != LearningStep::kDone || s.validated_moves != 1) return;
+               ++n;
+               answers.Add(s, truth, *recogniser);
+             },
+             nullptr, {.recognition_min_confirmed = 1 << 20, .segment_every_view = false});
     std::printf(
         "[ measured ] after 1 move, the points where the head looks recognised instead: %d objects, %d of %d right\n",
         n, answers.right, 2 * n);
@@ -220,42 +240,42 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
 
   // A move not followed after one that was (the teacher moves the object once, then nothing): what
   // the first move confirmed still describes the object: its features, which answer as they did,
-  // or the part of its segment that moved, learned after that answer, when its answer is nearer
-  // (segment_every_view), which may only make a wrong answer right.
+  // or the part of its segment that moved, when its answer is nearer (segment_every_view), which
+  // may only make a wrong answer right.
   {
     LoadedScene again = second_before;
     std::map<std::string, std::array<std::string, kNumRepresentations>> after_first;
     int objects = 0, kept = 0, by_segments = 0;
-    TeachAll(
-        setup, again, 611, 2, recogniser,
-        [&](const std::string& truth, const LearningSnapshot& s) {
-          if (!known.count(truth)) return;
-          if (s.step == LearningStep::kReady && s.moves == 1 && s.validated_moves == 1)
-            for (int r = 0; r < kNumRepresentations; ++r)
-              if (const auto& a = s.recognition[static_cast<size_t>(r)])
-                after_first[truth][r] = recogniser->Name(a->object);
-          if (s.step != LearningStep::kDone || !after_first.count(truth)) return;
-          ++objects;
-          EXPECT_EQ(s.validated_moves, 1) << truth << ": the second move moved nothing";
-          for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
-            const auto i = static_cast<size_t>(r);
-            if (s.accumulated[i] < min_confirmed) continue;
-            const RecognisedFrom from = s.recognised_from[i];
-            EXPECT_TRUE(from == RecognisedFrom::kAccumulated || from == RecognisedFrom::kMovedSegments)
-                << truth << ", " << RepresentationName(r) << ": " << RecognisedFromName(from);
-            EXPECT_FALSE(s.Unconfirmed(r)) << truth << ", " << RepresentationName(r);
-            ASSERT_TRUE(s.recognition[i]) << truth << ", " << RepresentationName(r);
-            const std::string answer = recogniser->Name(s.recognition[i]->object);
-            kept += answer == after_first[truth][i];
-            by_segments += from == RecognisedFrom::kMovedSegments;
-            if (from == RecognisedFrom::kAccumulated)
-              EXPECT_EQ(answer, after_first[truth][i]) << truth << ", " << RepresentationName(r);
-            else
-              EXPECT_TRUE(answer == after_first[truth][i] || answer == truth)
-                  << truth << ", " << RepresentationName(r) << ": " << answer << " after " << after_first[truth][i];
-          }
-        },
-        nullptr, true, min_confirmed, 1);
+    TeachAll(setup, again, 611, 2, recogniser,
+             [&](const std::string& truth, const LearningSnapshot& s) {
+               if (!known.count(truth)) return;
+               if (s.step == LearningStep::kReady && s.moves == 1 && s.validated_moves == 1)
+                 for (int r = 0; r < kNumRepresentations; ++r)
+                   if (const auto& a = s.recognition[static_cast<size_t>(r)])
+                     after_first[truth][r] = recogniser->Name(a->object);
+               if (s.step != LearningStep::kDone || !after_first.count(truth)) return;
+               ++objects;
+               EXPECT_EQ(s.validated_moves, 1) << truth << ": the second move moved nothing";
+               for (Representation r : {Representation::kFovealRbmf, Representation::kFovealSff}) {
+                 const auto i = static_cast<size_t>(r);
+                 if (s.accumulated[i] < min_confirmed) continue;
+                 const RecognisedFrom from = s.recognised_from[i];
+                 EXPECT_TRUE(from == RecognisedFrom::kAccumulated || from == RecognisedFrom::kMovedSegments)
+                     << truth << ", " << RepresentationName(r) << ": " << RecognisedFromName(from);
+                 EXPECT_FALSE(s.Unconfirmed(r)) << truth << ", " << RepresentationName(r);
+                 ASSERT_TRUE(s.recognition[i]) << truth << ", " << RepresentationName(r);
+                 const std::string answer = recogniser->Name(s.recognition[i]->object);
+                 kept += answer == after_first[truth][i];
+                 by_segments += from == RecognisedFrom::kMovedSegments;
+                 if (from == RecognisedFrom::kAccumulated)
+                   EXPECT_EQ(answer, after_first[truth][i]) << truth << ", " << RepresentationName(r);
+                 else
+                   EXPECT_TRUE(answer == after_first[truth][i] || answer == truth)
+                       << truth << ", " << RepresentationName(r) << ": " << answer << " after "
+                       << after_first[truth][i];
+               }
+             },
+             nullptr, {.still_after = 1});
     std::printf(
         "[ measured ] a move not followed after a validated one: %d objects, %d foveal answers kept, %d by the moved "
         "segments\n",
@@ -273,15 +293,14 @@ TEST(RecognitionOnSimulatedYcbScenes, ObjectsLearnedInOneArrangementAreRecognise
   for (const bool fallback : {true, false}) {
     int unfollowed = 0;
     FovealAnswers answers;
-    TeachAll(
-        setup, second, 611, 1, recogniser,
-        [&](const std::string& truth, const LearningSnapshot& s) {
-          if (!known.count(truth) || s.step != LearningStep::kDone) return;
-          EXPECT_EQ(s.validated_moves, 0);
-          ++unfollowed;
-          answers.Add(s, truth, *recogniser);
-        },
-        &still, fallback);
+    TeachAll(setup, second, 611, 1, recogniser,
+             [&](const std::string& truth, const LearningSnapshot& s) {
+               if (!known.count(truth) || s.step != LearningStep::kDone) return;
+               EXPECT_EQ(s.validated_moves, 0);
+               ++unfollowed;
+               answers.Add(s, truth, *recogniser);
+             },
+             &still, {.recognise_unconfirmed = fallback});
     const int answered = answers.answered, right = answers.right;
     std::printf("[ measured ] a move not followed (fallback %s): %d objects, %d foveal answers, %d right\n",
                 fallback ? "on" : "off", unfollowed, answered, right);
