@@ -265,7 +265,8 @@ struct LearningOptions {
   /// segment where the head looks is made at every view, after the step's foveal result (the
   /// teacher does not wait on it), so that every move also learns the part of it that moved, a
   /// validated move as well. After a move, the object's accumulated features and its moved
-  /// segments are both recognised and the nearer answer is given. An object of few features is
+  /// segments, the move's own included (with a recogniser it is made before the answer), are both
+  /// recognised and the nearer answer is given. An object of few features is
   /// validated by them in some sessions and not in others (the sponge, the pear): a view of one
   /// kind is then compared with the other's views of the same kind. False: a move learns the moved
   /// part only when its features left the object plain, and the accumulated features, when there
