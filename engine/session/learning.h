@@ -139,10 +139,10 @@ struct LearningOptions {
   /// min_hypothesis_support` of them the hypothesis's). A peripheral hypothesis holds about 11
   /// features at a metre, of which 7 are found again within a centimetre after a push: the
   /// foveal views' 6 refuses most moves. Against ground truth (each object's first hypothesis in 40 random
-  /// scenes, one push each; tests/devices/validation_sim_test.cpp), 4 validates 52 % of the pushes
-  /// instead of 38 %, every motion within 3 cm of the true one, 99.7 % of the confirmed features
-  /// on the object, and no scene in which nothing moved. Three pairs always fit a rigid motion:
-  /// the fourth is the one that verifies it.
+  /// scenes, one push each; tests/devices/validation_sim_test.cpp), 4 validates 65 % of the pushes,
+  /// every motion within 3 cm of the true one, 99.6 % of the confirmed features on the object, and
+  /// no scene in which nothing moved. Three pairs always fit a rigid motion: the fourth is the
+  /// one that verifies it.
   int peripheral_min_confirmed = 4;
   /// The peripheral hypothesis is carried into a new view (after a saccade: the scene did not move;
   /// after a move: by the object's motion) as the points of the new cloud within this many metres

@@ -159,6 +159,35 @@ void AddGuidedMovedFeatures(const FeatureCloud& before, const std::vector<int>& 
   }
 }
 
+/// The RBMF over descriptor candidates, after guided matching under the motion found (`resolved`):
+/// a feature that guided matching left unmatched (its ratio test refuses a feature with a
+/// look-alike neighbour inside the gate, as a peripheral feature at a metre often has) keeps its
+/// candidate that is an inlier of the motion. It moves with the object, which is what the paper's
+/// RBMF confirms, and it is part of the evidence the motion was found from. Of several, the
+/// nearest in descriptor (then in space); no point after the move is taken twice.
+void KeepInliersGuidedMatchingMissed(const FeatureCloud& before, const FeatureCloud& after,
+                                     const std::vector<PointPair>& pairs, const std::vector<FeatureMatch>& matches,
+                                     const RigidMotionReport& motion, std::vector<FeatureMatch>* resolved) {
+  std::vector<char> used_before(before.size(), 0), used_after(after.size(), 0);
+  for (const auto& m : *resolved)
+    used_before[static_cast<size_t>(m.before)] = used_after[static_cast<size_t>(m.after)] = 1;
+  std::vector<int> inliers = motion.inliers;
+  auto residual = [&](int i) {
+    const PointPair& p = pairs[static_cast<size_t>(i)];
+    return (motion.motion * p.before - p.after).norm();
+  };
+  std::sort(inliers.begin(), inliers.end(), [&](int a, int b) {
+    const float da = matches[static_cast<size_t>(a)].distance, db = matches[static_cast<size_t>(b)].distance;
+    return da != db ? da < db : residual(a) < residual(b);
+  });
+  for (int i : inliers) {
+    const FeatureMatch& m = matches[static_cast<size_t>(i)];
+    if (used_before[static_cast<size_t>(m.before)] || used_after[static_cast<size_t>(m.after)]) continue;
+    resolved->push_back(m);
+    used_before[static_cast<size_t>(m.before)] = used_after[static_cast<size_t>(m.after)] = 1;
+  }
+}
+
 }  // namespace
 
 FeatureCloud FeatureCloud::FromStereo(const StereoCloud& cloud) {
@@ -435,10 +464,14 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
         if (in_hypothesis[static_cast<size_t>(m.before)]) own_matches.push_back(m);
     }
     std::vector<PointPair> own;
+    std::vector<FeatureMatch> own_sampled;  // the match of each pair of `own`
     for (const auto& m : own_matches) {
       const PointPair p{before.world[static_cast<size_t>(m.before)], after.world[static_cast<size_t>(m.after)]};
       const double moved = (p.after - p.before).norm();
-      if (moved >= options.rigid.min_motion && moved <= options.max_motion) own.push_back(p);
+      if (moved >= options.rigid.min_motion && moved <= options.max_motion) {
+        own.push_back(p);
+        own_sampled.push_back(m);
+      }
     }
     RigidMotionOptions rigid = options.rigid;
     rigid.ransac.min_inliers = options.min_hypothesis_support;
@@ -456,6 +489,7 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
       GuidedMatchOptions guided = options.guided;
       guided.radius = options.rigid.ransac.inlier_threshold;
       std::vector<FeatureMatch> resolved = MatchGuided(before, hypothesis, after, motion.motion, guided);
+      KeepInliersGuidedMatchingMissed(before, after, own, own_sampled, motion, &resolved);
       std::vector<char> used_after(after.size(), 0);
       for (const auto& m : resolved) used_after[static_cast<size_t>(m.after)] = 1;
       for (const auto& m : matches) {

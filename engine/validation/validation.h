@@ -159,8 +159,11 @@ struct ValidationOptions {
   int min_confirmed = 6;           ///< fewer features following the motion (hypothesis + candidates): not validated
   int min_hypothesis_support = 3;  ///< RBMF: and at least this many of them from the hypothesis
   /// RBMF: each feature of the hypothesis enters RANSAC with its this many nearest descriptors
-  /// after the move (no ratio test), and the motion chooses among them. For hypotheses of a few
-  /// features at low resolution, whose descriptors change with the background behind them.
+  /// after the move (no ratio test), and the motion chooses among them: under it each feature is
+  /// matched again where it went (guided matching, with its ratio test), and one that this refuses
+  /// keeps its nearest candidate that the motion fits (an inlier: it moves with the object). For
+  /// hypotheses of a few features at low resolution, whose descriptors change with the background
+  /// behind them.
   int candidates_per_feature = 1;
   void Check() const;
   /// The fields, once (engine/util/option_fields.h).

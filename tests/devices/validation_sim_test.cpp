@@ -371,8 +371,9 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
   std::printf("[ measured ] hypothesis points %d, a point within 1 cm of where the push put them %d (%.0f %%)\n",
               hypothesis_points, found_again, 100.0 * found_again / std::max(1, hypothesis_points));
   EXPECT_GE(pushes, 80);
-  // 52 % with the session's least support of 4 (38 % with the foveal views' 6).
-  EXPECT_GE(validated, 0.48 * pushes);
+  // 65 % with the session's least support of 4 (52 % when the features whose candidate found the
+  // motion are confirmed only if guided matching under it matches them again).
+  EXPECT_GE(validated, 0.6 * pushes);
   EXPECT_EQ(wrong_motion, 0);
   EXPECT_GE(on_object, 0.99 * confirmed);
   EXPECT_EQ(still_validated, 0);

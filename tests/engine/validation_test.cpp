@@ -272,6 +272,57 @@ TEST(RigidBodyMotionFilter, FindsTheMotionOfAFewFeaturesAmongAStaticCloud) {
   for (const auto& m : r.confirmed) EXPECT_LT(m.before, 12);
 }
 
+TEST(RigidBodyMotionFilter, OverCandidatesConfirmsTheInliersThatGuidedMatchingRefusesForALookAlikeNeighbour) {
+  // A peripheral hypothesis at a metre: 6 features in a 4 cm box, pushed 6 cm. After the push each
+  // has a look-alike 7 mm from it (inside the 1 cm gate) whose descriptor is nearly as close as
+  // its own (distance ratio 0.83), so the ratio test of guided matching under the motion refuses
+  // every one. The true matches are the best candidates and inliers of the motion found: they
+  // are the features that move with it.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  const Isometry3d push = Push();
+  const int n = 6, background = 40;
+  FeatureCloud before, after;
+  before.descriptors.create(n + background, 128, CV_32F);
+  after.descriptors.create(2 * n + background, 128, CV_32F);
+  auto add = [](FeatureCloud& c, const Eigen::Vector3d& p) {
+    c.world.push_back(p);
+    c.in_camera.push_back(p);
+    c.image.emplace_back(0.f, 0.f);
+  };
+  // Each descriptor entry changed by +-step: a distance of step * sqrt(128).
+  auto changed = [](const cv::Mat& d, float step) {
+    cv::Mat out = d.clone();
+    for (int k = 0; k < out.cols; ++k) out.at<float>(0, k) += k % 2 ? step : -step;
+    return out;
+  };
+  for (int i = 0; i < n + background; ++i) {
+    const double z = u(rng), y = u(rng), x = u(rng);  // in turn (argument order is unspecified)
+    const Eigen::Vector3d p =
+        i < n ? Eigen::Vector3d(1.0 + x, y, 0.1 + z) : Eigen::Vector3d(1.4 + 10 * x, 10 * y, 0.1 + 5 * z);  // static
+    add(before, p);
+    RandomDescriptor(rng).copyTo(before.descriptors.row(i));
+    add(after, i < n ? push * p : p);
+    changed(before.descriptors.row(i), 2.0f).copyTo(after.descriptors.row(i));
+  }
+  for (int i = 0; i < n; ++i) {  // the look-alikes, after the true points
+    add(after, after.world[static_cast<size_t>(i)] + Eigen::Vector3d(0.0, 0.0, 0.007));
+    changed(before.descriptors.row(i), -2.4f).copyTo(after.descriptors.row(n + background + i));
+  }
+  ValidationOptions options;
+  options.candidates_per_feature = 3;
+  options.min_confirmed = 4;
+  std::vector<int> hypothesis(n);
+  for (int i = 0; i < n; ++i) hypothesis[static_cast<size_t>(i)] = i;
+  const ValidationReport r = ValidateHypothesis(before, hypothesis, after, ValidationFilter::kRigidBodyMotion,
+                                                Isometry3d::Identity(), options);
+  ASSERT_TRUE(r.validated) << r.reason;
+  EXPECT_EQ(r.confirmed.size(), static_cast<size_t>(n));
+  for (const auto& m : r.confirmed) EXPECT_EQ(m.after, m.before) << "the true point, not its look-alike";
+  EXPECT_LT((r.motion * Eigen::Vector3d(1.0, 0.0, 0.1) - push * Eigen::Vector3d(1.0, 0.0, 0.1)).norm(), 0.005);
+  EXPECT_TRUE(r.candidates.empty()) << "the static background follows no push";
+}
+
 TEST(FeatureMatching, RatioTestAndMutualCheckRefuseAmbiguousMatches) {
   std::mt19937 rng(5);
   cv::Mat before(3, 128, CV_32F), after(4, 128, CV_32F);
