@@ -1036,9 +1036,19 @@ std::vector<int> LearningSession::FovealObjectPointsBefore(const FovealValidatio
 std::string LearningSession::ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
                                                const SegmentOutcome& segment, const LearningSnapshot& s) const {
   std::string what = "move " + std::to_string(moves_) + (v.Validated() ? " validated" : " not validated");
+  // Why a filter refused the move, in its own words: the teacher sees whether the object did not
+  // move, moved too far or showed too few features.
+  std::string refusals;
+  for (const auto& [report, r] : v.Reports()) {
+    if (!*report || (*report)->validated || (*report)->reason.empty()) continue;
+    refusals += (refusals.empty() ? "" : "; ") + std::string(r == Representation::kFovealRbmf ? "RBMF: " : "SFF: ") +
+                (*report)->reason;
+  }
+  if (!refusals.empty()) what += " (" + refusals + ")";
   if (v.rbmf) what += "; RBMF " + std::to_string(v.rbmf->confirmed.size()) + " confirmed";
   if (v.sff) what += "; SFF " + std::to_string(v.sff->confirmed.size()) + " confirmed";
   what += "; peripheral " + std::to_string(peripheral.confirmed.size());
+  if (!peripheral.validated && !peripheral.reason.empty()) what += " (" + peripheral.reason + ")";
   what += SegmentMessage(segment, s);
   return what + (step_ == LearningStep::kDone ? "; done" : std::string(". ") + kPrompt);
 }

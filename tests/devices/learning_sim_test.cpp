@@ -392,6 +392,9 @@ TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLo
       const Eigen::Vector2d truth(move.after.x - move.before.x, move.after.y - move.before.y);
       s = session.Step();  // the saccade there, and the foveal validation (which cannot validate)
       EXPECT_EQ(s->validated_moves, 0);
+      // The message says why each filter refused the move: here the 1000 features it needs.
+      EXPECT_NE(s->message.find("not validated (RBMF: "), std::string::npos) << s->message;
+      EXPECT_NE(s->message.find("1000 in all"), std::string::npos) << s->message;
       const double error = ((s->target - *target).head<2>() - truth).norm();
       worst = std::max(worst, error);
       std::printf("[ weak tracking ] scene %d: moved %.1f cm, looked %.1f cm off\n", static_cast<int>(seed),
