@@ -25,7 +25,8 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "validates with fewer features than the foveal filters need"},
       {Addition::kChromaLevels, "chroma-levels", "the views' hue histograms have 3 chroma levels (paper: hue alone)"},
       {Addition::kTeacherShows, "teacher-shows",
-       "the simulated teacher moves a half-hidden object to where the camera sees it in full"},
+       "the simulated teacher moves a half-hidden object to where the camera sees it in full, pulling it out in "
+       "any direction (up to 25 cm) when no lateral move shows it"},
       {Addition::kWholeViewHypothesis, "whole-view-hypothesis",
        "every move's foveal RBMF hypothesis is the whole foveal view (paper: the first move's only; then the tracked "
        "features and the candidates)"},

@@ -36,6 +36,66 @@ SimTeacher::SimTeacher(LoadedScene& scene, SceneRenderer& renderer, const Head& 
   options_.Check();
 }
 
+int SimTeacher::VisiblePixels(int object, const JointState& q) {
+  return cv::countNonZero(renderer_.RenderIds(q, CameraId::kPeripheralLeft) == ObjectId(static_cast<size_t>(object)));
+}
+
+int SimTeacher::VisiblePixelsAlone(int object, const JointState& q) {
+  const std::vector<SceneObject> objects = scene_.scene.objects;
+  for (size_t j = 0; j < objects.size(); ++j)
+    if (static_cast<int>(j) != object) scene_.scene.objects[j].x -= kAway;
+  renderer_.UpdateObjectPoses(scene_);
+  const int alone = VisiblePixels(object, q);
+  scene_.scene.objects = objects;
+  renderer_.UpdateObjectPoses(scene_);
+  return alone;
+}
+
+TeacherMove SimTeacher::KeepInView(const TeacherMove& planned, const std::string& name, uint64_t stream,
+                                   const Eigen::Vector3d& viewer, const JointState& q) {
+  // The pixels of the object the left peripheral camera sees, before and after.
+  const int before = VisiblePixels(planned.object, q);
+  // Half hidden: fewer pixels than the shown fraction of those the camera would see of it with
+  // the other objects out of the way.
+  const double shown_target =
+      options_.min_visible_shown > 0 ? options_.min_visible_shown * VisiblePixelsAlone(planned.object, q) : 0.0;
+  const bool hidden = before < shown_target;
+  TeacherMove best = planned;
+  double best_score = -1;
+  // Tries a move; true when it is good enough to make.
+  auto consider = [&](const TeacherMove& m) {
+    if (!m.ok) return false;
+    ApplyTeacherMove(scene_, m);
+    renderer_.UpdateObjectPoses(scene_);
+    const int after = VisiblePixels(m.object, q);
+    scene_.scene.objects[static_cast<size_t>(m.object)] = m.before;
+    const double kept = before > 0 ? static_cast<double>(after) / before : 1.0;
+    // Hidden in part: the move that shows most of it; else the one that hides least.
+    const double score = hidden ? after : kept;
+    if (score > best_score) {
+      best = m;
+      best_score = score;
+    }
+    return hidden ? after >= shown_target : kept >= options_.min_visible_kept;
+  };
+  const int n = options_.visibility_attempts;
+  bool done = false;
+  for (int attempt = 0; attempt < n && !done; ++attempt)
+    done = consider(attempt == 0 ? planned
+                                 : PlanTeacherMove(scene_, name, stream + 1000003ull * static_cast<uint64_t>(attempt),
+                                                   viewer, options_));
+  if (!hidden || options_.show_max_shift <= 0) return best;
+  // No lateral move shows it: pulled out into view, in any direction, a little further each time.
+  for (int attempt = 0; attempt < n && !done; ++attempt) {
+    TeacherOptions out = options_;
+    out.lateral_cone = M_PI / 2;  // with either side of the lateral: every direction
+    out.max_shift = options_.max_shift + (options_.show_max_shift - options_.max_shift) * (attempt + 1) / n;
+    done =
+        consider(PlanTeacherMove(scene_, name, stream + 2000003ull * static_cast<uint64_t>(attempt + 1), viewer, out));
+  }
+  return best;
+}
+
 TeacherReply SimTeacher::Move(const TeacherRequest& request) {
   TeacherReply reply;
   std::string name = object_;
@@ -56,46 +116,7 @@ TeacherReply SimTeacher::Move(const TeacherRequest& request) {
     reply.error = move.error;
     return reply;
   }
-  if (options_.min_visible_kept > 0 || options_.min_visible_shown > 0) {
-    // Keep the object in view: the pixels of it the left peripheral camera sees, before and after.
-    const uint16_t id = ObjectId(static_cast<size_t>(move.object));
-    auto visible = [&]() { return cv::countNonZero(renderer_.RenderIds(q, CameraId::kPeripheralLeft) == id); };
-    const int before = visible();
-    // Half hidden: fewer pixels than the shown fraction of those the camera would see of it with
-    // the other objects out of the way.
-    double shown_target = 0;
-    if (options_.min_visible_shown > 0) {
-      const std::vector<SceneObject> objects = scene_.scene.objects;
-      for (size_t j = 0; j < objects.size(); ++j)
-        if (static_cast<int>(j) != move.object) scene_.scene.objects[j].x -= kAway;
-      renderer_.UpdateObjectPoses(scene_);
-      shown_target = options_.min_visible_shown * visible();
-      scene_.scene.objects = objects;
-      renderer_.UpdateObjectPoses(scene_);
-    }
-    const bool hidden = before < shown_target;
-    TeacherMove best = move;
-    double best_score = -1;
-    for (int attempt = 0; attempt < options_.visibility_attempts; ++attempt) {
-      TeacherMove m = attempt == 0 ? move
-                                   : PlanTeacherMove(scene_, name, stream + 1000003ull * static_cast<uint64_t>(attempt),
-                                                     viewer, options_);
-      if (!m.ok) continue;
-      ApplyTeacherMove(scene_, m);
-      renderer_.UpdateObjectPoses(scene_);
-      const int after = visible();
-      scene_.scene.objects[static_cast<size_t>(m.object)] = m.before;
-      const double kept = before > 0 ? static_cast<double>(after) / before : 1.0;
-      // Hidden in part: the move that shows most of it; else the one that hides least.
-      const double score = hidden ? after : kept;
-      if (score > best_score) {
-        best = m;
-        best_score = score;
-      }
-      if (hidden ? after >= shown_target : kept >= options_.min_visible_kept) break;
-    }
-    move = best;
-  }
+  if (options_.min_visible_kept > 0 || options_.min_visible_shown > 0) move = KeepInView(move, name, stream, viewer, q);
   ApplyTeacherMove(scene_, move);
   renderer_.UpdateObjectPoses(scene_);
   moves_.push_back(move);

@@ -27,6 +27,14 @@ class SimTeacher : public Teacher {
   const std::vector<TeacherMove>& Moves() const { return moves_; }
 
  private:
+  /// Of `planned` and other moves of `name`, the one that keeps the object in view, and shows a
+  /// half-hidden one in full (TeacherOptions::min_visible_kept, min_visible_shown).
+  TeacherMove KeepInView(const TeacherMove& planned, const std::string& name, uint64_t stream,
+                         const Eigen::Vector3d& viewer, const JointState& q);
+  /// The object's pixels in the left peripheral image at posture `q`; alone: with the others away.
+  int VisiblePixels(int object, const JointState& q);
+  int VisiblePixelsAlone(int object, const JointState& q);
+
   LoadedScene& scene_;
   SceneRenderer& renderer_;
   const Head& head_;

@@ -4,6 +4,8 @@
 // around the lateral direction (perpendicular to the line from the head to the object, in the
 // table plane), and a rotation about the vertical of up to 20 degrees. The object never ends up
 // overlapping another object (with a clearance) nor off the table. Deterministic given the seed.
+// SimTeacher keeps the object in view, and shows a half-hidden one in full, pulling it out of
+// where lateral moves cannot show it (TeacherOptions below).
 
 #include <cstdint>
 #include <string>
@@ -31,6 +33,12 @@ struct TeacherOptions {
   /// other objects away), of the `visibility_attempts` moves the one after which it sees most of
   /// the object is made (the first that shows this fraction of it); 0: no check.
   double min_visible_shown = 0.85;
+  /// metres: a half-hidden object that none of those moves shows in full, wedged between others
+  /// or behind a larger one, is pulled out into view as that teacher would: of another
+  /// `visibility_attempts` moves in any direction, the k-th reaching up to k / visibility_attempts
+  /// of the way from `max_shift` to this far, the first that shows it (else the one that shows
+  /// most of it) is made, so that the move is no longer than it needs to be. 0: none.
+  double show_max_shift = 0.25;
   void Check() const;
 };
 

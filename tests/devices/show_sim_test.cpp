@@ -4,6 +4,8 @@
 // the YCB data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 
 #include "devices/sim/random_scene.h"
@@ -86,33 +88,48 @@ TEST(ShowingObjects, TheSimulatedTeacherShowsAHalfHiddenObjectInFull) {
   const test::YcbScenes setup(ycb);
   const RandomSceneOptions crowded = Crowded();
   const JointState& q = setup.base.joints;
-  int hidden = 0, shown_without = 0, shown_with = 0;
-  for (const double show : {0.0, 0.85}) {
+  // The teachers compared: no showing check; lateral moves only; and pulling the object out.
+  struct Variant {
+    const char* name;
+    double show, pull_out;
+  };
+  const Variant variants[] = {{"without the check", 0.0, 0.0},
+                              {"with lateral moves only", 0.85, 0.0},
+                              {"pulled out when those do not show it", 0.85, TeacherOptions{}.show_max_shift}};
+  int hidden = 0;
+  std::array<int, 3> shown{};
+  double longest_pull = 0;
+  for (size_t v = 0; v < 3; ++v) {
     for (uint64_t seed = 600; seed < 606; ++seed) {
       LoadedScene scene = RandomScene(setup.base, setup.library, seed, crowded);
       SceneRenderer renderer(scene, setup.head);
       SimHead actuator(setup.head.model, q);
       TeacherOptions options;
-      options.min_visible_shown = show;
+      options.min_visible_shown = variants[v].show;
+      options.show_max_shift = variants[v].pull_out;
       for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
         const int alone = VisibleAlone(scene, renderer, q, i);
         if (Visible(renderer, q, i) >= 0.85 * alone) continue;  // in full view already
-        hidden += show > 0;
+        hidden += v == 0;
         SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i, options);
         ASSERT_TRUE(teacher.Move({1, Eigen::Vector3d::Zero(), ""}).ok);
         const bool full = Visible(renderer, q, i) >= 0.85 * VisibleAlone(scene, renderer, q, i);
-        (show > 0 ? shown_with : shown_without) += full;
+        shown[v] += full;
+        if (v == 2) longest_pull = std::max(longest_pull, teacher.Moves().back().Shift());
         scene.scene.objects[i] = teacher.Moves().back().before;  // each object from the same scene
         renderer.UpdateObjectPoses(scene);
       }
     }
   }
-  std::printf(
-      "[ measured ] half-hidden objects: %d; seen in full (85 %%) after one move: %d without the check, %d "
-      "with it\n",
-      hidden, shown_without, shown_with);
+  std::printf("[ measured ] half-hidden objects: %d; seen in full (85 %%) after one move:", hidden);
+  for (size_t v = 0; v < 3; ++v) std::printf(" %d %s;", shown[v], variants[v].name);
+  std::printf(" longest move %.1f cm\n", 100 * longest_pull);
   EXPECT_GE(hidden, 5) << "the scenes must give the check something to do";
-  EXPECT_GE(shown_with, shown_without + hidden / 3);
+  EXPECT_GE(shown[1], shown[0] + hidden / 3);
+  // Pulled out, nearly every one is shown in full, and no further than the limit.
+  EXPECT_GE(shown[2], shown[1] + hidden / 4);
+  EXPECT_GE(shown[2], 0.85 * hidden);
+  EXPECT_LE(longest_pull, TeacherOptions{}.show_max_shift + 1e-9);
 }
 
 TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
