@@ -1,5 +1,6 @@
 #include "devices/sim/sim_teacher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
@@ -89,7 +90,8 @@ TeacherMove SimTeacher::KeepInView(const TeacherMove& planned, const std::string
   for (int attempt = 0; attempt < n && !done; ++attempt) {
     TeacherOptions out = options_;
     out.lateral_cone = M_PI / 2;  // with either side of the lateral: every direction
-    out.max_shift = options_.max_shift + (options_.show_max_shift - options_.max_shift) * (attempt + 1) / n;
+    const double reach = std::max(options_.show_max_shift, options_.max_shift);
+    out.max_shift = options_.max_shift + (reach - options_.max_shift) * (attempt + 1) / n;
     done =
         consider(PlanTeacherMove(scene_, name, stream + 2000003ull * static_cast<uint64_t>(attempt + 1), viewer, out));
   }

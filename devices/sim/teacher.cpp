@@ -21,8 +21,7 @@ void TeacherOptions::Check() const {
     throw std::invalid_argument("teacher: min_visible_kept must be in [0, 1]");
   if (!(min_visible_shown >= 0 && min_visible_shown <= 1))
     throw std::invalid_argument("teacher: min_visible_shown must be in [0, 1]");
-  if (!(show_max_shift == 0 || show_max_shift >= max_shift))
-    throw std::invalid_argument("teacher: show_max_shift must be 0 or at least max_shift");
+  if (show_max_shift < 0) throw std::invalid_argument("teacher: show_max_shift must be >= 0");
   if (visibility_attempts < 1) throw std::invalid_argument("teacher: visibility_attempts must be >= 1");
 }
 

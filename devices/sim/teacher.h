@@ -36,8 +36,9 @@ struct TeacherOptions {
   /// metres: a half-hidden object that none of those moves shows in full, wedged between others
   /// or behind a larger one, is pulled out into view as that teacher would: of another
   /// `visibility_attempts` moves in any direction, the k-th reaching up to k / visibility_attempts
-  /// of the way from `max_shift` to this far, the first that shows it (else the one that shows
-  /// most of it) is made, so that the move is no longer than it needs to be. 0: none.
+  /// of the way from `max_shift` to this far (or `max_shift`, if further), the first that shows
+  /// it (else the one that shows most of it) is made, so that the move is no longer than it needs
+  /// to be. 0: none.
   double show_max_shift = 0.25;
   void Check() const;
 };
