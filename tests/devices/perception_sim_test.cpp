@@ -2,6 +2,7 @@
 // scenes of 5 YCB objects about 1 m in front of the head. Needs an X display and the YCB data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -65,6 +66,36 @@ Recall ObjectPointRecall(const StereoCloud& cloud, const StereoMatchReport& repo
   return r;
 }
 
+/// How whole the textured objects' hypotheses are: per object with at least 20 matched points,
+/// the share of its points in hypotheses that its largest one holds, and the hypotheses it is
+/// the majority of.
+struct Wholeness {
+  double share_sum = 0;
+  int objects = 0, majority_hypotheses = 0;
+  void Add(const HypothesisReport& report, const std::vector<uint16_t>& label, const std::map<uint16_t, int>& matched) {
+    std::map<uint16_t, int> in_hypotheses, largest, majorities;
+    for (const Hypothesis& h : report.hypotheses) {
+      std::map<uint16_t, int> count;
+      for (int i : h.points) ++count[label[static_cast<size_t>(i)]];
+      const auto best =
+          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
+      if (best->first > kIdBackground) ++majorities[best->first];
+      for (auto [id, n] : count) {
+        in_hypotheses[id] += n;
+        largest[id] = std::max(largest[id], n);
+      }
+    }
+    for (auto [id, n] : matched) {
+      if (n < 20 || in_hypotheses[id] == 0) continue;
+      ++objects;
+      share_sum += static_cast<double>(largest[id]) / in_hypotheses[id];
+      majority_hypotheses += majorities[id];
+    }
+  }
+  double Share() const { return objects ? share_sum / objects : 0; }
+  double PerObject() const { return objects ? static_cast<double>(majority_hypotheses) / objects : 0; }
+};
+
 struct Totals {
   Recall recall, recall_along_line;
   int along_line_object_matches = 0, along_line_correct = 0;
@@ -73,6 +104,7 @@ struct Totals {
   int hypotheses = 0, pure_hypotheses = 0;
   int textured = 0, textured_found = 0;
   std::vector<double> foveal_points, peripheral_points;
+  Wholeness whole;
 };
 
 TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGroundTruth) {
@@ -145,6 +177,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
         t.pure_hypotheses += best_n >= 0.8 * h.points.size();
       }
     }
+    t.whole.Add(p.hypotheses, label, per_object);
     // Textured objects: those with >= 20 matched features.
     std::vector<std::pair<int, uint16_t>> textured;
     for (auto [id, n] : per_object) {
@@ -199,6 +232,11 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
       "%.1f %%; of the line search's object matches correct: %d of %d = %.1f %%\n",
       100 * t.recall.Rate(), t.recall.visible, 100 * t.recall_along_line.Rate(), t.along_line_correct,
       t.along_line_object_matches, 100.0 * t.along_line_correct / std::max(1, t.along_line_object_matches));
+  // X-means splits a surface evenly covered with points as readily as two objects side by side.
+  std::printf(
+      "[ measured ] textured objects: %d; of their points in hypotheses, in the largest one: %.1f %%; hypotheses "
+      "whose majority each is: %.1f\n",
+      t.whole.objects, 100 * t.whole.Share(), t.whole.PerObject());
   EXPECT_GE(match_rate, 0.97);
   // The detectors find an object's point in both images about half the time; the line search
   // finds most of the others along the epipolar line.
