@@ -87,10 +87,10 @@ TeacherMove SimTeacher::KeepInView(const TeacherMove& planned, const std::string
                                                    viewer, options_));
   if (!hidden || options_.show_max_shift <= 0) return best;
   // No lateral move shows it: pulled out into view, in any direction, a little further each time.
+  const double reach = std::max(options_.show_max_shift, options_.max_shift);
   for (int attempt = 0; attempt < n && !done; ++attempt) {
     TeacherOptions out = options_;
     out.lateral_cone = M_PI / 2;  // with either side of the lateral: every direction
-    const double reach = std::max(options_.show_max_shift, options_.max_shift);
     out.max_shift = options_.max_shift + (reach - options_.max_shift) * (attempt + 1) / n;
     done =
         consider(PlanTeacherMove(scene_, name, stream + 2000003ull * static_cast<uint64_t>(attempt + 1), viewer, out));
