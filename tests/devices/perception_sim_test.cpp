@@ -68,29 +68,28 @@ Recall ObjectPointRecall(const StereoCloud& cloud, const StereoMatchReport& repo
 
 /// How whole the textured objects' hypotheses are: per object with at least 20 matched points,
 /// the share of its points in hypotheses that its largest one holds, and the hypotheses it is
-/// the majority of.
+/// the majority of. Fed one scene at a time: each hypothesis's points per label, then the scene.
 struct Wholeness {
   double share_sum = 0;
   int objects = 0, majority_hypotheses = 0;
-  void Add(const HypothesisReport& report, const std::vector<uint16_t>& label, const std::map<uint16_t, int>& matched) {
-    std::map<uint16_t, int> in_hypotheses, largest, majorities;
-    for (const Hypothesis& h : report.hypotheses) {
-      std::map<uint16_t, int> count;
-      for (int i : h.points) ++count[label[static_cast<size_t>(i)]];
-      const auto best =
-          std::max_element(count.begin(), count.end(), [](auto& a, auto& b) { return a.second < b.second; });
-      if (best->first > kIdBackground) ++majorities[best->first];
-      for (auto [id, n] : count) {
-        in_hypotheses[id] += n;
-        largest[id] = std::max(largest[id], n);
-      }
+  std::map<uint16_t, int> in_hypotheses, largest, majorities;  // of the scene
+  void AddHypothesis(const std::map<uint16_t, int>& count, uint16_t majority) {
+    if (majority > kIdBackground) ++majorities[majority];
+    for (auto [id, n] : count) {
+      in_hypotheses[id] += n;
+      largest[id] = std::max(largest[id], n);
     }
+  }
+  void EndScene(const std::map<uint16_t, int>& matched) {
     for (auto [id, n] : matched) {
       if (n < 20 || in_hypotheses[id] == 0) continue;
       ++objects;
       share_sum += static_cast<double>(largest[id]) / in_hypotheses[id];
       majority_hypotheses += majorities[id];
     }
+    in_hypotheses.clear();
+    largest.clear();
+    majorities.clear();
   }
   double Share() const { return objects ? share_sum / objects : 0; }
   double PerObject() const { return objects ? static_cast<double>(majority_hypotheses) / objects : 0; }
@@ -172,12 +171,13 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
           best_n = n;
         }
       if (best > kIdBackground) has_majority[best] = true;
+      t.whole.AddHypothesis(count, best);
       if (h.points.size() >= 10) {
         ++t.hypotheses;
         t.pure_hypotheses += best_n >= 0.8 * h.points.size();
       }
     }
-    t.whole.Add(p.hypotheses, label, per_object);
+    t.whole.EndScene(per_object);
     // Textured objects: those with >= 20 matched features.
     std::vector<std::pair<int, uint16_t>> textured;
     for (auto [id, n] : per_object) {
