@@ -10,6 +10,7 @@
 #include "devices/sim/renderer.h"
 #include "engine/geometry/stereo.h"
 #include "engine/hypotheses/perception.h"
+#include "engine/session/learning.h"
 #include "engine/util/data_dir.h"
 #include "tests/support/aim.h"
 #include "tests/support/test_data.h"
@@ -25,14 +26,22 @@ uint16_t Label(const cv::Mat& ids, cv::Point2f p) {
   return id > kIdBackground ? id : kIdBackground;
 }
 
-/// Whether a match's 3-D point lies within 1 cm + 1 % of depth of the true surface point at its
-/// left pixel.
-bool NearTruth(const StereoMatch& m, const CameraRender& left, const StereoGeometry& g) {
+/// How near the truth a stereo point must be: `metres` + `of_depth` times its depth. The fovea's
+/// three times longer focal length resolves depth three times finer.
+struct Tolerance {
+  double metres = 0.01, of_depth = 0.01;
+};
+constexpr Tolerance kPeripheralTolerance{0.01, 0.01}, kFovealTolerance{0.005, 0.005};
+
+/// Whether a match's 3-D point lies within the tolerance of the true surface point at its left
+/// pixel.
+bool NearTruth(const StereoMatch& m, const CameraRender& left, const StereoGeometry& g,
+               Tolerance tolerance = kPeripheralTolerance) {
   const int x = static_cast<int>(std::lround(m.left_px.x)), y = static_cast<int>(std::lround(m.left_px.y));
   const float depth = left.depth.at<float>(y, x);
   if (depth <= 0) return false;
   const Eigen::Vector3d truth = g.world_from_left * g.left.Unproject({m.left_px.x, m.left_px.y}, depth);
-  return (truth - m.point_in_world).norm() <= 0.01 + 0.01 * depth;
+  return (truth - m.point_in_world).norm() <= tolerance.metres + tolerance.of_depth * depth;
 }
 
 /// The object's left interest points that both cameras see (the right camera's depth at the true
@@ -43,7 +52,8 @@ struct Recall {
   double Rate() const { return visible ? static_cast<double>(found) / visible : 0; }
 };
 Recall ObjectPointRecall(const StereoCloud& cloud, const StereoMatchReport& report, const CameraRender& left,
-                         const CameraRender& right, const StereoGeometry& g) {
+                         const CameraRender& right, const StereoGeometry& g,
+                         Tolerance tolerance = kPeripheralTolerance) {
   std::vector<const StereoMatch*> match_of(cloud.left.keypoints.size(), nullptr);
   for (const StereoMatch& m : report.matches)
     if (m.left >= 0) match_of[static_cast<size_t>(m.left)] = &m;
@@ -61,7 +71,7 @@ Recall ObjectPointRecall(const StereoCloud& cloud, const StereoMatchReport& repo
     if (u < 0 || v < 0 || u >= right.depth.cols || v >= right.depth.rows) continue;
     if (std::abs(right.depth.at<float>(v, u) - in_right.z()) > 0.005) continue;  // hidden from the right camera
     ++r.visible;
-    r.found += match_of[k] && NearTruth(*match_of[k], left, g);
+    r.found += match_of[k] && NearTruth(*match_of[k], left, g, tolerance);
   }
   return r;
 }
@@ -97,6 +107,12 @@ struct Wholeness {
 
 struct Totals {
   Recall recall, recall_along_line;
+  // Of the objects that fill the foveal view: the line search at the session's foveal correlation
+  // and at the periphery's, and the object points each adds, correct of all.
+  Recall foveal_recall, foveal_recall_along_line, foveal_recall_peripheral_zncc;
+  int foveal_matches = 0, foveal_correct = 0;
+  int foveal_line_added = 0, foveal_line_correct = 0, foveal_line_added_peripheral_zncc = 0,
+      foveal_line_correct_peripheral_zncc = 0;
   int along_line_object_matches = 0, along_line_correct = 0;
   int matches = 0, correct_matches = 0;
   int object_matches = 0, correct_object_matches = 0;  // left end on an object
@@ -105,6 +121,44 @@ struct Totals {
   std::vector<double> foveal_points, peripheral_points;
   Wholeness whole;
 };
+
+/// The foveal pair's stereo matches scored as the peripheral ones (precision: both ends on the
+/// same object or both on the background, the 3-D point near the truth) and its recall, without
+/// and with the line search at the session's foveal correlation.
+void ScoreFoveal(const StereoCloud& cloud, const CameraRender& left, const CameraRender& right, const StereoGeometry& g,
+                 Totals& t) {
+  for (const StereoMatch& m : cloud.stereo.matches) {
+    ++t.foveal_matches;
+    t.foveal_correct +=
+        Label(left.ids, m.left_px) == Label(right.ids, m.right_px) && NearTruth(m, left, g, kFovealTolerance);
+  }
+  const Recall without = ObjectPointRecall(cloud, cloud.stereo, left, right, g, kFovealTolerance);
+  t.foveal_recall.visible += without.visible;
+  t.foveal_recall.found += without.found;
+  struct Search {
+    double min_zncc;
+    Recall* recall;
+    int *added, *correct;
+  };
+  for (const Search& search :
+       {Search{LearningOptions{}.foveal_line_search_min_zncc, &t.foveal_recall_along_line, &t.foveal_line_added,
+               &t.foveal_line_correct},
+        Search{PerceptionOptions{}.matching.line_search_min_zncc, &t.foveal_recall_peripheral_zncc,
+               &t.foveal_line_added_peripheral_zncc, &t.foveal_line_correct_peripheral_zncc}}) {
+    StereoMatchOptions along_line = PerceptionOptions{}.matching;
+    along_line.line_search = true;
+    along_line.line_search_min_zncc = search.min_zncc;
+    const StereoMatchReport with_line = MatchStereo(cloud.left, cloud.right, g, along_line);
+    const Recall with = ObjectPointRecall(cloud, with_line, left, right, g, kFovealTolerance);
+    search.recall->visible += with.visible;
+    search.recall->found += with.found;
+    for (const StereoMatch& m : with_line.matches) {
+      if (m.right >= 0 || Label(left.ids, m.left_px) == kIdBackground) continue;
+      ++*search.added;
+      *search.correct += NearTruth(m, left, g, kFovealTolerance);
+    }
+  }
+}
 
 TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGroundTruth) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
@@ -203,6 +257,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
                                                 HeadStereo(head, look, true), options);
       int on_object = 0;
       for (const auto& m : f.cloud.stereo.matches) on_object += Label(fl.ids, m.left_px) == textured[k].second;
+      ScoreFoveal(f.cloud, fl, fov.cameras[Index(CameraId::kFovealRight)], HeadStereo(head, look, true), t);
       t.foveal_points.push_back(on_object);
       t.peripheral_points.push_back(textured[k].first);
     }
@@ -232,6 +287,16 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
       "%.1f %%; of the line search's object matches correct: %d of %d = %.1f %%\n",
       100 * t.recall.Rate(), t.recall.visible, 100 * t.recall_along_line.Rate(), t.along_line_correct,
       t.along_line_object_matches, 100.0 * t.along_line_correct / std::max(1, t.along_line_object_matches));
+  std::printf(
+      "[ measured ] foveal stereo matches correct: %d of %d = %.2f %%; object points both foveal cameras see with a "
+      "correct stereo point: %.1f %% (%d), with the line search %.1f %% (of its object matches correct: %d of %d = "
+      "%.1f %%), at the periphery's correlation %.1f %% (%d of %d = %.1f %%)\n",
+      t.foveal_correct, t.foveal_matches, 100.0 * t.foveal_correct / std::max(1, t.foveal_matches),
+      100 * t.foveal_recall.Rate(), t.foveal_recall.visible, 100 * t.foveal_recall_along_line.Rate(),
+      t.foveal_line_correct, t.foveal_line_added, 100.0 * t.foveal_line_correct / std::max(1, t.foveal_line_added),
+      100 * t.foveal_recall_peripheral_zncc.Rate(), t.foveal_line_correct_peripheral_zncc,
+      t.foveal_line_added_peripheral_zncc,
+      100.0 * t.foveal_line_correct_peripheral_zncc / std::max(1, t.foveal_line_added_peripheral_zncc));
   // X-means splits a surface evenly covered with points as readily as two objects side by side.
   std::printf(
       "[ measured ] textured objects: %d; of their points in hypotheses, in the largest one: %.1f %%; hypotheses "
@@ -242,6 +307,8 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
   // finds most of the others along the epipolar line.
   EXPECT_GE(t.recall_along_line.Rate(), 1.4 * t.recall.Rate());
   EXPECT_GE(t.along_line_correct, 0.95 * t.along_line_object_matches);
+  EXPECT_GE(t.foveal_correct, 0.97 * t.foveal_matches);
+  EXPECT_GE(t.foveal_recall_along_line.Rate(), 1.2 * t.foveal_recall.Rate());
   EXPECT_GE(purity, 0.90);
   EXPECT_GE(found, 0.85);
   EXPECT_GE(t.foveal_points.size(), 6u);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -319,6 +320,10 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
   const ValidationOptions options = PeripheralRbmfOptions(LearningOptions{});
   int pushes = 0, validated = 0, wrong_motion = 0, confirmed = 0, on_object = 0, still_validated = 0;
   int hypothesis_points = 0, found_again = 0;  // the points that the push left a point of the cloud near
+  // Pushes, and those validated, by how many of the hypothesis's points the push left a point of
+  // the cloud near: 0-2, 3, 4-5, 6-7, 8 or more.
+  std::array<int, 5> pushes_by_found{}, validated_by_found{};
+  auto FoundBin = [](int n) { return n < 3 ? 0 : n < 4 ? 1 : n < 6 ? 2 : n < 8 ? 3 : 4; };
   for (uint64_t seed = 500; seed < 540; ++seed) {
     FirstView v(setup, seed, perception);
     ASSERT_TRUE(v.grabbed);
@@ -342,13 +347,16 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
       const FeatureCloud after = PairCloud(head, v.cameras.LastRender(), false, perception);
       v.renderer.UpdateObjectPoses(v.scene);
       const Isometry3d truth = TrueMotion(move);
+      int found = 0;
       for (int i : h.points) {
         const Eigen::Vector3d there = truth * before.world[static_cast<size_t>(i)];
-        found_again += std::any_of(after.world.begin(), after.world.end(),
-                                   [&](const Eigen::Vector3d& x) { return (x - there).norm() < 0.01; });
+        found += std::any_of(after.world.begin(), after.world.end(),
+                             [&](const Eigen::Vector3d& x) { return (x - there).norm() < 0.01; });
       }
+      found_again += found;
       hypothesis_points += static_cast<int>(h.points.size());
       ++pushes;
+      ++pushes_by_found[static_cast<size_t>(FoundBin(found))];
       still_validated += ValidateHypothesis(before, h.points, still, ValidationFilter::kRigidBodyMotion,
                                             Isometry3d::Identity(), options)
                              .validated;
@@ -356,6 +364,7 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
                                                     Isometry3d::Identity(), options);
       if (!r.validated) continue;
       ++validated;
+      ++validated_by_found[static_cast<size_t>(FoundBin(found))];
       wrong_motion += (r.motion * h.centroid - truth * h.centroid).norm() > 0.03;
       for (const auto& m : r.confirmed) {
         ++confirmed;
@@ -370,6 +379,11 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
       100.0 * on_object / std::max(1, confirmed), still_validated);
   std::printf("[ measured ] hypothesis points %d, a point within 1 cm of where the push put them %d (%.0f %%)\n",
               hypothesis_points, found_again, 100.0 * found_again / std::max(1, hypothesis_points));
+  std::printf(
+      "[ measured ] validated by the hypothesis's points found again there: 0-2 %d of %d, 3 %d of %d, 4-5 %d of %d, "
+      "6-7 %d of %d, 8 or more %d of %d\n",
+      validated_by_found[0], pushes_by_found[0], validated_by_found[1], pushes_by_found[1], validated_by_found[2],
+      pushes_by_found[2], validated_by_found[3], pushes_by_found[3], validated_by_found[4], pushes_by_found[4]);
   EXPECT_GE(pushes, 80);
   // 65 % with the session's least support of 4 (52 % when the features whose candidate found the
   // motion are confirmed only if guided matching under it matches them again).
@@ -377,6 +391,12 @@ TEST(ValidationOnSimulatedYcbScenes, ThePeripheralRbmfValidatesMostPushesWithThe
   EXPECT_EQ(wrong_motion, 0);
   EXPECT_GE(on_object, 0.99 * confirmed);
   EXPECT_EQ(still_validated, 0);
+  // What the filter misses is what the view lost: a push that leaves 8 or more of the hypothesis's
+  // points where the object went is validated (nearly) always; one that leaves fewer than 3 has
+  // no three of its own features to find the motion from, and is never validated by others.
+  EXPECT_GE(pushes_by_found[4], 20);
+  EXPECT_GE(validated_by_found[4], 0.95 * pushes_by_found[4]);
+  EXPECT_EQ(validated_by_found[0], 0);
 }
 
 }  // namespace
