@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <utility>
 
 #include "devices/sim/random_scene.h"
 #include "devices/sim/renderer.h"
@@ -105,14 +106,20 @@ struct Wholeness {
   double PerObject() const { return objects ? static_cast<double>(majority_hypotheses) / objects : 0; }
 };
 
+/// The line search's recall, and the object points it adds: how many, how many correct.
+struct LineSearchScore {
+  Recall recall;
+  int added = 0, correct = 0;
+  double CorrectShare() const { return added ? static_cast<double>(correct) / added : 0; }
+};
+
 struct Totals {
   Recall recall, recall_along_line;
-  // Of the objects that fill the foveal view: the line search at the session's foveal correlation
-  // and at the periphery's, and the object points each adds, correct of all.
-  Recall foveal_recall, foveal_recall_along_line, foveal_recall_peripheral_zncc;
+  // Of the objects that fill the foveal view; the line search at the session's foveal correlation
+  // and at the periphery's.
+  Recall foveal_recall;
+  LineSearchScore foveal_line_search, foveal_line_search_at_peripheral_zncc;
   int foveal_matches = 0, foveal_correct = 0;
-  int foveal_line_added = 0, foveal_line_correct = 0, foveal_line_added_peripheral_zncc = 0,
-      foveal_line_correct_peripheral_zncc = 0;
   int along_line_object_matches = 0, along_line_correct = 0;
   int matches = 0, correct_matches = 0;
   int object_matches = 0, correct_object_matches = 0;  // left end on an object
@@ -124,7 +131,7 @@ struct Totals {
 
 /// The foveal pair's stereo matches scored as the peripheral ones (precision: both ends on the
 /// same object or both on the background, the 3-D point near the truth) and its recall, without
-/// and with the line search at the session's foveal correlation.
+/// the line search and with it at the session's foveal correlation and at the periphery's.
 void ScoreFoveal(const StereoCloud& cloud, const CameraRender& left, const CameraRender& right, const StereoGeometry& g,
                  Totals& t) {
   for (const StereoMatch& m : cloud.stereo.matches) {
@@ -135,27 +142,21 @@ void ScoreFoveal(const StereoCloud& cloud, const CameraRender& left, const Camer
   const Recall without = ObjectPointRecall(cloud, cloud.stereo, left, right, g, kFovealTolerance);
   t.foveal_recall.visible += without.visible;
   t.foveal_recall.found += without.found;
-  struct Search {
-    double min_zncc;
-    Recall* recall;
-    int *added, *correct;
-  };
-  for (const Search& search :
-       {Search{LearningOptions{}.foveal_line_search_min_zncc, &t.foveal_recall_along_line, &t.foveal_line_added,
-               &t.foveal_line_correct},
-        Search{PerceptionOptions{}.matching.line_search_min_zncc, &t.foveal_recall_peripheral_zncc,
-               &t.foveal_line_added_peripheral_zncc, &t.foveal_line_correct_peripheral_zncc}}) {
+  const std::pair<double, LineSearchScore*> searches[] = {
+      {LearningOptions{}.foveal_line_search_min_zncc, &t.foveal_line_search},
+      {PerceptionOptions{}.matching.line_search_min_zncc, &t.foveal_line_search_at_peripheral_zncc}};
+  for (const auto& [min_zncc, score] : searches) {
     StereoMatchOptions along_line = PerceptionOptions{}.matching;
     along_line.line_search = true;
-    along_line.line_search_min_zncc = search.min_zncc;
+    along_line.line_search_min_zncc = min_zncc;
     const StereoMatchReport with_line = MatchStereo(cloud.left, cloud.right, g, along_line);
     const Recall with = ObjectPointRecall(cloud, with_line, left, right, g, kFovealTolerance);
-    search.recall->visible += with.visible;
-    search.recall->found += with.found;
+    score->recall.visible += with.visible;
+    score->recall.found += with.found;
     for (const StereoMatch& m : with_line.matches) {
       if (m.right >= 0 || Label(left.ids, m.left_px) == kIdBackground) continue;
-      ++*search.added;
-      *search.correct += NearTruth(m, left, g, kFovealTolerance);
+      ++score->added;
+      score->correct += NearTruth(m, left, g, kFovealTolerance);
     }
   }
 }
@@ -253,11 +254,12 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
       const auto& fl = fov.cameras[Index(CameraId::kFovealLeft)];
       const double coverage = cv::countNonZero(fl.ids == textured[k].second) / static_cast<double>(fl.ids.total());
       if (coverage < 0.15) continue;  // does not fill the foveal view
-      const FovealPerception f = PerceiveFoveal(fl.color, fov.cameras[Index(CameraId::kFovealRight)].color,
-                                                HeadStereo(head, look, true), options);
+      const StereoGeometry foveal_geometry = HeadStereo(head, look, true);
+      const FovealPerception f =
+          PerceiveFoveal(fl.color, fov.cameras[Index(CameraId::kFovealRight)].color, foveal_geometry, options);
       int on_object = 0;
       for (const auto& m : f.cloud.stereo.matches) on_object += Label(fl.ids, m.left_px) == textured[k].second;
-      ScoreFoveal(f.cloud, fl, fov.cameras[Index(CameraId::kFovealRight)], HeadStereo(head, look, true), t);
+      ScoreFoveal(f.cloud, fl, fov.cameras[Index(CameraId::kFovealRight)], foveal_geometry, t);
       t.foveal_points.push_back(on_object);
       t.peripheral_points.push_back(textured[k].first);
     }
@@ -292,11 +294,10 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
       "correct stereo point: %.1f %% (%d), with the line search %.1f %% (of its object matches correct: %d of %d = "
       "%.1f %%), at the periphery's correlation %.1f %% (%d of %d = %.1f %%)\n",
       t.foveal_correct, t.foveal_matches, 100.0 * t.foveal_correct / std::max(1, t.foveal_matches),
-      100 * t.foveal_recall.Rate(), t.foveal_recall.visible, 100 * t.foveal_recall_along_line.Rate(),
-      t.foveal_line_correct, t.foveal_line_added, 100.0 * t.foveal_line_correct / std::max(1, t.foveal_line_added),
-      100 * t.foveal_recall_peripheral_zncc.Rate(), t.foveal_line_correct_peripheral_zncc,
-      t.foveal_line_added_peripheral_zncc,
-      100.0 * t.foveal_line_correct_peripheral_zncc / std::max(1, t.foveal_line_added_peripheral_zncc));
+      100 * t.foveal_recall.Rate(), t.foveal_recall.visible, 100 * t.foveal_line_search.recall.Rate(),
+      t.foveal_line_search.correct, t.foveal_line_search.added, 100 * t.foveal_line_search.CorrectShare(),
+      100 * t.foveal_line_search_at_peripheral_zncc.recall.Rate(), t.foveal_line_search_at_peripheral_zncc.correct,
+      t.foveal_line_search_at_peripheral_zncc.added, 100 * t.foveal_line_search_at_peripheral_zncc.CorrectShare());
   // X-means splits a surface evenly covered with points as readily as two objects side by side.
   std::printf(
       "[ measured ] textured objects: %d; of their points in hypotheses, in the largest one: %.1f %%; hypotheses "
@@ -308,7 +309,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
   EXPECT_GE(t.recall_along_line.Rate(), 1.4 * t.recall.Rate());
   EXPECT_GE(t.along_line_correct, 0.95 * t.along_line_object_matches);
   EXPECT_GE(t.foveal_correct, 0.97 * t.foveal_matches);
-  EXPECT_GE(t.foveal_recall_along_line.Rate(), 1.2 * t.foveal_recall.Rate());
+  EXPECT_GE(t.foveal_line_search.recall.Rate(), 1.2 * t.foveal_recall.Rate());
   EXPECT_GE(purity, 0.90);
   EXPECT_GE(found, 0.85);
   EXPECT_GE(t.foveal_points.size(), 6u);
