@@ -133,7 +133,7 @@ struct Totals {
 /// same object or both on the background, the 3-D point near the truth) and its recall, without
 /// the line search and with it at the session's foveal correlation and at the periphery's.
 void ScoreFoveal(const StereoCloud& cloud, const CameraRender& left, const CameraRender& right, const StereoGeometry& g,
-                 Totals& t) {
+                 const StereoMatchOptions& matching, Totals& t) {
   for (const StereoMatch& m : cloud.stereo.matches) {
     ++t.foveal_matches;
     t.foveal_correct +=
@@ -144,9 +144,9 @@ void ScoreFoveal(const StereoCloud& cloud, const CameraRender& left, const Camer
   t.foveal_recall.found += without.found;
   const std::pair<double, LineSearchScore*> searches[] = {
       {LearningOptions{}.foveal_line_search_min_zncc, &t.foveal_line_search},
-      {PerceptionOptions{}.matching.line_search_min_zncc, &t.foveal_line_search_at_peripheral_zncc}};
+      {matching.line_search_min_zncc, &t.foveal_line_search_at_peripheral_zncc}};
   for (const auto& [min_zncc, score] : searches) {
-    StereoMatchOptions along_line = PerceptionOptions{}.matching;
+    StereoMatchOptions along_line = matching;
     along_line.line_search = true;
     along_line.line_search_min_zncc = min_zncc;
     const StereoMatchReport with_line = MatchStereo(cloud.left, cloud.right, g, along_line);
@@ -259,7 +259,7 @@ TEST(PerceptionOnSimulatedYcbScenes, MatchesHypothesesAndFovealGainAgainstGround
           PerceiveFoveal(fl.color, fov.cameras[Index(CameraId::kFovealRight)].color, foveal_geometry, options);
       int on_object = 0;
       for (const auto& m : f.cloud.stereo.matches) on_object += Label(fl.ids, m.left_px) == textured[k].second;
-      ScoreFoveal(f.cloud, fl, fov.cameras[Index(CameraId::kFovealRight)], foveal_geometry, t);
+      ScoreFoveal(f.cloud, fl, fov.cameras[Index(CameraId::kFovealRight)], foveal_geometry, options.matching, t);
       t.foveal_points.push_back(on_object);
       t.peripheral_points.push_back(textured[k].first);
     }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <iterator>
 
 #include "devices/sim/random_scene.h"
 #include "devices/sim/renderer.h"
@@ -97,9 +98,9 @@ TEST(ShowingObjects, TheSimulatedTeacherShowsAHalfHiddenObjectInFull) {
                               {"with lateral moves only", 0.85, 0.0},
                               {"pulled out when those do not show it", 0.85, TeacherOptions{}.show_max_shift}};
   int hidden = 0;
-  std::array<int, 3> shown{};
+  std::array<int, std::size(variants)> shown{};
   double longest_pull = 0;
-  for (size_t v = 0; v < 3; ++v) {
+  for (size_t v = 0; v < shown.size(); ++v) {
     for (uint64_t seed = 600; seed < 606; ++seed) {
       LoadedScene scene = RandomScene(setup.base, setup.library, seed, crowded);
       SceneRenderer renderer(scene, setup.head);
@@ -122,7 +123,7 @@ TEST(ShowingObjects, TheSimulatedTeacherShowsAHalfHiddenObjectInFull) {
     }
   }
   std::printf("[ measured ] half-hidden objects: %d; seen in full (85 %%) after one move:", hidden);
-  for (size_t v = 0; v < 3; ++v) std::printf(" %d %s;", shown[v], variants[v].name);
+  for (size_t v = 0; v < shown.size(); ++v) std::printf(" %d %s;", shown[v], variants[v].name);
   std::printf(" longest move %.1f cm\n", 100 * longest_pull);
   EXPECT_GE(hidden, 5) << "the scenes must give the check something to do";
   EXPECT_GE(shown[1], shown[0] + hidden / 3);
