@@ -14,6 +14,7 @@
 #include "engine/hypotheses/moved_segment.h"
 #include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
+#include "engine/session/object_views.h"
 #include "engine/util/data_dir.h"
 #ifdef SACCADE_HAVE_SIM
 #include "devices/sim/renderer.h"
@@ -125,6 +126,8 @@ struct SimPair {
   cv::Mat foveal_left, foveal_right;
   cv::Mat foveal_moved_left;  ///< the left foveal view after the cracker box moved 6 cm, same posture
   StereoGeometry foveal;
+  cv::Mat fixating_peripheral_left;  ///< the left peripheral view of the foveal pair's posture
+  StereoGeometry fixating_periphery;
   Eigen::Vector3d fixation = Eigen::Vector3d::Zero();
   std::string error;
   SimPair() {
@@ -152,6 +155,8 @@ struct SimPair {
     foveal_left = fov.cameras[Index(CameraId::kFovealLeft)].color;
     foveal_right = fov.cameras[Index(CameraId::kFovealRight)].color;
     foveal = HeadStereo(head, q, true);
+    fixating_peripheral_left = fov.cameras[Index(CameraId::kPeripheralLeft)].color;
+    fixating_periphery = HeadStereo(head, q, false);
     renderer.UpdateObjectPoses(moved);
     foveal_moved_left = renderer.Render(q, false).cameras[Index(CameraId::kFovealLeft)].color;
   }
@@ -257,7 +262,38 @@ void BM_MovedPartOfTheSegmentOnTheSimulatedFovealView(benchmark::State& state) {
   state.counters["changed_share"] = moved.moved;
 }
 
+// That moved part carried into the left peripheral image and described there (a grid of SIFT
+// features and its hue): the peripheral view of a plain object's move (peripheral_segments).
+void BM_MovedPartCarriedIntoThePeripheralView(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const PlaneModel table;
+  const ParallaxSegment segment = SegmentAbovePlane(p.foveal_left, p.foveal_right, p.foveal, table, p.fixation, {});
+  const MovedSegment moved =
+      segment.found ? MovedPartOfSegment(segment.mask, p.foveal_left, p.foveal_moved_left, {}) : MovedSegment{};
+  if (!moved.found) {
+    state.SkipWithError("no moved part of the segment");
+    return;
+  }
+  const LearningOptions options;
+  int carried_px = 0, points = 0;
+  for (auto _ : state) {
+    const cv::Mat carried = CarryMask(moved.mask, p.foveal, p.fixating_periphery, table.normal, p.fixation);
+    const LearnedView view = MaskView(p.fixating_peripheral_left, carried, p.fixating_periphery, table, p.fixation,
+                                      Isometry3d::Identity(), 1, options.peripheral_segment_grid, options.hue);
+    carried_px = cv::countNonZero(carried);
+    points = view.descriptors.rows;
+  }
+  state.counters["moved_px"] = moved.area;
+  state.counters["carried_px"] = carried_px;
+  state.counters["grid_points"] = points;
+}
+
 BENCHMARK(BM_ParallaxSegmentOnTheSimulatedFovealPair)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_MovedPartCarriedIntoThePeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_MovedPartOfTheSegmentOnTheSimulatedFovealView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_ChangedRegionOnTheSimulatedPeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_OpenCvSiftOnTheSimulatedPeripheralPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);

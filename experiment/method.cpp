@@ -50,6 +50,10 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "every view's segment is made after the step's result, so that every move learns the part of it that moved, "
        "and after a move the nearer of the answers of the accumulated features and of the moved segments is given "
        "(without: the moved part of a plain object's segment only, recognised when no features are accumulated)"},
+      {Addition::kPeripheralSegments, "peripheral-segments",
+       "the part of the foveal segment that a move moved is the object's peripheral view too, carried into the "
+       "peripheral image, and recognised there as the foveal moved segments are (without: the peripheral features "
+       "alone)"},
   }};
   return table;
 }
@@ -98,6 +102,7 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   if (!Has(Addition::kStereoLineSearch)) learning.stereo_line_search = false;
   if (!Has(Addition::kMovedSegment)) learning.segment_by_motion = false;
   if (!Has(Addition::kSegmentEveryView)) learning.segment_every_view = false;
+  if (!Has(Addition::kPeripheralSegments)) learning.peripheral_segments = false;
 }
 
 }  // namespace saccade::experiment

@@ -34,8 +34,9 @@ enum class Addition {
   kStereoLineSearch,             ///< LearningOptions::stereo_line_search
   kMovedSegment,                 ///< LearningOptions::segment_by_motion
   kSegmentEveryView,             ///< LearningOptions::segment_every_view
+  kPeripheralSegments,           ///< LearningOptions::peripheral_segments
 };
-inline constexpr size_t kNumAdditions = 17;
+inline constexpr size_t kNumAdditions = 18;
 
 struct AdditionInfo {
   Addition addition;

@@ -36,6 +36,8 @@ const char* RepresentationName(Representation r) { return NameIn(kRepresentation
 
 std::optional<Representation> RepresentationFromName(std::string_view name) { return ValueIn(kRepresentations, name); }
 
+void SegmentGrid::Check() const { CheckRanges(*this, "segment grid: "); }
+
 void LearningOptions::Check() const {
   perception.Check();
   validation.Check();
@@ -48,6 +50,9 @@ void LearningOptions::Check() const {
   hue.Check();
   change.Check();
   segment.Check();
+  segment_grid.Check();
+  peripheral_segment_grid.Check();
+  moved_segment.Check();
   if (recogniser) recogniser->options.Check();
   CheckRanges(*this, "learning: ");
   if (!foveal_rbmf && !foveal_sff) throw std::invalid_argument("learning: choose at least one foveal filter");
@@ -491,6 +496,10 @@ int LearningSession::FovealMinAccumulated() const {
   return std::max(options_.recognition_min_points, options_.recognition_min_confirmed);
 }
 
+int LearningSession::MinAccumulated(Representation r) const {
+  return r == Representation::kPeripheral ? options_.recognition_min_points : FovealMinAccumulated();
+}
+
 std::optional<LearnedView> LearningSession::MovedSegmentsSubject(Representation r,
                                                                  const LearnedView* pending_segment) const {
   if (!options_.segment_by_motion) return std::nullopt;
@@ -508,7 +517,7 @@ RecognitionSubject LearningSession::AfterMoveSubject(Representation r, const Lea
                                                      const LearnedView* pending_segment,
                                                      std::optional<LearnedView>* accumulated,
                                                      const std::function<RecognitionSubject()>& otherwise) const {
-  *accumulated = AccumulatedSubject(r, pending, FovealMinAccumulated());
+  *accumulated = AccumulatedSubject(r, pending, MinAccumulated(r));
   if (*accumulated) return OfAccumulated(**accumulated);
   *accumulated = MovedSegmentsSubject(r, pending_segment);
   if (*accumulated) return {RecognisedFrom::kMovedSegments, {}, &**accumulated};
@@ -638,9 +647,10 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   const std::vector<int> foveal_object_before = FovealObjectPointsBefore(v);
   SegmentOutcome segment = AccumulateFoveal(v, foveal_after, target, object_from_world_before, s);
   // The foveal result is in. The peripheral representation and the segments are updated after it.
-  const ValidationReport& peripheral = UpdatePeripheral(v, foveal_object_before, object_from_world_before, s);
+  const ValidationReport& peripheral = UpdatePeripheral(v, foveal_object_before, object_from_world_before, &segment, s);
   TransferPeripheral(!v.where_only, foveal_after, s);
   LearnMovedPartBesideFeatures(v, object_from_world_before, &segment, s);
+  LearnPeripheralMovedSegment(object_from_world_before, &segment, s);
   KeepNextSegment(target, segment, foveal_after, FovealObjectPoints(), s);
   const bool validated = v.Validated();
   object_.validated.push_back(validated);
@@ -818,12 +828,13 @@ std::optional<LearnedView> LearningSession::MovedSegmentView(const Isometry3d& o
     segment->moved_reason = part.reason;
     return std::nullopt;
   }
-  LearnedView view =
-      MaskView(before.image, part.mask, before_.fovea, *table_, target_, object_from_world_before, moves_, options_);
+  LearnedView view = MaskView(before.image, part.mask, before_.fovea, *table_, target_, object_from_world_before,
+                              moves_, options_.segment_grid, options_.hue);
   if (view.descriptors.rows < options_.recognition_min_points) {
     segment->moved_reason = "too few grid points in the part that moved";
     return std::nullopt;
   }
+  segment->moved_mask = part.mask;
   return view;
 }
 
@@ -832,7 +843,8 @@ void LearningSession::KeepSegment(const std::optional<LearnedView>& view, const 
     before_.segment.reset();
     return;
   }
-  before_.segment = BeforeMove::Segment{mask, frames_.Image(CameraId::kFovealLeft), frames_.joints};
+  before_.segment = BeforeMove::Segment{mask, frames_.Image(CameraId::kFovealLeft),
+                                        frames_.Image(CameraId::kPeripheralLeft), frames_.joints};
 }
 
 void LearningSession::LearnMovedPartBesideFeatures(const FovealValidation& v,
@@ -865,6 +877,7 @@ const LearnedView* LearningSession::MovedPartBesideFeatures(const Isometry3d& ob
     if (view) {
       segment->moved = std::move(view);
       segment->moved_share = made.moved_share;
+      segment->moved_mask = made.moved_mask;
     }
   }
   return segment->moved && *segment->moved ? &**segment->moved : nullptr;
@@ -922,7 +935,7 @@ void LearningSession::NextFovealHypothesis(const FovealValidation& v, const Feat
 const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation& v,
                                                           const std::vector<int>& foveal_object_before,
                                                           const Isometry3d& object_from_world_before,
-                                                          LearningSnapshot& s) {
+                                                          SegmentOutcome* segment, LearningSnapshot& s) {
   // The peripheral RBMF of the move (in the posture of the move) when the search did not make it,
   // else under the foveal motion; the object's features carried by its motion when it fails.
   AfterMove& moved = *after_;
@@ -980,17 +993,51 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   before_.peripheral_hypothesis = hypothesis;
   LearnedView view = MakeLearnedView(rep, after, moved.frames.Image(CameraId::kPeripheralLeft), object_from_world_after,
                                      moves_, options_.hue);
-  // The peripheral answer is of the accumulated features, else of the tracked ones, however few.
-  if (options_.recogniser) {
-    const std::optional<LearnedView> accumulated = AccumulatedSubject(
-        Representation::kPeripheral, peripheral.validated ? &view : nullptr, options_.recognition_min_points);
-    Recognise(Representation::kPeripheral,
-              accumulated ? OfAccumulated(*accumulated) : RecognitionSubject{RecognisedFrom::kConfirmed, {}, &view},
-              after, {}, s);
-  }
+  // The peripheral answer is of the accumulated features or the moved segments, else of the
+  // tracked features, however few.
+  if (options_.recogniser)
+    RecogniseAfterMove(
+        Representation::kPeripheral, peripheral.validated ? &view : nullptr,
+        PeripheralMovedSegment(object_from_world_before, segment, s),
+        [&] {
+          return RecognitionSubject{RecognisedFrom::kConfirmed, {}, &view};
+        },
+        after, {}, s);
   if (peripheral.validated) object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(std::move(view));
   s.timings.push_back({"peripheral validation", MsSince(t0), false, true});
   return peripheral;
+}
+
+const LearnedView* LearningSession::PeripheralMovedSegment(const Isometry3d& object_from_world_before,
+                                                           SegmentOutcome* segment, LearningSnapshot& s) const {
+  if (!options_.peripheral_segments || !segment->moved || !*segment->moved || segment->moved_mask.empty() ||
+      !before_.segment || before_.segment->peripheral_image.empty() || !table_)
+    return nullptr;
+  if (!segment->peripheral_moved) {
+    const auto t0 = SteadyClock::now();
+    const BeforeMove::Segment& before = *before_.segment;
+    // The foveal and the peripheral images before the move are of one posture: the moved part
+    // stands where it did in both.
+    const StereoGeometry periphery = HeadStereo(head_, before.joints, false);
+    const cv::Mat mask = CarryMask(segment->moved_mask, before_.fovea, periphery, table_->normal, target_);
+    segment->peripheral_moved.emplace();
+    if (!mask.empty() && mask.size() == before.peripheral_image.size()) {
+      LearnedView view = MaskView(before.peripheral_image, mask, periphery, *table_, target_, object_from_world_before,
+                                  moves_, options_.peripheral_segment_grid, options_.hue);
+      if (view.descriptors.rows >= options_.recognition_min_points) *segment->peripheral_moved = std::move(view);
+    }
+    s.timings.push_back({"peripheral moved segment", MsSince(t0), false, true});
+  }
+  return *segment->peripheral_moved ? &**segment->peripheral_moved : nullptr;
+}
+
+void LearningSession::LearnPeripheralMovedSegment(const Isometry3d& object_from_world_before, SegmentOutcome* segment,
+                                                  LearningSnapshot& s) {
+  bool learned_in_fovea = false;
+  for (bool r : segment->moved_learned) learned_in_fovea = learned_in_fovea || r;
+  if (!learned_in_fovea) return;
+  if (const LearnedView* view = PeripheralMovedSegment(object_from_world_before, segment, s))
+    object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(*view);
 }
 
 void LearningSession::TransferPeripheral(bool pose_known, const FeatureCloud& foveal, LearningSnapshot& s) {

@@ -64,6 +64,22 @@ namespace saccade {
 enum class LearningStep { kStart, kHypotheses, kReady, kTracked, kDone, kFailed, kPaused };
 const char* StepName(LearningStep step);
 
+/// The grid of SIFT features that describes a segment (a plain object has too few interest points):
+/// a point every `step` pixels inside it, each `patch` pixels wide; a larger segment's grid is
+/// sparser, at most about `max_points` points (the vocabulary is shared with the features).
+struct SegmentGrid {
+  int step = 10;
+  float patch = 16.0f;
+  int max_points = 150;
+  template <class Self, class V>
+  static void Fields(Self& o, V& v) {
+    v.Field("step", o.step, Range{1, 1000}, "pixels between the segment's grid points");
+    v.Field("patch", o.patch, Range{1.000001, 1000}, "pixels: a grid point's SIFT patch");
+    v.Field("max_points", o.max_points, Range{1, kAnyCount}, "grid points of a large segment, about");
+  }
+  void Check() const;
+};
+
 struct LearningOptions {
   PerceptionOptions perception;
   /// The clouds that follow the object (at the saccade to it, after every move) look along the
@@ -240,16 +256,14 @@ struct LearningOptions {
   int recognition_min_confirmed = 10;
   /// A plain object (fewer than `min_tracked_features` of its features in a foveal view): its view
   /// is the object segmented where the head looks by plane plus parallax against the table
-  /// (engine/hypotheses/parallax.h): SIFT on a grid inside the segment (every `segment_grid`
-  /// pixels, `segment_patch` wide) and the segment's hue histogram. Such a view is learned after a
+  /// (engine/hypotheses/parallax.h): SIFT on a grid inside the segment (`segment_grid`) and the
+  /// segment's hue histogram. Such a view is learned after a
   /// move whose motion was found but not validated, as `segment_by_motion` says; it is what is
   /// recognised when fewer than `min_tracked_features` points stand where the head looks and
   /// nothing of the object is accumulated. False: the features alone.
   bool segment_plain = true;
   ParallaxOptions segment;
-  int segment_grid = 10;
-  float segment_patch = 16.0f;
-  int segment_max_points = 150;  ///< a larger segment's grid is sparser (the vocabulary is shared)
+  SegmentGrid segment_grid;
   double segment_max_hue_distance = 0.35;
   /// A plain object's view is confirmed by the move, as the static feature filter confirms
   /// features: the part of its segment before the move (the segment where the head looked) whose
@@ -272,6 +286,17 @@ struct LearningOptions {
   /// part only when its features left the object plain, and the accumulated features, when there
   /// are enough, are what is recognised.
   bool segment_every_view = true;
+  /// With `segment_by_motion`, the part of the foveal segment that a move moved is the object's
+  /// peripheral view too: its outline carried into the left peripheral image of the same posture
+  /// across the upright plane through the fixation (where its grid points are placed), SIFT on a
+  /// grid inside it and its hue. A plain object has next to no peripheral interest points at a
+  /// metre, and its peripheral view after a move had nothing to answer from; its peripheral moved
+  /// segments are recognised as the foveal ones are (when nothing is accumulated, or with
+  /// `segment_every_view` the nearer of the two answers). The periphery sees the object at about a
+  /// third of the fovea's scale: a finer grid of smaller patches. False: the peripheral view has
+  /// the features alone.
+  bool peripheral_segments = true;
+  SegmentGrid peripheral_segment_grid{.step = 4, .patch = 8.0f, .max_points = 80};
   /// A corrective saccade: after the saccade to a plain object's hypothesis (fewer than
   /// `min_tracked_features` points near it) when no segment stands where the head looks, the
   /// segment nearest the fixation within `corrective_search_radius` foveal pixels (instead of
@@ -350,9 +375,7 @@ struct LearningOptions {
             "fewer confirmed features are recognised by what the head looks at");
     v.Field("segment_plain", o.segment_plain, "segment a plain object by plane plus parallax");
     v.Group("segment", o.segment);
-    v.Field("segment_grid", o.segment_grid, Range{1, 1000}, "pixels between the segment's grid points");
-    v.Field("segment_patch", o.segment_patch, Range{1.000001, 1000}, "pixels: a grid point's SIFT patch");
-    v.Field("segment_max_points", o.segment_max_points, Range{1, kAnyCount}, "grid points of a large segment, about");
+    v.Group("segment_grid", o.segment_grid);
     v.Field("segment_max_hue_distance", o.segment_max_hue_distance, Range{0, 1},
             "chi-square of the segment's hue to the one before the move");
     v.Field("segment_by_motion", o.segment_by_motion,
@@ -361,6 +384,9 @@ struct LearningOptions {
     v.Field("segment_every_view", o.segment_every_view,
             "every view's segment is made after the result: every move learns its moved part, recognised beside the "
             "accumulated features");
+    v.Field("peripheral_segments", o.peripheral_segments,
+            "the part of the foveal segment that moved is also the object's peripheral view");
+    v.Group("peripheral_segment_grid", o.peripheral_segment_grid);
     v.Field("corrective_search_radius", o.corrective_search_radius, Range{0, 1e4},
             "foveal pixels of the corrective saccade's search (0: none)");
     v.Field("corrective_max_shift", o.corrective_max_shift, Range{1e-6, 10},
@@ -458,9 +484,9 @@ class LearningSession {
     std::vector<int> peripheral_hypothesis, foveal_hypothesis;
     StereoGeometry fovea;  ///< the foveal pair where it was (the left camera's pose in the world included)
     /// The plain object's segment there (segment_by_motion): its mask in the left foveal image,
-    /// the image and the posture it was seen in.
+    /// the image and the posture it was seen in, and the left peripheral image of that posture.
     struct Segment {
-      cv::Mat mask, image;
+      cv::Mat mask, image, peripheral_image;
       JointState joints{};
     };
     std::optional<Segment> segment;
@@ -500,6 +526,9 @@ class LearningSession {
     /// The moved part was made to stand beside the features (MovedPartBesideFeatures), found or not.
     bool moved_beside_features = false;
     cv::Mat plain_mask;  ///< the segment after the move's mask, when it was found
+    cv::Mat moved_mask;  ///< the moved part's mask (left foveal image before the move), when found
+    /// peripheral_segments: the moved part's peripheral view (made at all; found).
+    std::optional<std::optional<LearnedView>> peripheral_moved;
   };
 
   // The steps (the table at the top) and the stages they sequence.
@@ -564,8 +593,19 @@ class LearningSession {
                             const std::function<const std::vector<FeatureMatch>&()>& carried);
   /// The peripheral tracking of the move; `foveal_object_before` are the object's points in the
   /// foveal view before it (FovealObjectPointsBefore).
+  /// `segment` is the move's (its moved part is recognised in the peripheral view too when the
+  /// foveal step made it).
   const ValidationReport& UpdatePeripheral(const FovealValidation& v, const std::vector<int>& foveal_object_before,
-                                           const Isometry3d& object_from_world_before, LearningSnapshot& s);
+                                           const Isometry3d& object_from_world_before, SegmentOutcome* segment,
+                                           LearningSnapshot& s);
+  /// peripheral_segments: the peripheral view of the part of the foveal segment that the move
+  /// moved, made once per move (null when no part moved or it holds too few grid points).
+  const LearnedView* PeripheralMovedSegment(const Isometry3d& object_from_world_before, SegmentOutcome* segment,
+                                            LearningSnapshot& s) const;
+  /// peripheral_segments, after the result: the moved part's peripheral view is learned when a
+  /// foveal representation learned the moved part.
+  void LearnPeripheralMovedSegment(const Isometry3d& object_from_world_before, SegmentOutcome* segment,
+                                   LearningSnapshot& s);
   /// After the saccade: the peripheral view of the new posture, the object's features and its
   /// hypothesis carried into it; `foveal` is the foveal view of that posture.
   void TransferPeripheral(bool pose_known, const FeatureCloud& foveal, LearningSnapshot& s);
@@ -587,7 +627,7 @@ class LearningSession {
                  LearningSnapshot& s) const;
   RecognitionAnswer Answer(Representation r, const RecognitionSubject& subject, const FeatureCloud& cloud,
                            const cv::Mat& bgr) const;
-  /// The answer after a move in foveal representation `r`: AfterMoveSubject's; with
+  /// The answer after a move in representation `r`: AfterMoveSubject's; with
   /// segment_every_view, when it is of the accumulated features and the object has moved
   /// segments too, the nearer of the two answers. `pending` and `pending_segment`: this move's
   /// validated view and the part of its segment that it moved, not yet stored (may be null).
@@ -609,6 +649,9 @@ class LearningSession {
                                       const std::function<RecognitionSubject()>& otherwise) const;
   /// The fewest accumulated foveal features that are recognised (recognition_min_confirmed).
   int FovealMinAccumulated() const;
+  /// The fewest accumulated features of `r` that are recognised: the foveal ones' above, the
+  /// peripheral view's `recognition_min_points` (its objects hold a few dozen features).
+  int MinAccumulated(Representation r) const;
   MotionFindingOptions MotionSearch() const;
 
   // Devices and the snapshot.

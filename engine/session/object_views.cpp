@@ -51,28 +51,49 @@ std::vector<float> MeanHue(const std::vector<const LearnedView*>& views) {
 
 }  // namespace
 
-LearnedView MaskView(const cv::Mat& left, const cv::Mat& mask, const StereoGeometry& foveal, const PlaneModel& table,
-                     const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
-                     const LearningOptions& options) {
+LearnedView MaskView(const cv::Mat& left, const cv::Mat& mask, const StereoGeometry& stereo, const PlaneModel& table,
+                     const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step, const SegmentGrid& grid,
+                     const HueOptions& hue) {
   const int area = cv::countNonZero(mask);
   const int grid_step =
-      std::max(options.segment_grid,
-               static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / options.segment_max_points))));
-  const FeatureSet grid = DescribeGrid(left, mask, grid_step, options.segment_patch);
+      std::max(grid.step, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / grid.max_points))));
+  const FeatureSet points = DescribeGrid(left, mask, grid_step, grid.patch);
   LearnedView v;
   v.step = step;
   v.segment = true;
-  v.descriptors = grid.descriptors;
-  for (const cv::KeyPoint& k : grid.keypoints) {
-    const Eigen::Vector3d x = OnUprightPlane(foveal, table.normal, at, k.pt).value_or(at);
+  v.descriptors = points.descriptors;
+  for (const cv::KeyPoint& k : points.keypoints) {
+    const Eigen::Vector3d x = OnUprightPlane(stereo, table.normal, at, k.pt).value_or(at);
     v.feature_ids.push_back(-1);
     v.image.push_back(k.pt);
     v.in_object.push_back((object_from_world * x).cast<float>());
     v.colour.push_back(ColourAt(left, k.pt));
   }
-  v.hue = HueHistogram(left, mask, options.hue);
-  if (v.image.size() >= 3) v.thumbnail = Thumbnail(left, v.image, options.hue.ellipse_sigmas);
+  v.hue = HueHistogram(left, mask, hue);
+  if (v.image.size() >= 3) v.thumbnail = Thumbnail(left, v.image, hue.ellipse_sigmas);
   return v;
+}
+
+cv::Mat CarryMask(const cv::Mat& mask, const StereoGeometry& from, const StereoGeometry& to, const Eigen::Vector3d& up,
+                  const Eigen::Vector3d& at) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  const Isometry3d camera_from_world = to.world_from_left.inverse();
+  std::vector<std::vector<cv::Point>> carried;
+  for (const std::vector<cv::Point>& contour : contours) {
+    std::vector<cv::Point> polygon;
+    for (const cv::Point& p : contour) {
+      const std::optional<Eigen::Vector3d> x = OnUprightPlane(from, up, at, cv::Point2d(p.x, p.y));
+      if (!x) continue;
+      const std::optional<Eigen::Vector2d> px = to.left.Project(camera_from_world * *x);
+      if (px) polygon.emplace_back(static_cast<int>(std::lround(px->x())), static_cast<int>(std::lround(px->y())));
+    }
+    if (polygon.size() >= 3) carried.push_back(std::move(polygon));
+  }
+  if (carried.empty()) return {};
+  cv::Mat out = cv::Mat::zeros(to.left.height(), to.left.width(), CV_8U);
+  cv::fillPoly(out, carried, cv::Scalar(255));
+  return out;
 }
 
 void AppendFeatures(const LearnedView& from, LearnedView* to) {
@@ -182,7 +203,8 @@ PlainSegment SegmentPlainObject(const CameraFrames& frames, const StereoGeometry
   }
   out.outline = Outline(segment.mask);
   out.mask = segment.mask;
-  out.view = MaskView(left, segment.mask, foveal, table, at, object_from_world, step, options);
+  out.view =
+      MaskView(left, segment.mask, foveal, table, at, object_from_world, step, options.segment_grid, options.hue);
   return out;
 }
 

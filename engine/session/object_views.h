@@ -38,13 +38,19 @@ struct PlainSegment {
   std::string reason;                ///< why there is none
 };
 
-/// The view of a plain object's pixels `mask` of the left foveal image `left` (a segment, or the
-/// part of one that moved with the teacher's move): SIFT on a grid inside it (a large one's grid is
-/// sparser: at most about `segment_max_points` points), each placed on the upright plane through
-/// the fixation `at` that faces the camera (a segment has no depth of its own), and its hue.
-LearnedView MaskView(const cv::Mat& left, const cv::Mat& mask, const StereoGeometry& foveal, const PlaneModel& table,
-                     const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step,
-                     const LearningOptions& options);
+/// The view of a plain object's pixels `mask` of the left image `left` of `stereo` (a segment, or
+/// the part of one that moved with the teacher's move): SIFT on `grid` inside it, each point placed
+/// on the upright plane through the fixation `at` that faces the camera (a segment has no depth of
+/// its own), and its hue.
+LearnedView MaskView(const cv::Mat& left, const cv::Mat& mask, const StereoGeometry& stereo, const PlaneModel& table,
+                     const Eigen::Vector3d& at, const Isometry3d& object_from_world, int step, const SegmentGrid& grid,
+                     const HueOptions& hue);
+
+/// `mask` of the left image of `from` carried into the left image of `to` (another camera of the
+/// same posture) across the upright plane through `at` that faces `from`'s left camera: each
+/// outer contour's corners projected, the polygons filled. Empty when no corner projects.
+cv::Mat CarryMask(const cv::Mat& mask, const StereoGeometry& from, const StereoGeometry& to, const Eigen::Vector3d& up,
+                  const Eigen::Vector3d& at);
 
 /// Appends the features of `from` (descriptors, ids, positions, colours) to `to`.
 void AppendFeatures(const LearnedView& from, LearnedView* to);

@@ -657,8 +657,10 @@ TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {
 // filters too few points; the teacher shows each with a move, and the session learns its views
 // from the object segmented where the head looks, the part of the segment that each move moved.
 // Scored against the id pass of the view before the move: the views' grid points lie on the object
-// (measured: 872 of 888, 98.2 %; the segments after the moves, learned when their hue matched the
-// one before, segment_by_motion false: 931 of 993, 93.8 %).
+// (measured: 1,127 of 1,143, 98.6 %; the segments after the moves, learned when their hue matched
+// the one before, segment_by_motion false: 931 of 993, 93.8 %), and so do those of the moved parts'
+// peripheral views (peripheral_segments) in the peripheral image (464 of 471, 98.5 %); without them
+// the peripheral view learns no segment.
 TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
@@ -670,44 +672,73 @@ TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
   placement.objects = static_cast<int>(refs.size());
   const LoadedScene base_scene = RandomScene(setup.base, library, 5, placement);
   int learned = 0, on = 0, points = 0;
-  for (size_t i = 0; i < base_scene.scene.objects.size(); ++i) {
-    LoadedScene scene = base_scene;
-    SceneRenderer renderer(scene, setup.head);
-    SimHead actuator(setup.head.model, setup.base.joints);
-    SimCameras cameras(renderer, actuator);
-    SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, 30 + i);
-    LearningOptions options;
-    options.pushes = 4;
-    LearningSession session(setup.head, actuator, cameras, teacher, options);
-    auto s = session.Step();
-    ASSERT_EQ(s->step, LearningStep::kHypotheses) << s->error;
-    if (!session.FindByMotion()) continue;
-    size_t views = 0;
-    bool any = false;
-    const auto id = static_cast<uint16_t>(i + 2);
-    // A view learned of the part of the segment that moved is in the foveal image before the move
-    // (the last one the head saw the object in, ready for the move).
-    cv::Mat ids_before_move;
-    while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
-      s = session.Step();
-      const cv::Mat& ids = cameras.LastRender().cameras[Index(CameraId::kFovealLeft)].ids;
-      const auto& v = s->object->views[static_cast<size_t>(Representation::kFovealSff)];
-      if (v.size() > views && v.back().segment) {
-        any = true;
-        ASSERT_FALSE(ids_before_move.empty());
-        for (const cv::Point2f& p : v.back().image) on += test::IdAt(ids_before_move, p) == id;
-        points += static_cast<int>(v.back().image.size());
+  int peripheral_learned = 0, peripheral_on = 0, peripheral_points = 0, peripheral_without = 0;
+  // Without peripheral_segments, one session (the first object's) shows that nothing else makes them.
+  for (const bool peripheral_segments : {true, false})
+    for (size_t i = 0; i < (peripheral_segments ? base_scene.scene.objects.size() : 1); ++i) {
+      LoadedScene scene = base_scene;
+      SceneRenderer renderer(scene, setup.head);
+      SimHead actuator(setup.head.model, setup.base.joints);
+      SimCameras cameras(renderer, actuator);
+      SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, 30 + i);
+      LearningOptions options;
+      options.pushes = 4;
+      options.peripheral_segments = peripheral_segments;
+      LearningSession session(setup.head, actuator, cameras, teacher, options);
+      auto s = session.Step();
+      ASSERT_EQ(s->step, LearningStep::kHypotheses) << s->error;
+      if (!session.FindByMotion()) continue;
+      size_t views = 0, peripheral_views = 0;
+      bool any = false, any_peripheral = false;
+      const auto id = static_cast<uint16_t>(i + 2);
+      // A view learned of the part of the segment that moved is in the foveal image before the move
+      // (the last one the head saw the object in, ready for the move).
+      cv::Mat ids_before_move, peripheral_ids_before_move;
+      while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
+        s = session.Step();
+        const auto& cameras_seen = cameras.LastRender().cameras;
+        const auto& v = s->object->views[static_cast<size_t>(Representation::kFovealSff)];
+        if (peripheral_segments && v.size() > views && v.back().segment) {
+          any = true;
+          ASSERT_FALSE(ids_before_move.empty());
+          for (const cv::Point2f& p : v.back().image) on += test::IdAt(ids_before_move, p) == id;
+          points += static_cast<int>(v.back().image.size());
+        }
+        views = v.size();
+        const auto& pv = s->object->views[static_cast<size_t>(Representation::kPeripheral)];
+        for (size_t k = peripheral_views; k < pv.size(); ++k) {
+          if (!pv[k].segment) continue;
+          any_peripheral = true;
+          ASSERT_FALSE(peripheral_ids_before_move.empty());
+          for (const cv::Point2f& p : pv[k].image) peripheral_on += test::IdAt(peripheral_ids_before_move, p) == id;
+          peripheral_points += static_cast<int>(pv[k].image.size());
+        }
+        peripheral_views = pv.size();
+        if (s->step == LearningStep::kReady) {
+          ids_before_move = cameras_seen[Index(CameraId::kFovealLeft)].ids.clone();
+          peripheral_ids_before_move = cameras_seen[Index(CameraId::kPeripheralLeft)].ids.clone();
+        }
       }
-      views = v.size();
-      if (s->step == LearningStep::kReady) ids_before_move = ids.clone();
+      EXPECT_NE(s->step, LearningStep::kFailed) << s->error;
+      if (peripheral_segments) {
+        learned += any;
+        peripheral_learned += any_peripheral;
+      } else {
+        peripheral_without += any_peripheral;
+      }
     }
-    EXPECT_NE(s->step, LearningStep::kFailed) << s->error;
-    learned += any;
-  }
-  std::printf("learned %d, %d of %d grid points on the object\n", learned, on, points);
+  std::printf(
+      "learned %d, %d of %d grid points on the object; peripheral segment views learned for %d, %d of %d grid points "
+      "on the object (without peripheral_segments: %d)\n",
+      learned, on, points, peripheral_learned, peripheral_on, peripheral_points, peripheral_without);
   EXPECT_GE(learned, 3) << "plain objects learned from segments, of 4";
   ASSERT_GT(points, 0);
   EXPECT_GE(static_cast<double>(on) / points, 0.96) << on << " of " << points << " grid points on the object";
+  EXPECT_EQ(peripheral_learned, learned) << "every object learned from foveal segments has peripheral ones";
+  ASSERT_GT(peripheral_points, 0);
+  EXPECT_GE(static_cast<double>(peripheral_on) / peripheral_points, 0.9)
+      << peripheral_on << " of " << peripheral_points << " peripheral grid points on the object";
+  EXPECT_EQ(peripheral_without, 0);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // (engine/hypotheses/moved_segment.h), scored against the simulator's id pass, which the engine
 // never sees: the experiment's 20 YCB objects in random sets of five, 4 cm apart, the head looking
 // at each plain one in turn, which is then moved 3-10 cm across the line of sight and turned by up
-// to 20 degrees. Needs an X display and the YCB data.
+// to 20 degrees; and that part carried into the left peripheral image (the object's peripheral view,
+// LearningOptions::peripheral_segments). Needs an X display and the YCB data.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "engine/geometry/stereo.h"
 #include "engine/hypotheses/moved_segment.h"
 #include "engine/hypotheses/parallax.h"
+#include "engine/session/object_views.h"
 #include "tests/support/aim.h"
 #include "tests/support/test_data.h"
 #include "tests/support/ycb_scenes.h"
@@ -81,8 +83,8 @@ TEST(MovedSegmentOnSimulatedYcbScenes, ThePartThatMovedIsThePlainObjectWithoutIt
   placement.objects = 5;
   placement.clearance = 0.04;  // as the experiment places them
   const PlaneModel table;      // the table top is the world's z = 0
-  PixelScore segments, changed, moved;
-  int moves = 0, found = 0, found_unmoved = 0;
+  PixelScore segments, changed, moved, peripheral;
+  int moves = 0, found = 0, found_unmoved = 0, carried_found = 0;
   std::mt19937_64 rng(7);
   MovedSegmentOptions changed_only;
   changed_only.complete = false;
@@ -120,6 +122,11 @@ TEST(MovedSegmentOnSimulatedYcbScenes, ThePartThatMovedIsThePlainObjectWithoutIt
       if (part.found) {
         ++found;
         moved.Add(part.mask, object);
+        const cv::Mat carried = CarryMask(part.mask, g, HeadStereo(setup.head, q, false), table.normal, looked);
+        const cv::Mat peripheral_object =
+            before.cameras[Index(CameraId::kPeripheralLeft)].ids == static_cast<uint16_t>(i + 2);
+        if (!carried.empty()) peripheral.Add(carried, peripheral_object);
+        carried_found += !carried.empty();
       }
       std::printf("seed %2llu %-26s segment %3.0f %% on the object; %3.0f %% of it changed; the part that moved: %s\n",
                   static_cast<unsigned long long>(seed), o.mesh.c_str(),
@@ -134,11 +141,13 @@ TEST(MovedSegmentOnSimulatedYcbScenes, ThePartThatMovedIsThePlainObjectWithoutIt
   std::printf(
       "[ measured ] %d moves of plain objects, pixels on the object / of the object: the segment %.1f / %.1f %%; its "
       "changed pixels %.1f / %.1f %%; the part that moved %.1f / %.1f %% (found at %d moves; found when nothing "
-      "moved: %d)\n",
+      "moved: %d); carried into the peripheral image %.1f / %.1f %% (at %d moves)\n",
       moves, 100 * segments.Precision(), 100 * segments.Recall(), 100 * changed.Precision(), 100 * changed.Recall(),
-      100 * moved.Precision(), 100 * moved.Recall(), found, found_unmoved);
+      100 * moved.Precision(), 100 * moved.Recall(), found, found_unmoved, 100 * peripheral.Precision(),
+      100 * peripheral.Recall(), carried_found);
   // Measured: 34 moves; the segment 78.5 / 91.6 %, its changed pixels 90.2 / 73.8 %, the part
-  // that moved 92.8 / 86.5 %, found at every move, never when nothing moved.
+  // that moved 92.8 / 86.5 %, found at every move, never when nothing moved; carried into the
+  // peripheral image 90.5 / 73.4 % (the fovea sees part of a large object only).
   EXPECT_GE(moves, 30);
   EXPECT_GE(found, 0.9 * moves);
   EXPECT_EQ(found_unmoved, 0);
@@ -146,6 +155,9 @@ TEST(MovedSegmentOnSimulatedYcbScenes, ThePartThatMovedIsThePlainObjectWithoutIt
   EXPECT_GE(moved.Precision(), segments.Precision() + 0.1) << "the neighbours the segment joined stay out";
   EXPECT_GE(moved.Recall(), 0.8) << "the unchanged middle of the object joins by its colour";
   EXPECT_GE(moved.Recall(), changed.Recall() + 0.05);
+  EXPECT_EQ(carried_found, found) << "every moved part is carried into the peripheral image";
+  EXPECT_GE(peripheral.Precision(), 0.85) << "the upright plane through the fixation places the part on the object";
+  EXPECT_GE(peripheral.Recall(), 0.6);
 }
 
 }  // namespace
