@@ -257,10 +257,10 @@ struct LearningOptions {
   /// A plain object (fewer than `min_tracked_features` of its features in a foveal view): its view
   /// is the object segmented where the head looks by plane plus parallax against the table
   /// (engine/hypotheses/parallax.h): SIFT on a grid inside the segment (`segment_grid`) and the
-  /// segment's hue histogram. Such a view is learned after a
-  /// move whose motion was found but not validated, as `segment_by_motion` says; it is what is
-  /// recognised when fewer than `min_tracked_features` points stand where the head looks and
-  /// nothing of the object is accumulated. False: the features alone.
+  /// segment's hue histogram. Such a view is learned after a move whose motion was found but not
+  /// validated, as `segment_by_motion` says; it is what is recognised when fewer than
+  /// `min_tracked_features` points stand where the head looks and nothing of the object is
+  /// accumulated. False: the features alone.
   bool segment_plain = true;
   ParallaxOptions segment;
   SegmentGrid segment_grid;
@@ -290,8 +290,8 @@ struct LearningOptions {
   /// peripheral view too: its outline carried into the left peripheral image of the same posture
   /// across the upright plane through the fixation (where its grid points are placed), SIFT on a
   /// grid inside it and its hue. A plain object has next to no peripheral interest points at a
-  /// metre, and its peripheral view after a move had nothing to answer from; its peripheral moved
-  /// segments are recognised as the foveal ones are (when nothing is accumulated, or with
+  /// metre, so that its peripheral view has nothing else to answer from after a move; its
+  /// peripheral moved segments are recognised as the foveal ones are (when nothing is accumulated, or with
   /// `segment_every_view` the nearer of the two answers). The periphery sees the object at about a
   /// third of the fovea's scale: a finer grid of smaller patches. False: the peripheral view has
   /// the features alone.
