@@ -1,7 +1,9 @@
-// What a session stores: per representation, each validated view and the accumulation.
+// What a session stores: per representation, each validated view and the accumulation; and a
+// segment's mask carried from one camera into another.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "engine/session/learned_views.h"
@@ -118,6 +120,38 @@ TEST(LearnedViews, AnObjectWithViewsOfBothKindsStoresOneAccumulationOfEach) {
   const auto records = SessionViewRecords(object, 3);
   ASSERT_EQ(records.size(), 4u);  // two views and two accumulations
   EXPECT_EQ(std::count_if(records.begin(), records.end(), [](const ViewRecord& r) { return r.accumulated; }), 2);
+}
+
+// A camera at `position` looking along the world's +x (z up), of focal length `f` pixels.
+StereoGeometry LookingAlongX(const Eigen::Vector3d& position, double f) {
+  StereoGeometry g;
+  g.left = PinholeCamera(CameraIntrinsics{640, 480, f, f, 320, 240, {}});
+  Eigen::Matrix3d world_from_camera;
+  world_from_camera.col(0) = -Eigen::Vector3d::UnitY();  // the image's x: to the right
+  world_from_camera.col(1) = -Eigen::Vector3d::UnitZ();  // the image's y: down
+  world_from_camera.col(2) = Eigen::Vector3d::UnitX();   // the line of sight
+  g.world_from_left.linear() = world_from_camera;
+  g.world_from_left.translation() = position;
+  return g;
+}
+
+TEST(CarryMask, PutsTheMaskWhereItsPlaneProjectsInTheOtherCamera) {
+  // A fovea and a periphery of one posture, 5 cm apart, the periphery at a third of the focal
+  // length; the mask is a square at the fovea's centre, on the upright plane a metre away.
+  const StereoGeometry fovea = LookingAlongX({0, 0, 0.5}, 1500), periphery = LookingAlongX({0, 0.05, 0.5}, 500);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ(), at(1.0, 0, 0.5);
+  cv::Mat mask = cv::Mat::zeros(480, 640, CV_8U);
+  cv::rectangle(mask, cv::Rect(290, 210, 60, 60), cv::Scalar(255), cv::FILLED);
+  const cv::Mat carried = CarryMask(mask, fovea, periphery, up, at);
+  ASSERT_EQ(carried.size(), cv::Size(640, 480));
+  // The square's centre is the fixation, a metre away: the periphery, 5 cm to the fovea's left,
+  // sees it 25 px right of its centre, and the square's 60 px side as 20 px.
+  const cv::Moments m = cv::moments(carried, true);
+  EXPECT_NEAR(m.m10 / m.m00, 320 + 500 * 0.05, 1.0);
+  EXPECT_NEAR(m.m01 / m.m00, 240, 1.0);
+  EXPECT_NEAR(m.m00, 20.0 * 20.0, 0.25 * 400);
+  // A mask of nothing carries nothing.
+  EXPECT_TRUE(CarryMask(cv::Mat::zeros(480, 640, CV_8U), fovea, periphery, up, at).empty());
 }
 
 }  // namespace

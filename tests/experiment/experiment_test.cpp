@@ -271,6 +271,8 @@ TEST(Method, ThePaperTurnsEveryAdditionOffAndEachSwitchOne) {
   EXPECT_EQ(lo.hue.chroma_bins, 1);
   EXPECT_TRUE(LearningOptions{}.segment_every_view);
   EXPECT_FALSE(lo.segment_every_view);
+  EXPECT_TRUE(LearningOptions{}.peripheral_segments);
+  EXPECT_FALSE(lo.peripheral_segments);
   EXPECT_EQ(to.min_visible_shown, 0);
   EXPECT_NO_THROW(lo.Check());
   EXPECT_NO_THROW(to.Check());
