@@ -653,6 +653,62 @@ TEST(LearningOnSimulatedYcbScenes, AReplayedSessionConfirmsTheSameFeatures) {
   std::filesystem::remove_all(dir);
 }
 
+/// The segment views a plain object's session learned, scored against the id pass of the view
+/// before each move (the last one the head saw the object in, ready for the move).
+struct SegmentViewsLearned {
+  bool shown = false;  ///< the teacher's move showed the object (FindByMotion)
+  bool foveal = false, peripheral = false;
+  int foveal_on = 0, foveal_points = 0, peripheral_on = 0, peripheral_points = 0;
+};
+
+/// Teaches object `i` of `base_scene` (4 moves) and scores the segment views it learns.
+SegmentViewsLearned LearnPlainObject(const test::YcbScenes& setup, const LoadedScene& base_scene, size_t i,
+                                     bool peripheral_segments) {
+  LoadedScene scene = base_scene;
+  SceneRenderer renderer(scene, setup.head);
+  SimHead actuator(setup.head.model, setup.base.joints);
+  SimCameras cameras(renderer, actuator);
+  SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, 30 + i);
+  LearningOptions options;
+  options.pushes = 4;
+  options.peripheral_segments = peripheral_segments;
+  LearningSession session(setup.head, actuator, cameras, teacher, options);
+  SegmentViewsLearned out;
+  auto s = session.Step();
+  EXPECT_EQ(s->step, LearningStep::kHypotheses) << s->error;
+  out.shown = s->step == LearningStep::kHypotheses && session.FindByMotion();
+  if (!out.shown) return out;
+  const auto id = static_cast<uint16_t>(i + 2);
+  // The new segment views of representation `r` since `seen`, scored against `ids`.
+  auto score = [&](Representation r, size_t* seen, const cv::Mat& ids, bool* any, int* on, int* points) {
+    const auto& views = s->object->views[static_cast<size_t>(r)];
+    for (size_t k = *seen; k < views.size(); ++k) {
+      if (!views[k].segment) continue;
+      *any = true;
+      EXPECT_FALSE(ids.empty());
+      if (ids.empty()) continue;
+      for (const cv::Point2f& p : views[k].image) *on += test::IdAt(ids, p) == id;
+      *points += static_cast<int>(views[k].image.size());
+    }
+    *seen = views.size();
+  };
+  size_t foveal_seen = 0, peripheral_seen = 0;
+  cv::Mat foveal_ids, peripheral_ids;
+  while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
+    s = session.Step();
+    score(Representation::kFovealSff, &foveal_seen, foveal_ids, &out.foveal, &out.foveal_on, &out.foveal_points);
+    score(Representation::kPeripheral, &peripheral_seen, peripheral_ids, &out.peripheral, &out.peripheral_on,
+          &out.peripheral_points);
+    if (s->step == LearningStep::kReady) {
+      const auto& truth = cameras.LastRender().cameras;
+      foveal_ids = truth[Index(CameraId::kFovealLeft)].ids.clone();
+      peripheral_ids = truth[Index(CameraId::kPeripheralLeft)].ids.clone();
+    }
+  }
+  EXPECT_NE(s->step, LearningStep::kFailed) << s->error;
+  return out;
+}
+
 // Plain objects (a banana, a pear, a sponge, a wood block on the wooden table) give the feature
 // filters too few points; the teacher shows each with a move, and the session learns its views
 // from the object segmented where the head looks, the part of the segment that each move moved.
@@ -671,74 +727,34 @@ TEST(LearningOnSimulatedYcbScenes, PlainObjectsAreLearnedFromTheirSegments) {
   RandomSceneOptions placement;
   placement.objects = static_cast<int>(refs.size());
   const LoadedScene base_scene = RandomScene(setup.base, library, 5, placement);
-  int learned = 0, on = 0, points = 0;
-  int peripheral_learned = 0, peripheral_on = 0, peripheral_points = 0, peripheral_without = 0;
-  // Without peripheral_segments, one session (the first object's) shows that nothing else makes them.
-  for (const bool peripheral_segments : {true, false})
-    for (size_t i = 0; i < (peripheral_segments ? base_scene.scene.objects.size() : 1); ++i) {
-      LoadedScene scene = base_scene;
-      SceneRenderer renderer(scene, setup.head);
-      SimHead actuator(setup.head.model, setup.base.joints);
-      SimCameras cameras(renderer, actuator);
-      SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, 30 + i);
-      LearningOptions options;
-      options.pushes = 4;
-      options.peripheral_segments = peripheral_segments;
-      LearningSession session(setup.head, actuator, cameras, teacher, options);
-      auto s = session.Step();
-      ASSERT_EQ(s->step, LearningStep::kHypotheses) << s->error;
-      if (!session.FindByMotion()) continue;
-      size_t views = 0, peripheral_views = 0;
-      bool any = false, any_peripheral = false;
-      const auto id = static_cast<uint16_t>(i + 2);
-      // A view learned of the part of the segment that moved is in the foveal image before the move
-      // (the last one the head saw the object in, ready for the move).
-      cv::Mat ids_before_move, peripheral_ids_before_move;
-      while (s->step != LearningStep::kDone && s->step != LearningStep::kFailed) {
-        s = session.Step();
-        const auto& cameras_seen = cameras.LastRender().cameras;
-        const auto& v = s->object->views[static_cast<size_t>(Representation::kFovealSff)];
-        if (peripheral_segments && v.size() > views && v.back().segment) {
-          any = true;
-          ASSERT_FALSE(ids_before_move.empty());
-          for (const cv::Point2f& p : v.back().image) on += test::IdAt(ids_before_move, p) == id;
-          points += static_cast<int>(v.back().image.size());
-        }
-        views = v.size();
-        const auto& pv = s->object->views[static_cast<size_t>(Representation::kPeripheral)];
-        for (size_t k = peripheral_views; k < pv.size(); ++k) {
-          if (!pv[k].segment) continue;
-          any_peripheral = true;
-          ASSERT_FALSE(peripheral_ids_before_move.empty());
-          for (const cv::Point2f& p : pv[k].image) peripheral_on += test::IdAt(peripheral_ids_before_move, p) == id;
-          peripheral_points += static_cast<int>(pv[k].image.size());
-        }
-        peripheral_views = pv.size();
-        if (s->step == LearningStep::kReady) {
-          ids_before_move = cameras_seen[Index(CameraId::kFovealLeft)].ids.clone();
-          peripheral_ids_before_move = cameras_seen[Index(CameraId::kPeripheralLeft)].ids.clone();
-        }
-      }
-      EXPECT_NE(s->step, LearningStep::kFailed) << s->error;
-      if (peripheral_segments) {
-        learned += any;
-        peripheral_learned += any_peripheral;
-      } else {
-        peripheral_without += any_peripheral;
-      }
-    }
+  SegmentViewsLearned all;
+  int learned = 0, peripheral_learned = 0;
+  for (size_t i = 0; i < base_scene.scene.objects.size(); ++i) {
+    const SegmentViewsLearned one = LearnPlainObject(setup, base_scene, i, true);
+    learned += one.foveal;
+    peripheral_learned += one.peripheral;
+    all.foveal_on += one.foveal_on;
+    all.foveal_points += one.foveal_points;
+    all.peripheral_on += one.peripheral_on;
+    all.peripheral_points += one.peripheral_points;
+  }
+  // Without peripheral_segments, the first object's session: foveal segments, no peripheral ones.
+  const SegmentViewsLearned without = LearnPlainObject(setup, base_scene, 0, false);
   std::printf(
       "learned %d, %d of %d grid points on the object; peripheral segment views learned for %d, %d of %d grid points "
-      "on the object (without peripheral_segments: %d)\n",
-      learned, on, points, peripheral_learned, peripheral_on, peripheral_points, peripheral_without);
+      "on the object (without peripheral_segments: foveal %d, peripheral %d)\n",
+      learned, all.foveal_on, all.foveal_points, peripheral_learned, all.peripheral_on, all.peripheral_points,
+      without.foveal, without.peripheral);
   EXPECT_GE(learned, 3) << "plain objects learned from segments, of 4";
-  ASSERT_GT(points, 0);
-  EXPECT_GE(static_cast<double>(on) / points, 0.96) << on << " of " << points << " grid points on the object";
+  ASSERT_GT(all.foveal_points, 0);
+  EXPECT_GE(static_cast<double>(all.foveal_on) / all.foveal_points, 0.96)
+      << all.foveal_on << " of " << all.foveal_points << " grid points on the object";
   EXPECT_EQ(peripheral_learned, learned) << "every object learned from foveal segments has peripheral ones";
-  ASSERT_GT(peripheral_points, 0);
-  EXPECT_GE(static_cast<double>(peripheral_on) / peripheral_points, 0.9)
-      << peripheral_on << " of " << peripheral_points << " peripheral grid points on the object";
-  EXPECT_EQ(peripheral_without, 0);
+  ASSERT_GT(all.peripheral_points, 0);
+  EXPECT_GE(static_cast<double>(all.peripheral_on) / all.peripheral_points, 0.9)
+      << all.peripheral_on << " of " << all.peripheral_points << " peripheral grid points on the object";
+  EXPECT_TRUE(without.foveal) << "the session without the switch learns foveal segments";
+  EXPECT_FALSE(without.peripheral);
 }
 
 }  // namespace
