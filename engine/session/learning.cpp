@@ -1010,8 +1010,9 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
 
 const LearnedView* LearningSession::PeripheralMovedSegment(const Isometry3d& object_from_world_before,
                                                            SegmentOutcome* segment, LearningSnapshot& s) const {
+  // A segment's view has a hue histogram: a monochrome peripheral camera gives none.
   if (!options_.peripheral_segments || !segment->moved || !*segment->moved || segment->moved_mask.empty() ||
-      !before_.segment || before_.segment->peripheral_image.empty() || !table_)
+      !before_.segment || before_.segment->peripheral_image.type() != CV_8UC3 || !table_)
     return nullptr;
   if (!segment->peripheral_moved) {
     const auto t0 = SteadyClock::now();
