@@ -90,6 +90,9 @@ Aggregate Pool(const std::vector<SeedRun>& runs) {
       auto& object = a.per_object[t.object];
       if (object[r].empty()) object = Sized<Tally>(steps);
       object[r][k].Add(t.correct);
+      auto& source = a.by_source[t.recognised_from];
+      if (source[r].empty()) source = Sized<Tally>(steps);
+      source[r][k].Add(t.correct);
     }
     a.chosen_by_robot += run.result.TrialsChosenBy(ChosenBy::kRobot);
     a.chosen_by_teacher += run.result.TrialsChosenBy(ChosenBy::kTeacher);
@@ -119,6 +122,8 @@ json ToJson(const Aggregate& a) {
   }
   json objects = json::object();
   for (const auto& [name, tallies] : a.per_object) objects[name] = TalliesJson(tallies);
+  json sources = json::object();
+  for (const auto& [name, tallies] : a.by_source) sources[name] = TalliesJson(tallies);
   return {{"seeds", a.seeds},
           {"method", a.method},
           {"additions_off", a.additions_off},
@@ -133,6 +138,7 @@ json ToJson(const Aggregate& a) {
           {"features", features},
           {"unconfirmed_answers", TalliesJson(a.unconfirmed)},
           {"none_answers", TalliesJson(a.none)},
+          {"answers_by_source", sources},
           {"learning",
            {{"learned", a.learned},
             {"not_learned", a.not_learned},

@@ -54,7 +54,10 @@ struct Aggregate {
   std::array<PerStep<Tally>, 2> correct_by_chooser;
   int looks_at_no_object = 0, looks_at_tested_object = 0;
   std::map<std::string, PerStep<Tally>> per_object;  ///< right answers per object
-  std::vector<double> wall_seconds;                  ///< per seed
+  /// Per what the answer is of (ExperimentTrial::recognised_from: "accumulated", "moved
+  /// segments", ...): right answers among the trials answered from it.
+  std::map<std::string, PerStep<Tally>> by_source;
+  std::vector<double> wall_seconds;  ///< per seed
 };
 
 /// Pools the seeds' runs. Throws std::invalid_argument when they are not of one protocol (the
@@ -64,8 +67,8 @@ Aggregate Pool(const std::vector<SeedRun>& runs);
 /// aggregate.json: "seeds", "method", "recognition_rate": {representation: [{"rate", "low",
 /// "high", "trials"} per step]}, the same apart by who chose the trial
 /// ("recognition_rate_by_chooser": {"robot", "teacher"}), the features per step, the shares of
-/// answers from unconfirmed views and of "none", the looks and choices, per-object results across
-/// seeds.
+/// answers from unconfirmed views and of "none", what the answers are of ("answers_by_source":
+/// {source: {representation: [...]}}), the looks and choices, per-object results across seeds.
 nlohmann::json ToJson(const Aggregate& a);
 
 }  // namespace saccade::experiment

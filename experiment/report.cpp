@@ -137,6 +137,23 @@ std::string SharesAfterMoves(const std::vector<Tally>& tallies) {
   return out;
 }
 
+// "accumulated 230 of 239, moved segments 55 of 55": representation `r`'s trials after the moves
+// by what the answer is of, each with its right answers.
+std::string Sources(const Aggregate& a, size_t r) {
+  std::string out;
+  for (const auto& [source, tallies] : a.by_source) {
+    Tally after;
+    for (size_t k = 1; k < tallies[r].size(); ++k) {
+      after.successes += tallies[r][k].successes;
+      after.trials += tallies[r][k].trials;
+    }
+    if (after.trials == 0) continue;
+    out += (out.empty() ? "" : ", ") + source + " " + std::to_string(after.successes) + " of " +
+           std::to_string(after.trials);
+  }
+  return out.empty() ? "no trials" : out;
+}
+
 }  // namespace
 
 const PaperTable& PaperTableI() {
@@ -252,6 +269,8 @@ std::string AggregateTable(const Aggregate& a) {
   md << ". No answer (\"none\"): ";
   for (size_t r = 0; r < kNumRepresentations; ++r)
     md << (r == 0 ? "" : "; ") << kTitles[r] << " " << SharesAfterMoves(a.none[r]);
+  md << ".\n\nWhat the answers after a push are of (the pushes together; right of the trials): ";
+  for (size_t r = 0; r < kNumRepresentations; ++r) md << (r == 0 ? "" : "; ") << kTitles[r] << ": " << Sources(a, r);
   md << ".\n\n";
   md << "Trials: " << a.chosen_by_robot << " chosen by the robot, " << a.chosen_by_teacher
      << " shown by the teacher. Looks that made no trial: " << a.looks_at_no_object << " at no object, "

@@ -48,6 +48,7 @@ SeedRun TwoObjectRun(uint64_t seed,
     t.answer = answer;
     t.correct = answer == object;
     t.unconfirmed = unconfirmed;
+    t.recognised_from = answer == "none" ? "nothing" : unconfirmed ? "fixation" : "accumulated";
     t.features = answer == "none" ? 0 : 10 * (step + 1);
     run.result.trials.push_back(t);
   }
@@ -115,7 +116,15 @@ TEST(Pool, CountsEveryTrialOfEverySeedInItsCell) {
   EXPECT_DOUBLE_EQ(a.learned_features[1], 40);
   EXPECT_DOUBLE_EQ(a.learned_features_after_3[2], 30);
   EXPECT_EQ(a.wall_seconds, (std::vector<double>{10, 20}));
+  // What the peripheral answers after the push are of: a (seed 1) and unknown (seed 2) from the
+  // accumulated features, b (seed 1) from an unconfirmed view, none (seed 2) from nothing.
+  EXPECT_EQ(a.by_source.at("accumulated")[0][1].successes, 1);
+  EXPECT_EQ(a.by_source.at("accumulated")[0][1].trials, 2);
+  EXPECT_EQ(a.by_source.at("fixation")[0][1].successes, 1);
+  EXPECT_EQ(a.by_source.at("nothing")[0][1].trials, 1);
+  EXPECT_EQ(a.by_source.at("nothing")[0][0].trials, 1);  // b's initial none
   const auto doc = ToJson(a);
+  EXPECT_EQ(doc["answers_by_source"]["fixation"]["foveal_rbmf"][1]["trials"], 1);
   EXPECT_EQ(doc["recognition_rate"]["peripheral"][0]["trials"], 4);
   EXPECT_DOUBLE_EQ(doc["recognition_rate"]["peripheral"][0]["rate"].get<double>(), 0.5);
   EXPECT_NEAR(doc["recognition_rate"]["peripheral"][0]["low"].get<double>(), WilsonInterval(2, 4).low, 1e-12);
@@ -125,6 +134,7 @@ TEST(Pool, CountsEveryTrialOfEverySeedInItsCell) {
   EXPECT_NE(table.find("| robot's, peripheral | 50 % ("), std::string::npos) << table;
   EXPECT_NE(table.find("| teacher's, foveal (RBMF) | - | 0 % ("), std::string::npos) << table;
   EXPECT_EQ(table.find("| teacher's, foveal (SFF)"), std::string::npos) << "a representation without trials";
+  EXPECT_NE(table.find("peripheral: accumulated 1 of 2, fixation 1 of 1, nothing 0 of 1;"), std::string::npos) << table;
 }
 
 TEST(Pool, RefusesSeedsOfAnotherProtocolOrMethodAndASeedTwice) {
