@@ -137,16 +137,22 @@ std::string SharesAfterMoves(const std::vector<Tally>& tallies) {
   return out;
 }
 
+// The steps after the moves (1, 2, ...) pooled into one tally.
+Tally AfterMoves(const std::vector<Tally>& tallies) {
+  Tally after;
+  for (size_t k = 1; k < tallies.size(); ++k) {
+    after.successes += tallies[k].successes;
+    after.trials += tallies[k].trials;
+  }
+  return after;
+}
+
 // "accumulated 230 of 239, moved segments 55 of 55": representation `r`'s trials after the moves
 // by what the answer is of, each with its right answers.
 std::string Sources(const Aggregate& a, size_t r) {
   std::string out;
   for (const auto& [source, tallies] : a.by_source) {
-    Tally after;
-    for (size_t k = 1; k < tallies[r].size(); ++k) {
-      after.successes += tallies[r][k].successes;
-      after.trials += tallies[r][k].trials;
-    }
+    const Tally after = AfterMoves(tallies[r]);
     if (after.trials == 0) continue;
     out += (out.empty() ? "" : ", ") + source + " " + std::to_string(after.successes) + " of " +
            std::to_string(after.trials);
@@ -290,9 +296,8 @@ std::string AggregateTable(const Aggregate& a) {
   for (const auto& [name, tallies] : a.per_object) {
     md << "| " << name;
     for (size_t r = 0; r < kNumRepresentations; ++r) {
-      int right = 0, n = 0;
-      for (size_t k = 1; k < tallies[r].size(); ++k) right += tallies[r][k].successes, n += tallies[r][k].trials;
-      md << " | " << right << " / " << n;
+      const Tally after = AfterMoves(tallies[r]);
+      md << " | " << after.successes << " / " << after.trials;
     }
     md << " |\n";
   }

@@ -1034,9 +1034,8 @@ const LearnedView* LearningSession::PeripheralMovedSegment(const Isometry3d& obj
 
 void LearningSession::LearnPeripheralMovedSegment(const Isometry3d& object_from_world_before, SegmentOutcome* segment,
                                                   LearningSnapshot& s) {
-  bool learned_in_fovea = false;
-  for (bool r : segment->moved_learned) learned_in_fovea = learned_in_fovea || r;
-  if (!learned_in_fovea) return;
+  const auto& learned = segment->moved_learned;
+  if (std::none_of(learned.begin(), learned.end(), [](bool in_r) { return in_r; })) return;
   if (const LearnedView* view = PeripheralMovedSegment(object_from_world_before, segment, s))
     object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(*view);
 }
