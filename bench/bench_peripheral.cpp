@@ -14,6 +14,7 @@
 #include "engine/hypotheses/moved_segment.h"
 #include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/perception.h"
+#include "engine/session/learning.h"
 #include "engine/session/object_views.h"
 #include "engine/util/data_dir.h"
 #ifdef SACCADE_HAVE_SIM
@@ -120,7 +121,7 @@ BENCHMARK(BM_PeripheralStageOnThePair)->Unit(benchmark::kMillisecond)->MinTime(2
 // simulated 5-object YCB scene (needs an X display and the YCB data), beside OpenCV's SIFT on
 // the same two images.
 struct SimPair {
-  cv::Mat left, right, moved_left;
+  cv::Mat left, right, moved_left, moved_right;
   StereoGeometry geometry;
   // The foveal pair looking at the first object (the cracker box), for the parallax segment.
   cv::Mat foveal_left, foveal_right;
@@ -145,7 +146,9 @@ struct SimPair {
     sim::LoadedScene moved = scene;
     moved.scene.objects[0].y += 0.06;
     renderer.UpdateObjectPoses(moved);
-    moved_left = renderer.Render(scene.scene.joints, false).cameras[Index(CameraId::kPeripheralLeft)].color;
+    const sim::RenderedFrames after_move = renderer.Render(scene.scene.joints, false);
+    moved_left = after_move.cameras[Index(CameraId::kPeripheralLeft)].color;
+    moved_right = after_move.cameras[Index(CameraId::kPeripheralRight)].color;
     head.world_from_base = scene.scene.WorldFromHeadBase();
     geometry = HeadStereo(head, scene.scene.joints, false);
     renderer.UpdateObjectPoses(scene);
@@ -225,6 +228,27 @@ void BM_ChangedRegionOnTheSimulatedPeripheralView(benchmark::State& state) {
   state.counters["region_px"] = area;
 }
 
+// And, with show_where_it_arrived, the part of the change where the object arrived: both
+// peripheral pairs against the table (plane plus parallax, on two threads), then the changed
+// pixels that were the table and are no longer.
+void BM_WhereTheShownObjectArrivedOnTheSimulatedPeripheralView(benchmark::State& state) {
+  const SimPair& p = Sim();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  const PlaneModel table;
+  const LearningOptions options;
+  int area = 0;
+  for (auto _ : state) {
+    const ChangedRegion arrived = ArrivedInPair({p.left, p.right}, {p.moved_left, p.moved_right}, p.geometry, table,
+                                                options.show_parallax, options.change);
+    benchmark::DoNotOptimize(RegionOnTable(arrived, p.geometry, table));
+    area = arrived.area;
+  }
+  state.counters["arrived_px"] = area;
+}
+
 // The object where the head looks, by plane plus parallax against the table (the foveal pair).
 void BM_ParallaxSegmentOnTheSimulatedFovealPair(benchmark::State& state) {
   const SimPair& p = Sim();
@@ -296,6 +320,7 @@ BENCHMARK(BM_ParallaxSegmentOnTheSimulatedFovealPair)->Unit(benchmark::kMillisec
 BENCHMARK(BM_MovedPartCarriedIntoThePeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_MovedPartOfTheSegmentOnTheSimulatedFovealView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_ChangedRegionOnTheSimulatedPeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_WhereTheShownObjectArrivedOnTheSimulatedPeripheralView)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_OpenCvSiftOnTheSimulatedPeripheralPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PeripheralStageWithHypothesesOnTheSimulatedPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 #endif

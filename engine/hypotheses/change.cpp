@@ -2,12 +2,41 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <functional>
+#include <future>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace saccade {
 
 void ChangeOptions::Check() const { CheckRanges(*this, "change: "); }
+
+namespace {
+
+/// Component `k` of a labelling (cv::connectedComponentsWithStats) as a region.
+ChangedRegion RegionOf(const cv::Mat& labels, const cv::Mat& stats, const cv::Mat& centroids, int k, int changed) {
+  ChangedRegion r;
+  r.found = true;
+  r.changed_pixels = changed;
+  r.area = stats.at<int>(k, cv::CC_STAT_AREA);
+  r.box = cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                   stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+  r.mask = labels == k;
+  r.centroid = {static_cast<float>(centroids.at<double>(k, 0)), static_cast<float>(centroids.at<double>(k, 1))};
+  const int bottom = r.box.y + r.box.height - 1;
+  double sum = 0;
+  int count = 0;
+  for (int x = r.box.x; x < r.box.x + r.box.width; ++x) {
+    if (labels.at<int>(bottom, x) == k) {
+      sum += x;
+      ++count;
+    }
+  }
+  r.foot = {static_cast<float>(sum / std::max(count, 1)), static_cast<float>(bottom)};
+  return r;
+}
+
+}  // namespace
 
 cv::Mat ChangedPixels(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
   options.Check();
@@ -49,27 +78,7 @@ std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& 
     return stats.at<int>(x, cv::CC_STAT_AREA) > stats.at<int>(y, cv::CC_STAT_AREA);
   });
   std::vector<ChangedRegion> out;
-  for (int k : order) {
-    ChangedRegion r;
-    r.found = true;
-    r.changed_pixels = changed;
-    r.area = stats.at<int>(k, cv::CC_STAT_AREA);
-    r.box = cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
-                     stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
-    r.mask = labels == k;
-    r.centroid = {static_cast<float>(centroids.at<double>(k, 0)), static_cast<float>(centroids.at<double>(k, 1))};
-    const int bottom = r.box.y + r.box.height - 1;
-    double sum = 0;
-    int count = 0;
-    for (int x = r.box.x; x < r.box.x + r.box.width; ++x) {
-      if (labels.at<int>(bottom, x) == k) {
-        sum += x;
-        ++count;
-      }
-    }
-    r.foot = {static_cast<float>(sum / std::max(count, 1)), static_cast<float>(bottom)};
-    out.push_back(std::move(r));
-  }
+  for (int k : order) out.push_back(RegionOf(labels, stats, centroids, k, changed));
   if (out.empty()) {
     ChangedRegion none;
     none.changed_pixels = changed;
@@ -80,6 +89,38 @@ std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& 
 
 ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
   return ChangedRegions(before, after, options).front();
+}
+
+ChangedRegion ArrivedPart(const cv::Mat& changed, const cv::Mat& table_before, const cv::Mat& table_after,
+                          const ChangeOptions& options) {
+  options.Check();
+  if (changed.type() != CV_8U || table_before.size() != changed.size() || table_after.size() != changed.size() ||
+      table_before.type() != CV_8U || table_after.type() != CV_8U)
+    throw std::invalid_argument("change: the changed pixels and the table masks must be CV_8U of one size");
+  ChangedRegion none;
+  none.changed_pixels = cv::countNonZero(changed);
+  cv::Mat arrived = changed & table_before & ~table_after;
+  if (options.opening > 1)
+    cv::morphologyEx(arrived, arrived, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, {options.opening, options.opening}));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(arrived, labels, stats, centroids, 8, CV_32S);
+  int largest = 0;
+  for (int k = 1; k < n; ++k)
+    if (stats.at<int>(k, cv::CC_STAT_AREA) >= options.min_area &&
+        (largest == 0 || stats.at<int>(k, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)))
+      largest = k;
+  return largest > 0 ? RegionOf(labels, stats, centroids, largest, none.changed_pixels) : none;
+}
+
+ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const StereoGeometry& geometry,
+                            const PlaneModel& table, const ParallaxOptions& parallax, const ChangeOptions& options) {
+  auto on_table = [&](const ImagePair& pair) {
+    return AgainstTable(pair.left, pair.right, geometry, table, parallax).table;
+  };
+  std::future<cv::Mat> table_before = std::async(std::launch::async, on_table, std::cref(before));
+  const cv::Mat table_after = on_table(after);
+  return ArrivedPart(ChangedPixels(before.left, after.left, options), table_before.get(), table_after, options);
 }
 
 std::optional<Eigen::Vector3d> RegionOnTable(const ChangedRegion& region, const StereoGeometry& geometry,

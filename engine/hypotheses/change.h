@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "engine/geometry/stereo.h"
+#include "engine/hypotheses/parallax.h"
 #include "engine/hypotheses/surfaces.h"
 #include "engine/util/option_fields.h"
 
@@ -64,6 +65,30 @@ std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& 
 
 /// The largest of them (ChangedRegions(...).front()).
 ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
+
+/// Where something now stands that was not there before: the `changed` pixels (ChangedPixels)
+/// that showed the table before the move and do not show it after (`table_before`,
+/// `table_after`: the table masks of AgainstTable for the two views). A move changes the place the
+/// object left as well as the one it went to, in one region when they touch and in two when they
+/// do not, and the larger may be either; the place it left shows the table after the move, or
+/// whatever the object hid (which was not the table before). The largest connected part of at
+/// least `min_area` pixels, after the opening; not found when there is none (an untextured table,
+/// or a move within the object's own outline). Throws std::invalid_argument unless the three
+/// masks are CV_8U of one size.
+ChangedRegion ArrivedPart(const cv::Mat& changed, const cv::Mat& table_before, const cv::Mat& table_after,
+                          const ChangeOptions& options);
+
+/// The left and right images of one stereo pair.
+struct ImagePair {
+  const cv::Mat& left;
+  const cv::Mat& right;
+};
+
+/// ArrivedPart between two views of a stereo pair in one posture (`before`, `after`; 8-bit BGR or
+/// grey of the cameras' sizes): both pairs against `table` (AgainstTable, the two on two threads),
+/// and the left images' changed pixels. Throws std::invalid_argument as those do.
+ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const StereoGeometry& geometry,
+                            const PlaneModel& table, const ParallaxOptions& parallax, const ChangeOptions& options);
 
 /// Where the region stands (world frame), seen by the left camera of `geometry`, on the table
 /// plane `table` (its normal is the world's vertical): nothing when the foot ray misses the table

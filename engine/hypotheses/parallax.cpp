@@ -202,6 +202,19 @@ PlaneCosts SweepPlanes(const StereoGeometry& stereo, const Rays& rays, const Wor
   return out;
 }
 
+/// Each working pixel against the table: `table` where a textured patch is explained by the table
+/// as well as by any plane above it, `above` where a plane above explains it clearly better; the
+/// rest (untextured, or as well explained either way) is neither.
+struct PixelClasses {
+  cv::Mat table, above;  ///< CV_8U
+};
+
+PixelClasses Classify(const PlaneCosts& costs, const ParallaxOptions& options) {
+  const cv::Mat textured = costs.texture >= options.min_texture;
+  return {costs.valid & textured & (costs.table <= costs.above),
+          costs.valid & textured & (costs.above * options.margin < costs.table)};
+}
+
 /// The candidate regions (connected, off the table, where the object may be) and, per region, its
 /// pixels surely off the table.
 struct Regions {
@@ -299,10 +312,9 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
   // The table: a textured patch that it explains as well as any plane above it. Off the table,
   // surely: a textured patch that a plane above explains clearly better. The rest (untextured, or
   // as well explained either way) is unknown: an object's plain inside, or its foot.
-  const cv::Mat textured = costs.texture >= options.min_texture;
-  const cv::Mat table_px = costs.valid & textured & (costs.table <= costs.above);
-  const cv::Mat above = costs.valid & textured & (costs.above * options.margin < costs.table);
-  cv::Mat candidate = costs.valid & reach & ~table_px;
+  const PixelClasses classes = Classify(costs, options);
+  const cv::Mat& above = classes.above;
+  cv::Mat candidate = costs.valid & reach & ~classes.table;
   if (options.opening > 1)
     cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_ELLIPSE, {options.opening, options.opening}));
@@ -333,6 +345,18 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
     return out;
   }
   out.found = true;
+  return out;
+}
+
+TableParallax AgainstTable(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& stereo,
+                           const PlaneModel& table, const ParallaxOptions& options) {
+  options.Check();
+  CheckInputs(left, right, stereo);
+  const WorkPair w = Shrink(left, right, options.downsample);
+  const PixelClasses classes = Classify(SweepPlanes(stereo, LeftRays(stereo, table, w), w, options), options);
+  TableParallax out;
+  cv::resize(classes.table, out.table, left.size(), 0, 0, cv::INTER_NEAREST);
+  cv::resize(classes.above, out.above, left.size(), 0, 0, cv::INTER_NEAREST);
   return out;
 }
 

@@ -80,6 +80,18 @@ ParallaxSegment SegmentAbovePlane(const cv::Mat& left, const cv::Mat& right, con
                                   const PlaneModel& table, const Eigen::Vector3d& fixation,
                                   const ParallaxOptions& options);
 
+/// A stereo pair's pixels against the table plane, over the whole view (CV_8U, the left image's
+/// size, 255 inside): `table` where a textured patch is explained by the table as well as by any
+/// plane above it, `above` where a plane above explains it clearly better. The rest is neither:
+/// untextured (an object's plain inside), as well explained either way, or unseen by the right
+/// camera. What SegmentAbovePlane segments near the fixation.
+struct TableParallax {
+  cv::Mat table, above;
+};
+/// Throws std::invalid_argument as SegmentAbovePlane does.
+TableParallax AgainstTable(const cv::Mat& left, const cv::Mat& right, const StereoGeometry& stereo,
+                           const PlaneModel& table, const ParallaxOptions& options);
+
 /// Where the left camera's ray through `pixel` meets the upright plane (parallel to the table's
 /// normal `up`) through `through` that faces the camera: the depth a segment, which has none of its
 /// own, is given. Nothing when the ray runs along the plane or meets it behind the camera.

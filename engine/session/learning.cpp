@@ -209,7 +209,11 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
     Fail(s, "the teacher could not move the object: " + reply.error);
     return false;
   }
-  const cv::Mat before_left = frames_.Image(CameraId::kPeripheralLeft).clone();
+  // The peripheral pair before the move, its own copy (a frame source may reuse its buffers).
+  CameraFrames before;
+  for (const CameraId id : {CameraId::kPeripheralLeft, CameraId::kPeripheralRight})
+    before.images[static_cast<size_t>(Index(id))] = frames_.Image(id).clone();
+  const cv::Mat& before_left = before.Image(CameraId::kPeripheralLeft);
   const JointState before_joints = frames_.joints;
   resume_ = Resume::kGrabAfterShow;
   if (!GrabInto(&frames_, "grab", s)) return false;
@@ -229,14 +233,19 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
                          peripheral, options_.perception);
   FeatureCloud after = FeatureCloud::FromStereo(p.cloud);
   // What changed in the left image (the head has not moved): the region the object left and
-  // the one it went to. The hypothesis: the points there above the table; it stands where the
-  // region meets the table.
-  const ChangedRegion region = LargestChange(before_left, frames_.Image(CameraId::kPeripheralLeft), options_.change);
+  // the one it went to, and of it the part where the object arrived. The hypothesis: the points
+  // there above the table; it stands at their median, or (too few of them, or only the whole
+  // change known) where the region meets the table.
+  const ChangedRegion change = LargestChange(before_left, frames_.Image(CameraId::kPeripheralLeft), options_.change);
+  const std::optional<ChangedRegion> arrived = WhereItArrived(change, before, peripheral, p.hypotheses.table);
+  const ChangedRegion& region = arrived ? *arrived : change;
   const std::vector<int> moved_points = PointsAboveTable(after, region.mask, p.hypotheses.table);
   table_.reset();
   if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
   const std::optional<Eigen::Vector3d> where =
-      PlaceChange(region, peripheral, table_, after, moved_points, options_.min_moved_points);
+      arrived && static_cast<int>(moved_points.size()) >= options_.show_min_points
+          ? MedianPoint(after, moved_points)
+          : PlaceChange(region, peripheral, table_, after, moved_points, options_.min_moved_points);
   s.timings.push_back({"peripheral hypotheses and changes", MsSince(t0), false});
   start_peripheral_ = std::move(after);
   hypotheses_ = std::move(p.hypotheses.hypotheses);
@@ -257,6 +266,18 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
                 moved.id, region.area, moved.points.size(), where->x(), where->y(), where->z());
   s.message = text;
   return true;
+}
+
+std::optional<ChangedRegion> LearningSession::WhereItArrived(const ChangedRegion& change, const CameraFrames& before,
+                                                             const StereoGeometry& peripheral,
+                                                             const SupportPlane& table) const {
+  if (!options_.show_where_it_arrived || !change.found || !table.found) return std::nullopt;
+  constexpr CameraId kLeft = CameraId::kPeripheralLeft, kRight = CameraId::kPeripheralRight;
+  ChangedRegion arrived =
+      ArrivedInPair({before.Image(kLeft), before.Image(kRight)}, {frames_.Image(kLeft), frames_.Image(kRight)},
+                    peripheral, table.plane, options_.show_parallax, options_.change);
+  if (!arrived.found) return std::nullopt;
+  return arrived;
 }
 
 std::vector<int> LearningSession::PointsAboveTable(const FeatureCloud& cloud, const cv::Mat& mask,

@@ -200,6 +200,16 @@ struct LearningOptions {
   /// table to place it on, the changed points' centroid when there are at least `min_moved_points`.
   ChangeOptions change;
   int min_moved_points = 3;
+  /// FindByMotion: the object stands where the change shows something above the table that was
+  /// the table before (ArrivedPart, by plane plus parallax in both peripheral views, `show_parallax`),
+  /// not in the whole change, which also covers the place it left: the teacher may move it by up
+  /// to `TeacherOptions::show_max_shift`, and the centre of the two places is on neither.
+  /// There it stands at the median of the peripheral points above the table, when they are at
+  /// least `show_min_points`: the lowest changed pixel is not the object's foot when a neighbour
+  /// in front hides it, and the table ray through a higher one lands behind the object.
+  bool show_where_it_arrived = true;
+  int show_min_points = 5;
+  ParallaxOptions show_parallax;
   /// Radians: FindByMotion, and a plain object's segment with the view after the move
   /// (segment_by_motion), compare two views only when no joint moved more than this between them
   /// (a real head's encoders jitter a little).
@@ -352,6 +362,11 @@ struct LearningOptions {
     v.Field("peripheral_near_foveal", o.peripheral_near_foveal,
             "the peripheral hypothesis holds the peripheral points near the object's foveal features");
     v.Group("change", o.change);
+    v.Field("show_where_it_arrived", o.show_where_it_arrived,
+            "a shown object stands where the change shows something above the table that was the table before");
+    v.Field("show_min_points", o.show_min_points, Range::AtLeast(1),
+            "peripheral points where a shown object arrived that place it at their median");
+    v.Group("show_parallax", o.show_parallax);
     v.Field("min_moved_points", o.min_moved_points, Range{1, kAnyCount}, "points that place a change without a table");
     v.Field("max_posture_change", o.max_posture_change, Range{0, 3.2}, "radians: views compared for a change");
     v.Field("motion_strategies", o.motion_strategies, "how the object's motion is found, in order");
@@ -539,6 +554,10 @@ class LearningSession {
   bool StepFindByMotion(LearningSnapshot& s);
   std::vector<int> PointsAboveTable(const FeatureCloud& cloud, const cv::Mat& mask, const SupportPlane& table) const;
   bool ShownNothing(const ChangedRegion& region, const std::vector<int>& moved_points, LearningSnapshot& s);
+  /// The part of `change` where the shown object arrived (ArrivedPart); nothing when it is not
+  /// found, or `show_where_it_arrived` is off, or no table was seen.
+  std::optional<ChangedRegion> WhereItArrived(const ChangedRegion& change, const CameraFrames& before,
+                                              const StereoGeometry& peripheral, const SupportPlane& table) const;
   const Hypothesis* ChooseHypothesis(LearningSnapshot& s);
   const Hypothesis* NearestToHint(LearningSnapshot& s);
   bool LookAtHypothesis(const Hypothesis& chosen, LearningSnapshot& s);

@@ -249,6 +249,19 @@ bool SameShape(const cv::Mat& a, const cv::Mat& b) {
   return !a.empty() && a.size() == b.size() && a.type() == b.type();
 }
 
+std::optional<Eigen::Vector3d> MedianPoint(const FeatureCloud& cloud, const std::vector<int>& points) {
+  if (points.empty()) return std::nullopt;
+  Eigen::Vector3d median;
+  std::vector<double> values(points.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    for (size_t k = 0; k < points.size(); ++k) values[k] = cloud.world[static_cast<size_t>(points[k])][axis];
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    median[axis] = *mid;
+  }
+  return median;
+}
+
 std::optional<Eigen::Vector3d> PlaceChange(const ChangedRegion& region, const StereoGeometry& geometry,
                                            const std::optional<PlaneModel>& table, const FeatureCloud& cloud,
                                            const std::vector<int>& points, int min_points) {

@@ -134,6 +134,9 @@ std::optional<Eigen::Vector3d> PlaceChange(const ChangedRegion& region, const St
                                            const std::optional<PlaneModel>& table, const FeatureCloud& cloud,
                                            const std::vector<int>& points, int min_points);
 
+/// The component-wise median of `points` of `cloud` (world frame); nothing for no points.
+std::optional<Eigen::Vector3d> MedianPoint(const FeatureCloud& cloud, const std::vector<int>& points);
+
 /// Tries `strategies` in order; the first that finds the object wins.
 MotionFinding FindMotion(const std::vector<MotionSource>& strategies, MoveEvidence& evidence,
                          const MotionFindingOptions& options);

@@ -205,6 +205,62 @@ TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
   EXPECT_LT(static_cast<double>(view_on) / std::max(1, view_n), 0.3);
 }
 
+// Whether `at` (world) projects onto `object`'s pixels in the left peripheral camera, or within
+// `margin` pixels of them.
+bool ProjectsOnto(SceneRenderer& renderer, const Head& head, const JointState& q, size_t object,
+                  const Eigen::Vector3d& at, int margin) {
+  const cv::Mat on = renderer.RenderIds(q, CameraId::kPeripheralLeft) == ObjectId(object);
+  const StereoGeometry g = HeadStereo(head, q, false);
+  const auto px = g.left.Project(g.world_from_left.inverse() * at);
+  if (!px) return false;
+  const cv::Rect around(static_cast<int>(px->x()) - margin, static_cast<int>(px->y()) - margin, 2 * margin + 1,
+                        2 * margin + 1);
+  const cv::Rect inside = around & cv::Rect(0, 0, on.cols, on.rows);
+  return !inside.empty() && cv::countNonZero(on(inside)) > 0;
+}
+
+// The experiment's arrangements (five objects 4 cm apart) and its teacher, who pulls a half-hidden
+// object out into view: the session places the object it was shown where the change shows
+// something above the table that was the table before (show_where_it_arrived), or, without that,
+// on the whole change, which covers the place it left too.
+TEST(ShowingObjects, AShownObjectIsPlacedWhereItArrivedNotBetweenItsTwoPlaces) {
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  const JointState& q = setup.base.joints;
+  RandomSceneOptions placement;
+  placement.clearance = 0.04;
+  std::array<int, 2> shown{}, on_object{};
+  for (uint64_t seed = 640; seed < 646; ++seed) {
+    LoadedScene scene = RandomScene(setup.base, setup.library, seed, placement);
+    SceneRenderer renderer(scene, setup.head);
+    for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
+      for (const bool arrived : {false, true}) {
+        SimHead actuator(setup.head.model, q);
+        SimCameras cameras(renderer, actuator);
+        SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i);
+        LearningOptions options;
+        options.show_where_it_arrived = arrived;
+        LearningSession session(setup.head, actuator, cameras, teacher, options);
+        if (session.Step()->step == LearningStep::kHypotheses && session.FindByMotion()) {
+          ++shown[arrived];
+          on_object[arrived] += ProjectsOnto(renderer, setup.head, q, i, session.Snapshot()->target, 2);
+        }
+        if (teacher.Moves().empty()) continue;
+        scene.scene.objects[i] = teacher.Moves().back().before;  // each object from the same scene
+        renderer.UpdateObjectPoses(scene);
+      }
+    }
+  }
+  std::printf(
+      "[ measured ] shown objects placed on themselves (the place projects within 2 px of their pixels): %d of %d "
+      "where they arrived, %d of %d on the whole change\n",
+      on_object[1], shown[1], on_object[0], shown[0]);
+  ASSERT_GE(shown[1], 25);
+  EXPECT_GE(on_object[1], 0.9 * shown[1]);
+  EXPECT_GE(on_object[1], on_object[0] + shown[1] / 10);
+}
+
 TEST(ShowingObjects, NothingMovedIsNothingFound) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");

@@ -140,6 +140,36 @@ TEST(Change, RefusesImagesThatCannotBeCompared) {
   EXPECT_THROW(LargestChange(a, a, bad), std::invalid_argument);
 }
 
+TEST(Change, TheArrivedPartIsWhereTheTableWasAndIsNoLonger) {
+  // An object moved from (100, 100) to (400, 250), the larger of its two places the one it left
+  // (it showed more of itself there): the part that arrived is where the table was before and is
+  // not after, whichever of the two changed regions is the larger.
+  const cv::Size size(640, 480);
+  const cv::Rect left_from(100, 100, 90, 70), went_to(400, 250, 50, 40);
+  cv::Mat changed(size, CV_8U, cv::Scalar(0));
+  changed(left_from).setTo(255);
+  changed(went_to).setTo(255);
+  cv::Mat table_before(size, CV_8U, cv::Scalar(255)), table_after = table_before.clone();
+  table_before(left_from).setTo(0);  // the object stood there
+  table_after(went_to).setTo(0);     // and stands here
+  ASSERT_EQ(LargestChange(changed, cv::Mat(size, CV_8U, cv::Scalar(0)), {}).box, left_from);
+  const ChangedRegion arrived = ArrivedPart(changed, table_before, table_after, {});
+  ASSERT_TRUE(arrived.found);
+  EXPECT_EQ(arrived.box, went_to);
+  EXPECT_EQ(arrived.area, went_to.area());
+  EXPECT_NEAR(arrived.foot.y, went_to.y + went_to.height - 1, 1e-3);
+  EXPECT_EQ(arrived.changed_pixels, left_from.area() + went_to.area());
+  // What the object hid when it stood there (another object, not the table) did not arrive.
+  cv::Mat hidden_after = table_after.clone();
+  hidden_after(left_from).setTo(0);
+  EXPECT_EQ(ArrivedPart(changed, table_before, hidden_after, {}).box, went_to);
+  // Without a textured table (no pixel is known to be the table) nothing is known to have arrived.
+  const cv::Mat unknown(size, CV_8U, cv::Scalar(0));
+  EXPECT_FALSE(ArrivedPart(changed, unknown, unknown, {}).found);
+  EXPECT_THROW(ArrivedPart(changed, cv::Mat(240, 320, CV_8U), table_after, {}), std::invalid_argument);
+  EXPECT_THROW(ArrivedPart(cv::Mat(size, CV_32F), table_before, table_after, {}), std::invalid_argument);
+}
+
 TEST(Change, PlacesTheRegionOnTheTable) {
   // A camera 0.5 m above the table, looking forward and 10 degrees down.
   StereoGeometry g;
