@@ -241,7 +241,8 @@ void BM_WhereTheShownObjectArrivedOnTheSimulatedPeripheralView(benchmark::State&
   const LearningOptions options;
   int area = 0;
   for (auto _ : state) {
-    const ChangedRegion arrived = ArrivedInPair({p.left, p.right}, {p.moved_left, p.moved_right}, p.geometry, table,
+    const ChangedRegion arrived = ArrivedInPair({p.left, p.right}, {p.moved_left, p.moved_right},
+                                                ChangedPixels(p.left, p.moved_left, options.change), p.geometry, table,
                                                 options.show_parallax, options.change);
     benchmark::DoNotOptimize(RegionOnTable(arrived, p.geometry, table));
     area = arrived.area;

@@ -67,7 +67,12 @@ cv::Mat ChangedPixels(const cv::Mat& before, const cv::Mat& after, const ChangeO
 }
 
 std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options) {
-  const cv::Mat mask = ChangedPixels(before, after, options);
+  return RegionsOfChange(ChangedPixels(before, after, options), options);
+}
+
+std::vector<ChangedRegion> RegionsOfChange(const cv::Mat& mask, const ChangeOptions& options) {
+  options.Check();
+  if (mask.type() != CV_8U) throw std::invalid_argument("change: the changed pixels must be CV_8U");
   const int changed = cv::countNonZero(mask);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
@@ -113,14 +118,15 @@ ChangedRegion ArrivedPart(const cv::Mat& changed, const cv::Mat& table_before, c
   return largest > 0 ? RegionOf(labels, stats, centroids, largest, none.changed_pixels) : none;
 }
 
-ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const StereoGeometry& geometry,
-                            const PlaneModel& table, const ParallaxOptions& parallax, const ChangeOptions& options) {
+ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const cv::Mat& changed,
+                            const StereoGeometry& geometry, const PlaneModel& table, const ParallaxOptions& parallax,
+                            const ChangeOptions& options) {
   auto on_table = [&](const ImagePair& pair) {
     return AgainstTable(pair.left, pair.right, geometry, table, parallax).table;
   };
   std::future<cv::Mat> table_before = std::async(std::launch::async, on_table, std::cref(before));
   const cv::Mat table_after = on_table(after);
-  return ArrivedPart(ChangedPixels(before.left, after.left, options), table_before.get(), table_after, options);
+  return ArrivedPart(changed, table_before.get(), table_after, options);
 }
 
 std::optional<Eigen::Vector3d> RegionOnTable(const ChangedRegion& region, const StereoGeometry& geometry,

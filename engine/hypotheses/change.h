@@ -63,6 +63,10 @@ cv::Mat ChangedPixels(const cv::Mat& before, const cv::Mat& after, const ChangeO
 /// different sizes or types.
 std::vector<ChangedRegion> ChangedRegions(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
 
+/// The same, of the changed pixels (ChangedPixels) already found. Throws std::invalid_argument
+/// unless `changed` is CV_8U.
+std::vector<ChangedRegion> RegionsOfChange(const cv::Mat& changed, const ChangeOptions& options);
+
 /// The largest of them (ChangedRegions(...).front()).
 ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const ChangeOptions& options);
 
@@ -85,10 +89,12 @@ struct ImagePair {
 };
 
 /// ArrivedPart between two views of a stereo pair in one posture (`before`, `after`; 8-bit BGR or
-/// grey of the cameras' sizes): both pairs against `table` (AgainstTable, the two on two threads),
-/// and the left images' changed pixels. Throws std::invalid_argument as those do.
-ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const StereoGeometry& geometry,
-                            const PlaneModel& table, const ParallaxOptions& parallax, const ChangeOptions& options);
+/// grey of the cameras' sizes) whose left images' changed pixels are `changed` (ChangedPixels):
+/// both pairs against `table` (AgainstTable, the two on two threads). Throws
+/// std::invalid_argument as those do.
+ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const cv::Mat& changed,
+                            const StereoGeometry& geometry, const PlaneModel& table, const ParallaxOptions& parallax,
+                            const ChangeOptions& options);
 
 /// Where the region stands (world frame), seen by the left camera of `geometry`, on the table
 /// plane `table` (its normal is the world's vertical): nothing when the foot ray misses the table

@@ -236,8 +236,9 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   // the one it went to, and of it the part where the object arrived. The hypothesis: the points
   // there above the table; it stands at their median, or (too few of them, or only the whole
   // change known) where the region meets the table.
-  const ChangedRegion change = LargestChange(before_left, frames_.Image(CameraId::kPeripheralLeft), options_.change);
-  const std::optional<ChangedRegion> arrived = WhereItArrived(change, before, peripheral, p.hypotheses.table);
+  const cv::Mat changed = ChangedPixels(before_left, frames_.Image(CameraId::kPeripheralLeft), options_.change);
+  const ChangedRegion change = RegionsOfChange(changed, options_.change).front();
+  const std::optional<ChangedRegion> arrived = WhereItArrived(change, changed, before, peripheral, p.hypotheses.table);
   const ChangedRegion& region = arrived ? *arrived : change;
   const std::vector<int> moved_points = PointsAboveTable(after, region.mask, p.hypotheses.table);
   table_.reset();
@@ -268,13 +269,14 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   return true;
 }
 
-std::optional<ChangedRegion> LearningSession::WhereItArrived(const ChangedRegion& change, const CameraFrames& before,
+std::optional<ChangedRegion> LearningSession::WhereItArrived(const ChangedRegion& change, const cv::Mat& changed,
+                                                             const CameraFrames& before,
                                                              const StereoGeometry& peripheral,
                                                              const SupportPlane& table) const {
   if (!options_.show_where_it_arrived || !change.found || !table.found) return std::nullopt;
   constexpr CameraId kLeft = CameraId::kPeripheralLeft, kRight = CameraId::kPeripheralRight;
   ChangedRegion arrived =
-      ArrivedInPair({before.Image(kLeft), before.Image(kRight)}, {frames_.Image(kLeft), frames_.Image(kRight)},
+      ArrivedInPair({before.Image(kLeft), before.Image(kRight)}, {frames_.Image(kLeft), frames_.Image(kRight)}, changed,
                     peripheral, table.plane, options_.show_parallax, options_.change);
   if (!arrived.found) return std::nullopt;
   return arrived;

@@ -554,10 +554,12 @@ class LearningSession {
   bool StepFindByMotion(LearningSnapshot& s);
   std::vector<int> PointsAboveTable(const FeatureCloud& cloud, const cv::Mat& mask, const SupportPlane& table) const;
   bool ShownNothing(const ChangedRegion& region, const std::vector<int>& moved_points, LearningSnapshot& s);
-  /// The part of `change` where the shown object arrived (ArrivedPart); nothing when it is not
-  /// found, or `show_where_it_arrived` is off, or no table was seen.
-  std::optional<ChangedRegion> WhereItArrived(const ChangedRegion& change, const CameraFrames& before,
-                                              const StereoGeometry& peripheral, const SupportPlane& table) const;
+  /// Where the shown object arrived among the `changed` pixels (ArrivedPart); nothing when
+  /// nothing changed (`change`, their largest region, not found), or it is not found, or
+  /// `show_where_it_arrived` is off, or no table was seen.
+  std::optional<ChangedRegion> WhereItArrived(const ChangedRegion& change, const cv::Mat& changed,
+                                              const CameraFrames& before, const StereoGeometry& peripheral,
+                                              const SupportPlane& table) const;
   const Hypothesis* ChooseHypothesis(LearningSnapshot& s);
   const Hypothesis* NearestToHint(LearningSnapshot& s);
   bool LookAtHypothesis(const Hypothesis& chosen, LearningSnapshot& s);
