@@ -118,6 +118,18 @@ ChangedRegion ArrivedPart(const cv::Mat& changed, const cv::Mat& table_before, c
   return largest > 0 ? RegionOf(labels, stats, centroids, largest, none.changed_pixels) : none;
 }
 
+cv::Mat ChangeAround(const ChangedRegion& part, const std::vector<ChangedRegion>& regions) {
+  if (!part.found || part.mask.empty()) throw std::invalid_argument("change: the part to grow was not found");
+  cv::Mat around = part.mask.clone();
+  for (const ChangedRegion& region : regions) {
+    if (!region.found) continue;
+    if (region.mask.size() != part.mask.size() || region.mask.type() != CV_8U)
+      throw std::invalid_argument("change: a changed region's mask differs in size or type from the part's");
+    if (cv::countNonZero(region.mask & part.mask) > 0) around |= region.mask;
+  }
+  return around;
+}
+
 ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, const cv::Mat& changed,
                             const StereoGeometry& geometry, const PlaneModel& table, const ParallaxOptions& parallax,
                             const ChangeOptions& options) {

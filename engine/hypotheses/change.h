@@ -82,6 +82,13 @@ ChangedRegion LargestChange(const cv::Mat& before, const cv::Mat& after, const C
 ChangedRegion ArrivedPart(const cv::Mat& changed, const cv::Mat& table_before, const cv::Mat& table_after,
                           const ChangeOptions& options);
 
+/// The mask of `part` (a part of the changed pixels, as ArrivedPart's) with every one of `regions`
+/// (RegionsOfChange of the same pixels) it overlaps: where a moved object overlaps its old place
+/// the image changed there too, but that pixel was not the table before, so the arrived part
+/// alone misses it; the place it left, when that is a region of its own, is not in it. Throws
+/// std::invalid_argument unless `part` is found and every found region's mask has its size.
+cv::Mat ChangeAround(const ChangedRegion& part, const std::vector<ChangedRegion>& regions);
+
 /// The left and right images of one stereo pair.
 struct ImagePair {
   const cv::Mat& left;

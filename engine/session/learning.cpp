@@ -233,20 +233,27 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
                          peripheral, options_.perception);
   FeatureCloud after = FeatureCloud::FromStereo(p.cloud);
   // What changed in the left image (the head has not moved): the region the object left and
-  // the one it went to, and of it the part where the object arrived. The hypothesis: the points
-  // there above the table; it stands at their median, or (too few of them, or only the whole
-  // change known) where the region meets the table.
+  // the one it went to, and of it the part where the object arrived. It stands at the median of
+  // the points there above the table, or (too few of them, or only the whole change known) where
+  // the region meets the table.
   const cv::Mat changed = ChangedPixels(before_left, frames_.Image(CameraId::kPeripheralLeft), options_.change);
-  const ChangedRegion change = RegionsOfChange(changed, options_.change).front();
-  const std::optional<ChangedRegion> arrived = WhereItArrived(change, changed, before, peripheral, p.hypotheses.table);
-  const ChangedRegion& region = arrived ? *arrived : change;
-  const std::vector<int> moved_points = PointsAboveTable(after, region.mask, p.hypotheses.table);
+  const std::vector<ChangedRegion> changes = RegionsOfChange(changed, options_.change);
+  const std::optional<ChangedRegion> arrived =
+      WhereItArrived(changes.front(), changed, before, peripheral, p.hypotheses.table);
+  const ChangedRegion& region = arrived ? *arrived : changes.front();
+  std::vector<int> moved_points = PointsAboveTable(after, region.mask, p.hypotheses.table);
   table_.reset();
   if (p.hypotheses.table.found) table_ = p.hypotheses.table.plane;
   const std::optional<Eigen::Vector3d> where =
       arrived && static_cast<int>(moved_points.size()) >= options_.show_min_points
           ? MedianPoint(after, moved_points)
           : PlaceChange(region, peripheral, table_, after, moved_points, options_.min_moved_points);
+  // Its hypothesis is more than the arrived part: where the object overlaps the place it left the
+  // image changed but showed no table before. The changed points above the table around it.
+  if (arrived && where && options_.show_points_around)
+    moved_points = PointsNearVertical(
+        after, PointsAboveTable(after, ChangeAround(*arrived, changes), p.hypotheses.table), *where,
+        options_.perception.hypotheses.up, options_.show_parallax.object_radius);
   s.timings.push_back({"peripheral hypotheses and changes", MsSince(t0), false});
   start_peripheral_ = std::move(after);
   hypotheses_ = std::move(p.hypotheses.hypotheses);

@@ -209,6 +209,11 @@ struct LearningOptions {
   /// in front hides it, and the table ray through a higher one lands behind the object.
   bool show_where_it_arrived = true;
   int show_min_points = 5;
+  /// With `show_where_it_arrived`: the shown object's hypothesis is the points above the table in
+  /// the arrived part and in the changed regions that part overlaps (ChangeAround), within
+  /// `show_parallax.object_radius` of the vertical where it stands; not the arrived part's alone,
+  /// which misses the object where it overlaps the place it left (that showed no table before).
+  bool show_points_around = true;
   ParallaxOptions show_parallax;
   /// Radians: FindByMotion, and a plain object's segment with the view after the move
   /// (segment_by_motion), compare two views only when no joint moved more than this between them
@@ -366,6 +371,8 @@ struct LearningOptions {
             "a shown object stands where the change shows something above the table that was the table before");
     v.Field("show_min_points", o.show_min_points, Range::AtLeast(1),
             "peripheral points where a shown object arrived that place it at their median");
+    v.Field("show_points_around", o.show_points_around,
+            "a shown object's hypothesis is the changed points above the table around where it arrived");
     v.Group("show_parallax", o.show_parallax);
     v.Field("min_moved_points", o.min_moved_points, Range{1, kAnyCount}, "points that place a change without a table");
     v.Field("max_posture_change", o.max_posture_change, Range{0, 3.2}, "radians: views compared for a change");

@@ -222,29 +222,49 @@ bool ProjectsOnto(SceneRenderer& renderer, const Head& head, const JointState& q
 // The experiment's arrangements (five objects 4 cm apart) and its teacher, who pulls a half-hidden
 // object out into view: the session places the object it was shown where the change shows
 // something above the table that was the table before (show_where_it_arrived), or, without that,
-// on the whole change, which covers the place it left too.
-TEST(ShowingObjects, AShownObjectIsPlacedWhereItArrivedNotBetweenItsTwoPlaces) {
+// on the whole change, which covers the place it left too. Its hypothesis holds the changed
+// points around that place (show_points_around), or the arrived part's only, which miss the
+// object where it overlaps the place it left.
+TEST(ShowingObjects, AShownObjectIsPlacedWhereItArrivedAndItsHypothesisHoldsItsChangedPoints) {
   ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
   SACCADE_REQUIRE_DATA(ycb, "ycb");
   const test::YcbScenes setup(ycb);
   const JointState& q = setup.base.joints;
   RandomSceneOptions placement;
   placement.clearance = 0.04;
-  std::array<int, 2> shown{}, on_object{};
+  struct Variant {
+    const char* name;
+    bool where_it_arrived, points_around;
+  };
+  const Variant variants[] = {
+      {"on the whole change", false, false}, {"the arrived part's points", true, false}, {"around it", true, true}};
+  struct Count {
+    int shown = 0, placed_on_object = 0, points = 0, points_on_object = 0, object_points = 0;
+  };
+  std::array<Count, std::size(variants)> count{};
   for (uint64_t seed = 640; seed < 646; ++seed) {
     LoadedScene scene = RandomScene(setup.base, setup.library, seed, placement);
     SceneRenderer renderer(scene, setup.head);
     for (size_t i = 0; i < scene.scene.objects.size(); ++i) {
-      for (const bool arrived : {false, true}) {
+      for (size_t v = 0; v < count.size(); ++v) {
         SimHead actuator(setup.head.model, q);
         SimCameras cameras(renderer, actuator);
         SimTeacher teacher(scene, renderer, setup.head, actuator, scene.scene.objects[i].name, seed * 10 + i);
         LearningOptions options;
-        options.show_where_it_arrived = arrived;
+        options.show_where_it_arrived = variants[v].where_it_arrived;
+        options.show_points_around = variants[v].points_around;
         LearningSession session(setup.head, actuator, cameras, teacher, options);
         if (session.Step()->step == LearningStep::kHypotheses && session.FindByMotion()) {
-          ++shown[arrived];
-          on_object[arrived] += ProjectsOnto(renderer, setup.head, q, i, session.Snapshot()->target, 2);
+          const auto s = session.Snapshot();
+          Count& c = count[v];
+          ++c.shown;
+          c.placed_on_object += ProjectsOnto(renderer, setup.head, q, i, s->target, 2);
+          // The shown object's hypothesis against the object's pixels after the move.
+          const cv::Mat ids = cameras.LastRender().cameras[Index(CameraId::kPeripheralLeft)].ids;
+          const auto on = [&](size_t k) { return test::IdAt(ids, s->peripheral.left_px[k]) == ObjectId(i); };
+          for (int k : s->hypotheses.back().points) c.points_on_object += on(static_cast<size_t>(k));
+          c.points += static_cast<int>(s->hypotheses.back().points.size());
+          for (size_t k = 0; k < s->peripheral.left_px.size(); ++k) c.object_points += on(k);
         }
         if (teacher.Moves().empty()) continue;
         scene.scene.objects[i] = teacher.Moves().back().before;  // each object from the same scene
@@ -252,13 +272,21 @@ TEST(ShowingObjects, AShownObjectIsPlacedWhereItArrivedNotBetweenItsTwoPlaces) {
       }
     }
   }
-  std::printf(
-      "[ measured ] shown objects placed on themselves (the place projects within 2 px of their pixels): %d of %d "
-      "where they arrived, %d of %d on the whole change\n",
-      on_object[1], shown[1], on_object[0], shown[0]);
-  ASSERT_GE(shown[1], 25);
-  EXPECT_GE(on_object[1], 0.9 * shown[1]);
-  EXPECT_GE(on_object[1], on_object[0] + shown[1] / 10);
+  for (size_t v = 0; v < count.size(); ++v) {
+    const Count& c = count[v];
+    std::printf(
+        "[ measured ] %s: %d of %d shown objects placed on themselves (within 2 px of their pixels); hypothesis "
+        "points %d, on the object %d, of the object's %d peripheral points\n",
+        variants[v].name, c.placed_on_object, c.shown, c.points, c.points_on_object, c.object_points);
+  }
+  const Count &whole = count[0], &arrived = count[1], &around = count[2];
+  ASSERT_GE(around.shown, 25);
+  EXPECT_GE(around.placed_on_object, 0.9 * around.shown);
+  EXPECT_GE(around.placed_on_object, whole.placed_on_object + around.shown / 10);
+  EXPECT_EQ(around.placed_on_object, arrived.placed_on_object) << "the points around do not move the place";
+  // Around the place the hypothesis holds more of the object's points, and stays on it.
+  EXPECT_GE(around.points_on_object, 1.3 * arrived.points_on_object);
+  EXPECT_GE(around.points_on_object, 0.9 * around.points);
 }
 
 TEST(ShowingObjects, NothingMovedIsNothingFound) {

@@ -170,6 +170,36 @@ TEST(Change, TheArrivedPartIsWhereTheTableWasAndIsNoLonger) {
   EXPECT_THROW(ArrivedPart(cv::Mat(size, CV_32F), table_before, table_after, {}), std::invalid_argument);
 }
 
+TEST(Change, AroundTheArrivedPartAreTheRegionsItOverlapsNotThePlaceTheObjectLeft) {
+  // An object moved 5 cm, overlapping where it stood: one changed region (its old and new outline
+  // together), of which the arrived part is the strip that was the table. A second object's
+  // change elsewhere is not around it.
+  const cv::Size size(640, 480);
+  const cv::Rect overlapping(100, 100, 120, 60), arrived_strip(180, 100, 40, 60), elsewhere(400, 300, 50, 50);
+  ChangedRegion part;
+  part.found = true;
+  part.mask = cv::Mat(size, CV_8U, cv::Scalar(0));
+  part.mask(arrived_strip).setTo(255);
+  cv::Mat changed(size, CV_8U, cv::Scalar(0));
+  changed(overlapping).setTo(255);
+  changed(elsewhere).setTo(255);
+  const std::vector<ChangedRegion> regions = RegionsOfChange(changed, {});
+  ASSERT_EQ(regions.size(), 2u);
+  const cv::Mat around = ChangeAround(part, regions);
+  EXPECT_EQ(cv::countNonZero(around), overlapping.area());
+  EXPECT_EQ(cv::countNonZero(around(overlapping)), overlapping.area());
+  EXPECT_EQ(cv::countNonZero(around(elsewhere)), 0);
+  // A part that touches no region is only itself.
+  ChangedRegion apart = part;
+  apart.mask = cv::Mat(size, CV_8U, cv::Scalar(0));
+  apart.mask(cv::Rect(10, 400, 20, 20)).setTo(255);
+  EXPECT_EQ(cv::countNonZero(ChangeAround(apart, regions)), 400);
+  EXPECT_THROW(ChangeAround(ChangedRegion{}, regions), std::invalid_argument);
+  std::vector<ChangedRegion> smaller = regions;
+  smaller[0].mask = cv::Mat(240, 320, CV_8U, cv::Scalar(0));
+  EXPECT_THROW(ChangeAround(part, smaller), std::invalid_argument);
+}
+
 TEST(Change, PlacesTheRegionOnTheTable) {
   // A camera 0.5 m above the table, looking forward and 10 degrees down.
   StereoGeometry g;

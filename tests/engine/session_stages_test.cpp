@@ -127,6 +127,24 @@ TEST(MotionSearch, SourcesHaveOneNameEach) {
             (std::vector<MotionSource>{MotionSource::kFoveal, MotionSource::kPeripheral, MotionSource::kWeakTracking}));
 }
 
+TEST(WhereItStands, ThePointsNearTheVerticalThroughThePlaceWhateverTheirHeight) {
+  // The world's vertical is z. Points 4 cm and 40 cm from the vertical through (1, 0, 0), at
+  // heights from the table to 30 cm; the median of the near ones is on that vertical.
+  FeatureCloud cloud;
+  cloud.world = {{1.04, 0, 0.0}, {1.0, 0.04, 0.3}, {0.97, -0.02, 0.1}, {1.4, 0, 0.05}, {1.0, -0.4, 0.05}};
+  const std::vector<int> all = {0, 1, 2, 3, 4};
+  const Eigen::Vector3d at(1, 0, 0.05);
+  EXPECT_EQ(PointsNearVertical(cloud, all, at, Eigen::Vector3d(0, 0, 2), 0.10), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(PointsNearVertical(cloud, {3, 1}, at, Eigen::Vector3d::UnitZ(), 0.10), (std::vector<int>{1}));
+  EXPECT_TRUE(PointsNearVertical(cloud, all, at, Eigen::Vector3d::UnitZ(), 0.01).empty());
+  const std::optional<Eigen::Vector3d> median = MedianPoint(cloud, {0, 1, 2});
+  ASSERT_TRUE(median.has_value());
+  EXPECT_NEAR(median->x(), 1.0, 1e-12);
+  EXPECT_NEAR(median->y(), 0.0, 1e-12);
+  EXPECT_NEAR(median->z(), 0.1, 1e-12);
+  EXPECT_FALSE(MedianPoint(cloud, {}).has_value());
+}
+
 /// A view with `n` descriptor rows.
 LearnedView ViewOf(int n) {
   LearnedView v;
