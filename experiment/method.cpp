@@ -54,6 +54,9 @@ const std::array<AdditionInfo, kNumAdditions>& Additions() {
        "the part of the foveal segment that a move moved is the object's peripheral view too, carried into the "
        "peripheral image, and recognised there as the foveal moved segments are (without: the peripheral features "
        "alone)"},
+      {Addition::kOffTable, "off-table",
+       "the foveal filters confirm no feature within 2 mm of the table, where the object's outline meets the "
+       "table's texture (paper: every feature that moved with the object)"},
   }};
   return table;
 }
@@ -103,6 +106,7 @@ void Method::Apply(LearningOptions& learning, sim::TeacherOptions& teacher) cons
   if (!Has(Addition::kMovedSegment)) learning.segment_by_motion = false;
   if (!Has(Addition::kSegmentEveryView)) learning.segment_every_view = false;
   if (!Has(Addition::kPeripheralSegments)) learning.peripheral_segments = false;
+  if (!Has(Addition::kOffTable)) learning.foveal_off_table = false;
 }
 
 }  // namespace saccade::experiment

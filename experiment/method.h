@@ -35,8 +35,9 @@ enum class Addition {
   kMovedSegment,                 ///< LearningOptions::segment_by_motion
   kSegmentEveryView,             ///< LearningOptions::segment_every_view
   kPeripheralSegments,           ///< LearningOptions::peripheral_segments
+  kOffTable,                     ///< LearningOptions::foveal_off_table
 };
-inline constexpr size_t kNumAdditions = 18;
+inline constexpr size_t kNumAdditions = 19;
 
 struct AdditionInfo {
   Addition addition;

@@ -251,9 +251,9 @@ bool LearningSession::StepFindByMotion(LearningSnapshot& s) {
   // Its hypothesis is more than the arrived part: where the object overlaps the place it left the
   // image changed but showed no table before. The changed points above the table around it.
   if (arrived && where && options_.show_points_around)
-    moved_points = PointsNearVertical(
-        after, PointsAboveTable(after, ChangeAround(*arrived, changes), p.hypotheses.table), *where,
-        options_.perception.hypotheses.up, options_.show_parallax.object_radius);
+    moved_points =
+        PointsNearVertical(after, PointsAboveTable(after, ChangeAround(*arrived, changes), p.hypotheses.table), *where,
+                           options_.perception.hypotheses.up, options_.show_parallax.object_radius);
   s.timings.push_back({"peripheral hypotheses and changes", MsSince(t0), false});
   start_peripheral_ = std::move(after);
   hypotheses_ = std::move(p.hypotheses.hypotheses);
@@ -713,6 +713,11 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
   const std::vector<FeatureMatch> matches =
       MatchFeatures(before_.foveal.descriptors, after.descriptors, {}, v.matching);
   s.timings.push_back({"foveal matching", MsSince(t0), false});
+  // The table where the head saw it after the move.
+  const std::optional<PlaneModel> table_after = FovealTable(after);
+  const auto drop_on_table = [&](ValidationReport& report) {
+    if (table_after) DropOnPlane(after, *table_after, options_.foveal_table_band, report);
+  };
   if (options_.foveal_rbmf) {
     t0 = SteadyClock::now();
     out.rbmf = ValidateHypothesis(before_.foveal, before_.foveal_hypothesis, after, ValidationFilter::kRigidBodyMotion,
@@ -726,14 +731,22 @@ LearningSession::FovealValidation LearningSession::ValidateFoveal(FeatureCloud& 
       FindAgainInFovea(*out.rbmf, after, fovea, s);
       if (options_.foveal_image_tracking.backward) FindBeforeInFovea(*out.rbmf, after, fovea, s);
     }
+    drop_on_table(*out.rbmf);
   }
   if (options_.foveal_sff) {
     t0 = SteadyClock::now();
     out.sff = ValidateHypothesis(before_.foveal, AllPoints(before_.foveal), after, ValidationFilter::kStaticFeature,
                                  after_from_before, foveal_validation_, &matches);
+    drop_on_table(*out.sff);
     s.timings.push_back({"foveal SFF", MsSince(t0), false});
   }
   return out;
+}
+
+std::optional<PlaneModel> LearningSession::FovealTable(const FeatureCloud& cloud) const {
+  if (!options_.foveal_off_table || !table_) return std::nullopt;
+  const HypothesisOptions& h = options_.perception.hypotheses;
+  return PlaneInCloud(cloud, *table_, h.table_threshold, h.min_table_points);
 }
 
 void LearningSession::FindAgainInFovea(ValidationReport& rbmf, FeatureCloud& after, const StereoGeometry& fovea,

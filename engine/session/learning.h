@@ -93,11 +93,19 @@ struct LearningOptions {
   /// points too, smooth objects (the fruit) get hypotheses whose moves confirm features at 84 %
   /// precision, and the other objects' moves at 98.7 %.
   bool stereo_line_search = true;
-  /// The fovea's line search needs a higher correlation: at its focal length the same range of
-  /// depths spans three times the pixels along the line, so a wrong peak is as many times likelier
-  /// (against ground truth, the RBMF's confirmed features are at 98.8 % precision with the
-  /// periphery's 0.9, at 99.2 % with 0.95).
-  double foveal_line_search_min_zncc = 0.95;
+  /// The fovea's line search: smallest correlation. Its wrong matches are few (against ground
+  /// truth, of the object points it adds 99.7 % correct at 0.95 and 99.8 % at 0.8); what took the
+  /// RBMF's confirmed features below 99 % precision at lower correlations was the table points it
+  /// adds where the object stands on it, which `foveal_off_table` keeps out.
+  double foveal_line_search_min_zncc = 0.85;
+  /// The foveal filters confirm no feature on the table: where an object stands on the table its
+  /// outline meets the table's texture, and a corner there looks like the object's edge, so it
+  /// moves with the object from view to view, but it is a point of the table (against ground truth,
+  /// four in five of the foveal filters' wrong features lie within 1 mm of the table). The table is
+  /// the peripheral view's, placed by the foveal points within `table_threshold` of it
+  /// (PlaneInCloud); a feature within `foveal_table_band` of it is not the object's.
+  bool foveal_off_table = true;
+  double foveal_table_band = 0.002;
   ValidationOptions validation;
   AccumulationOptions accumulation;
   LookOptions look;
@@ -331,6 +339,9 @@ struct LearningOptions {
     v.Group("perception", o.perception);
     v.Field("stereo_line_search", o.stereo_line_search,
             "the clouds that follow the object look along the epipolar line for unmatched left points");
+    v.Field("foveal_off_table", o.foveal_off_table, "the foveal filters confirm no feature on the table");
+    v.Field("foveal_table_band", o.foveal_table_band, Range::Above(0),
+            "metres from the table within which a foveal feature is the table's");
     v.Field("foveal_line_search_min_zncc", o.foveal_line_search_min_zncc, Range{-1, 1},
             "the foveal clouds' line search: smallest peak correlation");
     v.Group("validation", o.validation);
@@ -588,6 +599,9 @@ class LearningSession {
   /// The foveal RBMF and SFF of the move; `fovea` is the foveal pair after the saccade to the
   /// moved object.
   FovealValidation ValidateFoveal(FeatureCloud& after, const StereoGeometry& fovea, LearningSnapshot& s);
+  /// The table in a foveal cloud (PlaneInCloud of the peripheral one); nothing when
+  /// `foveal_off_table` is off or no table was seen.
+  std::optional<PlaneModel> FovealTable(const FeatureCloud& cloud) const;
   SegmentOutcome AccumulateFoveal(const FovealValidation& v, const FeatureCloud& after, const Eigen::Vector3d& target,
                                   const Isometry3d& object_from_world_before, LearningSnapshot& s);
   void LearnSegment(Representation r, const LearnedView& plain, SegmentOutcome* segment);

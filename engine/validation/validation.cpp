@@ -539,4 +539,27 @@ ValidationReport ValidateUnderMotion(const FeatureCloud& before, const std::vect
   return report;
 }
 
+std::optional<PlaneModel> PlaneInCloud(const FeatureCloud& cloud, const PlaneModel& prior, double threshold,
+                                       int min_points) {
+  std::vector<double> offsets;
+  for (const Eigen::Vector3d& x : cloud.world) {
+    const double offset = prior.normal.dot(x);
+    if (std::abs(offset - prior.offset) <= threshold) offsets.push_back(offset);
+  }
+  if (offsets.empty() || static_cast<int>(offsets.size()) < min_points) return std::nullopt;
+  const auto mid = offsets.begin() + static_cast<std::ptrdiff_t>(offsets.size() / 2);
+  std::nth_element(offsets.begin(), mid, offsets.end());
+  PlaneModel plane = prior;
+  plane.offset = *mid;
+  return plane;
+}
+
+void DropOnPlane(const FeatureCloud& after, const PlaneModel& plane, double band, ValidationReport& report) {
+  const auto on_plane = [&](const FeatureMatch& m) {
+    return std::abs(plane.normal.dot(after.world[static_cast<size_t>(m.after)]) - plane.offset) <= band;
+  };
+  std::erase_if(report.confirmed, on_plane);
+  std::erase_if(report.candidates, on_plane);
+}
+
 }  // namespace saccade

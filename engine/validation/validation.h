@@ -19,11 +19,13 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/geometry/rigid.h"
 #include "engine/hypotheses/ransac.h"
+#include "engine/hypotheses/surfaces.h"
 #include "engine/util/option_fields.h"
 
 namespace saccade {
@@ -217,5 +219,15 @@ ValidationReport ValidateHypothesis(const FeatureCloud& before, const std::vecto
 ValidationReport ValidateUnderMotion(const FeatureCloud& before, const std::vector<int>& hypothesis,
                                      const FeatureCloud& after, const Isometry3d& motion,
                                      const ValidationOptions& options);
+
+/// The plane through the points of `cloud` near `prior` (within `threshold` of it): `prior`'s
+/// normal, at their median offset; nothing when fewer than `min_points` are near it. The table
+/// found in the peripheral view, placed as precisely as the foveal cloud places its texture.
+std::optional<PlaneModel> PlaneInCloud(const FeatureCloud& cloud, const PlaneModel& prior, double threshold,
+                                       int min_points);
+
+/// Drops from `report` the confirmed features and candidates whose point after the move lies
+/// within `band` of `plane` (`after` is the cloud after the move).
+void DropOnPlane(const FeatureCloud& after, const PlaneModel& plane, double band, ValidationReport& report);
 
 }  // namespace saccade

@@ -323,6 +323,33 @@ TEST(RigidBodyMotionFilter, OverCandidatesConfirmsTheInliersThatGuidedMatchingRe
   EXPECT_TRUE(r.candidates.empty()) << "the static background follows no push";
 }
 
+TEST(OffTheTable, ThePlaneOfTheCloudsTablePointsAndNoConfirmedFeatureOnIt) {
+  // A table at z = 0.002 seen by the cloud (50 points, 0.5 mm of noise), an object's points 2-10 cm
+  // above it; the prior (the peripheral view's table) is 4 mm too low.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.0005);
+  std::uniform_real_distribution<double> across(-0.1, 0.1), height(0.02, 0.1);
+  FeatureCloud cloud;
+  for (int i = 0; i < 50; ++i) cloud.world.emplace_back(1 + across(rng), across(rng), 0.002 + noise(rng));
+  for (int i = 0; i < 30; ++i) cloud.world.emplace_back(1 + across(rng), across(rng), height(rng));
+  PlaneModel prior;
+  prior.offset = -0.002;
+  const std::optional<PlaneModel> table = PlaneInCloud(cloud, prior, 0.012, 25);
+  ASSERT_TRUE(table.has_value());
+  EXPECT_NEAR(table->offset, 0.002, 0.0005);
+  EXPECT_EQ(table->normal, prior.normal);
+  EXPECT_FALSE(PlaneInCloud(cloud, prior, 0.012, 51).has_value()) << "too few points near the prior";
+  // A report that confirmed two table points and one of the object, and has one of each as candidates.
+  ValidationReport report;
+  report.confirmed = {{0, 0}, {1, 55}, {2, 1}};
+  report.candidates = {{3, 60}, {4, 2}};
+  DropOnPlane(cloud, *table, 0.002, report);
+  ASSERT_EQ(report.confirmed.size(), 1u);
+  EXPECT_EQ(report.confirmed[0].after, 55);
+  ASSERT_EQ(report.candidates.size(), 1u);
+  EXPECT_EQ(report.candidates[0].after, 60);
+}
+
 TEST(FeatureMatching, RatioTestAndMutualCheckRefuseAmbiguousMatches) {
   std::mt19937 rng(5);
   cv::Mat before(3, 128, CV_32F), after(4, 128, CV_32F);
