@@ -262,18 +262,6 @@ std::optional<Eigen::Vector3d> MedianPoint(const FeatureCloud& cloud, const std:
   return median;
 }
 
-std::vector<int> PointsNearVertical(const FeatureCloud& cloud, const std::vector<int>& points,
-                                    const Eigen::Vector3d& at, const Eigen::Vector3d& up, double radius) {
-  const Eigen::Vector3d vertical = up.normalized();
-  std::vector<int> near;
-  for (int i : points) {
-    Eigen::Vector3d offset = cloud.world[static_cast<size_t>(i)] - at;
-    offset -= vertical.dot(offset) * vertical;
-    if (offset.norm() <= radius) near.push_back(i);
-  }
-  return near;
-}
-
 std::optional<Eigen::Vector3d> PlaceChange(const ChangedRegion& region, const StereoGeometry& geometry,
                                            const std::optional<PlaneModel>& table, const FeatureCloud& cloud,
                                            const std::vector<int>& points, int min_points) {

@@ -137,12 +137,6 @@ std::optional<Eigen::Vector3d> PlaceChange(const ChangedRegion& region, const St
 /// The component-wise median of `points` of `cloud` (world frame); nothing for no points.
 std::optional<Eigen::Vector3d> MedianPoint(const FeatureCloud& cloud, const std::vector<int>& points);
 
-/// Of `points` of `cloud`, those within `radius` (metres) of the vertical line through `at`
-/// (world frame; `up` is the world's vertical, any length): an object's points around where it
-/// stands, whatever its height.
-std::vector<int> PointsNearVertical(const FeatureCloud& cloud, const std::vector<int>& points,
-                                    const Eigen::Vector3d& at, const Eigen::Vector3d& up, double radius);
-
 /// Tries `strategies` in order; the first that finds the object wins.
 MotionFinding FindMotion(const std::vector<MotionSource>& strategies, MoveEvidence& evidence,
                          const MotionFindingOptions& options);

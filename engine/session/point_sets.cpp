@@ -8,6 +8,12 @@
 namespace saccade {
 namespace {
 
+/// The distance of `x` from the vertical line through `at` (`up` of unit length).
+double FromVertical(const Eigen::Vector3d& x, const Eigen::Vector3d& at, const Eigen::Vector3d& up) {
+  const Eigen::Vector3d d = x - at;
+  return (d - up.dot(d) * up).norm();
+}
+
 /// Point sets are sorted and hold each point once.
 std::vector<int> SortedUnique(std::vector<int> points) {
   std::sort(points.begin(), points.end());
@@ -84,6 +90,15 @@ std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask) {
   return out;
 }
 
+std::vector<int> PointsNearVertical(const FeatureCloud& cloud, const std::vector<int>& points,
+                                    const Eigen::Vector3d& at, const Eigen::Vector3d& up, double radius) {
+  const Eigen::Vector3d vertical = up.normalized();
+  std::vector<int> near;
+  for (int i : points)
+    if (FromVertical(cloud.world[static_cast<size_t>(i)], at, vertical) <= radius) near.push_back(i);
+  return near;
+}
+
 std::vector<int> PointsAtFixation(const FeatureCloud& cloud, const Eigen::Vector3d& at,
                                   const std::optional<PlaneModel>& table, double table_threshold, double radius,
                                   double height) {
@@ -94,8 +109,7 @@ std::vector<int> PointsAtFixation(const FeatureCloud& cloud, const Eigen::Vector
       const Eigen::Vector3d& up = table->normal;
       const double above = up.dot(x) - table->offset;
       if (above < table_threshold || above > height) continue;
-      const Eigen::Vector3d d = x - at;
-      if ((d - up.dot(d) * up).norm() > radius) continue;
+      if (FromVertical(x, at, up) > radius) continue;
     } else if ((x - at).norm() > radius) {
       continue;
     }

@@ -29,6 +29,11 @@ std::vector<int> Union(std::vector<int> a, const std::vector<int>& b);
 bool InMask(const cv::Point2f& image_point, const cv::Mat& mask);
 /// The points of `cloud` whose left image position lies in `mask` (CV_8U, non-zero inside).
 std::vector<int> PointsInMask(const FeatureCloud& cloud, const cv::Mat& mask);
+/// Of `points` of `cloud`, those within `radius` (metres) of the vertical line through `at`
+/// (world frame; `up` is the world's vertical, any length): an object's points around where it
+/// stands, whatever its height.
+std::vector<int> PointsNearVertical(const FeatureCloud& cloud, const std::vector<int>& points,
+                                    const Eigen::Vector3d& at, const Eigen::Vector3d& up, double radius);
 /// The points of `cloud` where the head looks at `at`. With a table (normal up): those more than
 /// `table_threshold` and at most `height` above it, within `radius` of the vertical line through
 /// `at` (an object standing there); without one: those within `radius` of `at`.

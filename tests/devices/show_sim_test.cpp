@@ -199,7 +199,7 @@ TEST(ShowingObjects, AnObjectWithoutAHypothesisIsFoundByItsMoveAndLookedAt) {
   EXPECT_GE(in_fovea, 0.9 * found);
   // Plain objects have few points near their (few) peripheral points. Where at least 3 points
   // stand above the table around where the head looks (26 of 26), those are the hypothesis: most
-  // of them are the object's (measured 87 %, against 4.5 % of their whole views).
+  // of them are the object's (measured 70 %, against 5.0 % of their whole views).
   EXPECT_GE(narrowed, 10);
   EXPECT_GT(static_cast<double>(recognised_on) / std::max(1, recognised_n), 0.6);
   EXPECT_LT(static_cast<double>(view_on) / std::max(1, view_n), 0.3);

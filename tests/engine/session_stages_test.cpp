@@ -8,6 +8,7 @@
 #include "engine/geometry/head_model.h"
 #include "engine/geometry/stereo.h"
 #include "engine/session/motion.h"
+#include "engine/session/point_sets.h"
 #include "engine/session/subject.h"
 
 namespace saccade {
