@@ -37,7 +37,7 @@ saccade_test(saccade_engine_tests
           engine/learning_test.cpp engine/recording_test.cpp engine/recognition_coil_test.cpp
           engine/recognition_test.cpp engine/store_test.cpp
           engine/learned_views_test.cpp engine/change_test.cpp engine/controller_test.cpp
-          engine/data_dir_test.cpp engine/session_stages_test.cpp
+          engine/data_dir_test.cpp engine/session_stages_test.cpp engine/parallel_test.cpp
   LIBS saccade_engine saccade_camera LABELS engine
   # The features and vocabulary of 3,600 COIL-100 photographs, computed once for both evaluations.
   SHARED CoilRecognition)

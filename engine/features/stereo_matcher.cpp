@@ -47,121 +47,155 @@ bool SamplePatch(const cv::Mat& gray, cv::Point2f centre, int h, float* out) {
   return true;
 }
 
-/// Zero-mean normalised cross-correlation of two sample arrays; -1 for a flat one.
-double Zncc(const float* a, const float* b, int n) {
-  double ma = 0, mb = 0;
-  for (int k = 0; k < n; ++k) {
-    ma += a[k];
-    mb += b[k];
+/// A patch to correlate with many others (zero-mean normalised cross-correlation): its samples
+/// less their mean and their spread, computed once.
+class CorrelationPatch {
+ public:
+  CorrelationPatch(const float* a, int n) : centred_(static_cast<size_t>(n)) {
+    double ma = 0;
+    for (int k = 0; k < n; ++k) ma += a[k];
+    ma /= n;
+    double va = 0;
+    for (int k = 0; k < n; ++k) {
+      centred_[static_cast<size_t>(k)] = a[k] - ma;
+      va += (a[k] - ma) * (a[k] - ma);
+    }
+    spread_ = std::sqrt(va / n);
   }
-  ma /= n;
-  mb /= n;
-  double va = 0, vb = 0, cov = 0;
-  for (int k = 0; k < n; ++k) {
-    va += (a[k] - ma) * (a[k] - ma);
-    vb += (b[k] - mb) * (b[k] - mb);
-    cov += (a[k] - ma) * (b[k] - mb);
+  /// The ZNCC with the n samples of `b`; -1 when either is flat.
+  double With(const float* b) const {
+    const auto n = static_cast<int>(centred_.size());
+    double mb = 0;
+    for (int k = 0; k < n; ++k) mb += b[k];
+    mb /= n;
+    double vb = 0, cov = 0;
+    for (int k = 0; k < n; ++k) {
+      vb += (b[k] - mb) * (b[k] - mb);
+      cov += centred_[static_cast<size_t>(k)] * (b[k] - mb);
+    }
+    const double sb = std::sqrt(vb / n);
+    if (spread_ < 1e-3 || sb < 1e-3) return -1.0;
+    return cov / (n * spread_ * sb);
   }
-  const double sa = std::sqrt(va / n), sb = std::sqrt(vb / n);
-  if (sa < 1e-3 || sb < 1e-3) return -1.0;
-  return cov / (n * sa * sb);
-}
 
-/// For both halves of a patch: the offset (pixels, along `dir`) in [-range, range] at which the
-/// half of the left image's window best matches the right image, by ZNCC at half-pixel steps, its
-/// correlation `zncc`, and `margin`, how much that best correlation exceeds the best one at least
-/// `peak_distance` pixels away from it. The window pixels are (u, v) (u along the epipolar
-/// direction, v across it); half 0 has side * v > 0 with side = +1 when `split_across`, else
-/// side * u > 0, and half 1 the same with side = -1. Both halves are sampled together.
+ private:
+  std::vector<double> centred_;
+  double spread_ = 0;
+};
+
+/// The offset (pixels, along the epipolar direction) in [-range, range] at which one half of the
+/// left image's window best matches the right image, by ZNCC at half-pixel steps, its correlation
+/// `zncc`, and `margin`, how much that best correlation exceeds the best one at least
+/// `peak_distance` pixels away from it.
 struct HalfPatch {
   double offset = 0, zncc = -2, margin = 0;
 };
-std::array<HalfPatch, 2> HalfPatchOffsets(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr,
-                                          cv::Point2f dir, int h, bool split_across, double range,
-                                          double peak_distance) {
-  const cv::Point2f across(-dir.y, dir.x);
-  auto sample = [](const cv::Mat& img, cv::Point2f p) {
+
+/// The samples of the depth-edge check around one match, each taken once for both ways of
+/// splitting the window: the left image's (2h+1)^2 window at pixels (u, v) (u along the epipolar
+/// direction `dir`, v across it), and the right image along the line at half-pixel steps (the
+/// shifted windows overlap: u + s for every window column u and shift s, at every row v).
+class EdgeWindow {
+ public:
+  EdgeWindow(const cv::Mat& left, cv::Point2f pl, const cv::Mat& right, cv::Point2f pr, cv::Point2f dir, int h,
+             double range)
+      : h_(h), steps_(static_cast<int>(std::lround(range / 0.5))), reach_(2 * h + steps_), width_(2 * reach_ + 1) {
+    const cv::Point2f across(-dir.y, dir.x);
+    const int side = 2 * h + 1;
+    left_.resize(static_cast<size_t>(side * side));
+    right_.resize(static_cast<size_t>(width_ * side));
+    for (int v = -h; v <= h; ++v) {
+      for (int u = -h; u <= h; ++u)
+        left_[static_cast<size_t>((v + h) * side + u + h)] =
+            Sample(left, pl + static_cast<float>(u) * dir + static_cast<float>(v) * across);
+      for (int iu = -reach_; iu <= reach_; ++iu)
+        right_[static_cast<size_t>((v + h) * width_ + iu + reach_)] =
+            Sample(right, pr + 0.5f * static_cast<float>(iu) * dir + static_cast<float>(v) * across);
+    }
+  }
+
+  /// Both halves of the window: half 0 has side * v > 0 with side = +1 when `split_across`, else
+  /// side * u > 0, and half 1 the same with side = -1.
+  std::array<HalfPatch, 2> Offsets(bool split_across, double peak_distance) const {
+    std::array<HalfPatch, 2> out;
+    for (size_t half = 0; half < 2; ++half) out[half] = Offsets(split_across, half == 0 ? 1 : -1, peak_distance);
+    return out;
+  }
+
+ private:
+  /// Bilinear sample of an 8-bit image; -1 outside it.
+  static float Sample(const cv::Mat& img, cv::Point2f p) {
     const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
     if (x < 0 || y < 0 || x + 1 >= img.cols || y + 1 >= img.rows) return -1.0f;
     const float fx = p.x - static_cast<float>(x), fy = p.y - static_cast<float>(y);
     const uchar* r0 = img.ptr<uchar>(y);
     const uchar* r1 = img.ptr<uchar>(y + 1);
     return (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
-  };
-  // The shifted windows overlap: the right image is sampled once, at half-pixel steps along the
-  // line (u + s for every window column u and shift s) and at every row v across it.
-  const int steps = static_cast<int>(std::lround(range / 0.5));
-  const int reach = 2 * h + steps;  // half-pixel steps from the centre along the line
-  const int width = 2 * reach + 1, rows = 2 * h + 1;
-  thread_local std::vector<float> grid;
-  grid.resize(static_cast<size_t>(width * rows));
-  for (int v = -h; v <= h; ++v) {
-    for (int iu = -reach; iu <= reach; ++iu) {
-      grid[static_cast<size_t>((v + h) * width + iu + reach)] =
-          sample(right, pr + 0.5f * static_cast<float>(iu) * dir + static_cast<float>(v) * across);
-    }
   }
-  // The window pixels of each half, as (u, v).
-  thread_local std::array<std::vector<std::pair<int, int>>, 2> pixels;
-  thread_local std::array<std::vector<float>, 2> a;
-  std::array<HalfPatch, 2> out;
-  std::array<double, 2> ma{}, va{};
-  for (size_t half = 0; half < 2; ++half) pixels[half].clear();
-  for (int v = -h; v <= h; ++v) {
-    for (int u = -h; u <= h; ++u) {
-      const int key = split_across ? v : u;
-      if (key != 0) pixels[key > 0 ? 0 : 1].emplace_back(u, v);
+
+  HalfPatch Offsets(bool split_across, int sign, double peak_distance) const {
+    // The half's pixels: their left samples less their mean, and where their right samples start.
+    thread_local std::vector<double> a;
+    thread_local std::vector<int> first;
+    a.clear();
+    first.clear();
+    const int side = 2 * h_ + 1;
+    double ma = 0;
+    for (int v = -h_; v <= h_; ++v) {
+      for (int u = -h_; u <= h_; ++u) {
+        if ((split_across ? v : u) * sign <= 0) continue;
+        const float x = left_[static_cast<size_t>((v + h_) * side + u + h_)];
+        a.push_back(x);
+        ma += x;
+        first.push_back((v + h_) * width_ + 2 * u + reach_);
+      }
     }
-  }
-  for (size_t half = 0; half < 2; ++half) {
-    a[half].resize(pixels[half].size());
-    for (size_t k = 0; k < pixels[half].size(); ++k) {
-      const auto [u, v] = pixels[half][k];
-      a[half][k] = sample(left, pl + static_cast<float>(u) * dir + static_cast<float>(v) * across);
+    const auto n = static_cast<double>(a.size());
+    ma /= n;
+    double va = 0;
+    for (double& x : a) {
+      va += (x - ma) * (x - ma);
+      x -= ma;
     }
-    for (float x : a[half]) ma[half] += x;
-    ma[half] /= static_cast<double>(a[half].size());
-    for (float x : a[half]) va[half] += (x - ma[half]) * (x - ma[half]);
-  }
-  thread_local std::array<std::vector<std::pair<double, double>>, 2> profile;
-  thread_local std::vector<float> b;
-  for (auto& p : profile) p.clear();
-  for (int k = -steps; k <= steps; ++k) {
-    const double s = 0.5 * k;
-    for (size_t half = 0; half < 2; ++half) {
-      const auto& px = pixels[half];
-      b.resize(px.size());
+    HalfPatch out;
+    thread_local std::vector<double> profile;  // ZNCC per shift; below -2 where the window leaves the image
+    profile.resize(static_cast<size_t>(2 * steps_ + 1));
+    for (int k = -steps_; k <= steps_; ++k) {
+      double& z = profile[static_cast<size_t>(k + steps_)];
+      z = -3;
       double mb = 0;
       bool inside = true;
-      for (size_t q = 0; q < px.size(); ++q) {
-        const auto [u, v] = px[q];
-        b[q] = grid[static_cast<size_t>((v + h) * width + 2 * u + k + reach)];
-        inside = inside && b[q] >= 0;
-        mb += b[q];
+      for (int start : first) {
+        const float b = right_[static_cast<size_t>(start + k)];
+        inside = inside && b >= 0;
+        mb += b;
       }
       if (!inside) continue;
-      mb /= static_cast<double>(b.size());
+      mb /= n;
       double vb = 0, cov = 0;
-      for (size_t q = 0; q < b.size(); ++q) {
-        vb += (b[q] - mb) * (b[q] - mb);
-        cov += (a[half][q] - ma[half]) * (b[q] - mb);
+      for (size_t q = 0; q < first.size(); ++q) {
+        const double d = right_[static_cast<size_t>(first[q] + k)] - mb;
+        vb += d * d;
+        cov += a[q] * d;
       }
-      const double z = va[half] > 1e-6 && vb > 1e-6 ? cov / std::sqrt(va[half] * vb) : -1;
-      profile[half].emplace_back(s, z);
-      if (z > out[half].zncc) {
-        out[half].zncc = z;
-        out[half].offset = s;
+      z = va > 1e-6 && vb > 1e-6 ? cov / std::sqrt(va * vb) : -1;
+      if (z > out.zncc) {
+        out.zncc = z;
+        out.offset = 0.5 * k;
       }
     }
-  }
-  for (size_t half = 0; half < 2; ++half) {
     double second = -2;
-    for (auto [s, z] : profile[half])
-      if (std::abs(s - out[half].offset) >= peak_distance) second = std::max(second, z);
-    out[half].margin = out[half].zncc - second;
+    for (int k = -steps_; k <= steps_; ++k) {
+      const double z = profile[static_cast<size_t>(k + steps_)];
+      if (z >= -2 && std::abs(0.5 * k - out.offset) >= peak_distance) second = std::max(second, z);
+    }
+    out.margin = out.zncc - second;
+    return out;
   }
-  return out;
-}
+
+  int h_, steps_, reach_, width_;
+  std::vector<float> left_, right_;
+};
 
 }  // namespace
 
@@ -320,6 +354,7 @@ bool CorrelateAlongLine(const FeatureSet& left, const FeatureSet& right, const B
   lp.resize(static_cast<size_t>(n));
   rp.resize(static_cast<size_t>(n));
   if (!SamplePatch(left.gray, m.left_px, h, lp.data())) return false;
+  const CorrelationPatch patch(lp.data(), n);
   const cv::Point2f step(static_cast<float>(bi.direction.x() * 0.5), static_cast<float>(bi.direction.y() * 0.5));
   constexpr int kSteps = 4;
   std::array<double, 2 * kSteps + 1> score{};
@@ -328,7 +363,7 @@ bool CorrelateAlongLine(const FeatureSet& left, const FeatureSet& right, const B
     const int k = s + kSteps;
     score[static_cast<size_t>(k)] =
         (options.subpixel || s == 0) && SamplePatch(right.gray, m.right_px + s * step, h, rp.data())
-            ? Zncc(lp.data(), rp.data(), n)
+            ? patch.With(rp.data())
             : -1;
     if (score[static_cast<size_t>(k)] > score[static_cast<size_t>(peak)]) peak = k;
   }
@@ -351,10 +386,9 @@ bool CorrelateAlongLine(const FeatureSet& left, const FeatureSet& right, const B
 bool AgreesAcrossDepthEdges(const FeatureSet& left, const FeatureSet& right, const Best& bi,
                             const StereoMatchOptions& options, const StereoMatch& m) {
   const cv::Point2f dir(static_cast<float>(bi.direction.x()), static_cast<float>(bi.direction.y()));
-  const int hw = options.edge_half_window;
+  const EdgeWindow window(left.gray, m.left_px, right.gray, m.right_px, dir, options.edge_half_window, 3.0);
   for (bool split_across : {false, true}) {
-    const auto halves = HalfPatchOffsets(left.gray, m.left_px, right.gray, m.right_px, dir, hw, split_across, 3.0,
-                                         options.half_peak_distance);
+    const auto halves = window.Offsets(split_across, options.half_peak_distance);
     const HalfPatch &a = halves[0], &b = halves[1];
     // A half whose correlation has no distinct peak along the line (an edge parallel to it, or
     // no texture: the aperture problem) cannot vouch for the disparity; at a T-junction of an
@@ -518,6 +552,7 @@ bool SearchAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const F
   profile.clear();
   m.left_px = left_px;
   if (!SamplePatch(left.gray, m.left_px, h, lp.data())) return false;
+  const CorrelationPatch patch(lp.data(), n);
   double best = -2, best_t = 0;
   cv::Point2f best_px;
   for (int k = 0; k <= steps; ++k) {
@@ -527,7 +562,7 @@ bool SearchAlongLine(cv::Point2f left_px, const Eigen::Vector2d& left_n, const F
     if (!px) continue;
     const cv::Point2f p(static_cast<float>(px->x()), static_cast<float>(px->y()));
     if (!SamplePatch(right.gray, p, h, rp.data())) continue;
-    const double z = Zncc(lp.data(), rp.data(), n);
+    const double z = patch.With(rp.data());
     profile.emplace_back(t, z);
     if (z > best) {
       best = z;

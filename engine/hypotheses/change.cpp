@@ -3,9 +3,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <functional>
-#include <future>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "engine/util/parallel.h"
 
 namespace saccade {
 
@@ -136,9 +137,9 @@ ChangedRegion ArrivedInPair(const ImagePair& before, const ImagePair& after, con
   auto on_table = [&](const ImagePair& pair) {
     return AgainstTable(pair.left, pair.right, geometry, table, parallax).table;
   };
-  std::future<cv::Mat> table_before = std::async(std::launch::async, on_table, std::cref(before));
-  const cv::Mat table_after = on_table(after);
-  return ArrivedPart(changed, table_before.get(), table_after, options);
+  cv::Mat table_before, table_after;
+  RunBoth([&] { table_before = on_table(before); }, [&] { table_after = on_table(after); });
+  return ArrivedPart(changed, table_before, table_after, options);
 }
 
 std::optional<Eigen::Vector3d> RegionOnTable(const ChangedRegion& region, const StereoGeometry& geometry,

@@ -1,8 +1,8 @@
 #include "engine/hypotheses/perception.h"
+#include "engine/util/parallel.h"
 #include "engine/util/timing.h"
 
 #include <chrono>
-#include <future>
 
 namespace saccade {
 void PerceptionOptions::Check() const {
@@ -23,10 +23,9 @@ StereoCloud ComputeStereoCloud(const cv::Mat& left, const cv::Mat& right, const 
   options.Check();
   const auto t0 = SteadyClock::now();
   StereoCloud cloud;
-  // The two images' features are independent: the right one on a second thread.
-  auto right_features = std::async(std::launch::async, [&] { return ExtractFeatures(right, options.points); });
-  cloud.left = ExtractFeatures(left, options.points);
-  cloud.right = right_features.get();
+  // The two images' features are independent: one thread each.
+  RunBoth([&] { cloud.left = ExtractFeatures(left, options.points); },
+          [&] { cloud.right = ExtractFeatures(right, options.points); });
   cloud.stereo = MatchStereo(cloud.left, cloud.right, geometry, options.matching);
   cloud.ms = MsSince(t0);
   return cloud;

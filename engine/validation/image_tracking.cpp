@@ -138,7 +138,11 @@ std::optional<size_t> Occupant(const FeatureCloud& cloud, const Eigen::Vector2d&
   std::optional<size_t> best;
   double best_d = pixels;
   for (size_t j = first; j < cloud.size(); ++j) {
-    const double d = std::hypot(cloud.image[j].x - p.x(), cloud.image[j].y - p.y());
+    const double dx = cloud.image[j].x - p.x(), dy = cloud.image[j].y - p.y();
+    // The squared distance rules out the far points cheaply (with a margin for rounding, so that
+    // the decision stays std::hypot's).
+    if (dx * dx + dy * dy > best_d * best_d * (1 + 1e-9)) continue;
+    const double d = std::hypot(dx, dy);
     if (d < best_d) {
       best_d = d;
       best = j;

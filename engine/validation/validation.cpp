@@ -5,6 +5,7 @@
 #include <chrono>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
 #include <stdexcept>
 
@@ -229,8 +230,12 @@ std::vector<FeatureMatch> MatchFeatures(const cv::Mat& before, const cv::Mat& af
     before.row(rows[k]).copyTo(query.row(static_cast<int>(k)));
   }
   // One matrix of all descriptor distances serves both directions (the mutual check).
-  cv::Mat distance;
-  cv::batchDistance(query, after, distance, CV_32F, cv::noArray(), cv::NORM_L2);
+  // Its rows are independent: computed in blocks in parallel, each written in place.
+  cv::Mat distance(query.rows, after.rows, CV_32F);
+  cv::parallel_for_(cv::Range(0, query.rows), [&](const cv::Range& r) {
+    cv::Mat block = distance.rowRange(r.start, r.end);
+    cv::batchDistance(query.rowRange(r.start, r.end), after, block, CV_32F, cv::noArray(), cv::NORM_L2);
+  });
   std::vector<int> backward_best(static_cast<size_t>(after.rows), -1);
   if (options.mutual) {
     std::vector<float> column_best(static_cast<size_t>(after.rows), std::numeric_limits<float>::max());
