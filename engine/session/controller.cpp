@@ -238,7 +238,7 @@ void SessionController::RunStep() {
   Publish(snapshot);
 }
 
-void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& snapshot) {
+void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& snapshot, bool log) {
   const JointState joints = devices_ ? devices_->actuator().State() : JointState{};
   // The simulated teacher's moves change the table too.
   std::shared_ptr<const TableLayout> layout = TableNow();
@@ -252,7 +252,7 @@ void SessionController::Publish(const std::shared_ptr<const LearningSnapshot>& s
     }
     s.unsaved = snapshot && snapshot->validated_moves > 0 && session_id_ < 0;
   });
-  if (!snapshot) return;
+  if (!snapshot || !log) return;
   if (snapshot->step == LearningStep::kPaused) {
     if (snapshot->error == logged_pause_) return;  // tried again, still gone: said already
     logged_pause_ = snapshot->error;
@@ -486,6 +486,9 @@ void SessionController::StartSession(LearningOptions options) {
     s.last_saved.clear();
   });
   session_ = std::make_unique<LearningSession>(devices_->head(), *actuator, *cameras, *teacher, options);
+  // The teacher sees a move's verdict as soon as the fovea has it; the step's own snapshot, with
+  // the peripheral view, follows (and is the one logged).
+  session_->OnFovealResult([this](std::shared_ptr<const LearningSnapshot> snapshot) { Publish(snapshot, false); });
   RunStep();
 }
 

@@ -222,7 +222,8 @@ class SessionController {
   void Run();
   void Update(const std::function<void(ControllerState&)>& change);
   void Log(const std::string& line);
-  void Publish(const std::shared_ptr<const LearningSnapshot>& snapshot);
+  /// Into the state, and (`log`) a line of it into the log.
+  void Publish(const std::shared_ptr<const LearningSnapshot>& snapshot, bool log = true);
   void RunStep();         ///< one Step() of the session, counted and published
   void LoadRecogniser();  ///< and the database's objects and vocabulary size into the state
   void StartSession(LearningOptions options);

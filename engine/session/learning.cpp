@@ -676,21 +676,23 @@ void LearningSession::StepValidate(LearningSnapshot& s) {
   object_.world_from_object = v.motion * object_.world_from_object;
   const std::vector<int> foveal_object_before = FovealObjectPointsBefore(v);
   SegmentOutcome segment = AccumulateFoveal(v, foveal_after, target, object_from_world_before, s);
-  // The foveal result is in. The peripheral representation and the segments are updated after it.
+  const bool validated = v.Validated();
+  object_.validated.push_back(validated);
+  validated_moves_ += validated;
+  s.tracking = after_->tracking;
+  s.foveal_rbmf = v.rbmf;
+  s.foveal_sff = v.sff;
+  s.foveal = MakeView(foveal_after, {}, v.rbmf ? &*v.rbmf : &*v.sff);
+  // The foveal result is in: shown now. The peripheral representation and the segments are
+  // updated after it.
+  PublishFovealResult(v, s);
   const ValidationReport& peripheral = UpdatePeripheral(v, foveal_object_before, object_from_world_before, &segment, s);
   TransferPeripheral(!v.where_only, foveal_after, s);
   LearnMovedPartBesideFeatures(v, object_from_world_before, &segment, s);
   LearnPeripheralMovedSegment(object_from_world_before, &segment, s);
   KeepNextSegment(target, segment, foveal_after, FovealObjectPoints(), s);
-  const bool validated = v.Validated();
-  object_.validated.push_back(validated);
-  validated_moves_ += validated;
   s.peripheral_validation = peripheral;
-  s.tracking = after_->tracking;
-  s.foveal_rbmf = v.rbmf;
-  s.foveal_sff = v.sff;
   s.peripheral = MakeView(*after_->peripheral, {}, &peripheral);
-  s.foveal = MakeView(foveal_after, {}, v.rbmf ? &*v.rbmf : &*v.sff);
   before_.foveal = foveal_after;
   before_.fovea = fovea;
   target_ = target;
@@ -1123,8 +1125,16 @@ std::vector<int> LearningSession::FovealObjectPointsBefore(const FovealValidatio
   return points;
 }
 
-std::string LearningSession::ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
-                                               const SegmentOutcome& segment, const LearningSnapshot& s) const {
+void LearningSession::PublishFovealResult(const FovealValidation& v, const LearningSnapshot& s) {
+  if (!on_foveal_result_) return;
+  LearningSnapshot result = s;
+  result.frames = frames_;
+  result.message = FovealMessage(v) + "; the peripheral view follows";
+  Publish(std::move(result));
+  on_foveal_result_(Snapshot());
+}
+
+std::string LearningSession::FovealMessage(const FovealValidation& v) const {
   std::string what = "move " + std::to_string(moves_) + (v.Validated() ? " validated" : " not validated");
   // Why a filter refused the move, in its own words: the teacher sees whether the object did not
   // move, moved too far or showed too few features.
@@ -1137,6 +1147,12 @@ std::string LearningSession::ValidationMessage(const FovealValidation& v, const 
   if (!refusals.empty()) what += " (" + refusals + ")";
   if (v.rbmf) what += "; RBMF " + std::to_string(v.rbmf->confirmed.size()) + " confirmed";
   if (v.sff) what += "; SFF " + std::to_string(v.sff->confirmed.size()) + " confirmed";
+  return what;
+}
+
+std::string LearningSession::ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
+                                               const SegmentOutcome& segment, const LearningSnapshot& s) const {
+  std::string what = FovealMessage(v);
   what += "; peripheral " + std::to_string(peripheral.confirmed.size());
   if (!peripheral.validated && !peripheral.reason.empty()) what += " (" + peripheral.reason + ")";
   what += SegmentMessage(segment, s);

@@ -500,6 +500,13 @@ class LearningSession {
 
   /// The last published snapshot (safe from any thread).
   std::shared_ptr<const LearningSnapshot> Snapshot() const;
+  /// Called (on the thread that runs the step) with a snapshot of the move's foveal result as soon
+  /// as it is in, before the peripheral update and the segments that follow it in the same step
+  /// (the snapshot's step is still kTracked; its message says what the fovea found): a window
+  /// shows the teacher the verdict without waiting for that work. Step() returns the whole step's
+  /// snapshot as before.
+  using ResultListener = std::function<void(std::shared_ptr<const LearningSnapshot>)>;
+  void OnFovealResult(ResultListener listener) { on_foveal_result_ = std::move(listener); }
   LearningStep Current() const { return step_; }
   const LearnedObject& Object() const { return object_; }
 
@@ -661,6 +668,11 @@ class LearningSession {
                                         const std::vector<int>& foveal_points) const;
   std::string ValidationMessage(const FovealValidation& v, const ValidationReport& peripheral,
                                 const SegmentOutcome& segment, const LearningSnapshot& s) const;
+  /// Whether the move was validated, why a foveal filter refused it, and what each confirmed.
+  std::string FovealMessage(const FovealValidation& v) const;
+  /// The step's snapshot `s` so far, which holds the move's foveal result, to the listener
+  /// (OnFovealResult), when there is one.
+  void PublishFovealResult(const FovealValidation& v, const LearningSnapshot& s);
   /// What the move did with the plain object's segment, for the message ("" when it made none).
   static std::string SegmentMessage(const SegmentOutcome& segment, const LearningSnapshot& s);
 
@@ -745,6 +757,7 @@ class LearningSession {
 
   mutable std::mutex mutex_;
   std::shared_ptr<const LearningSnapshot> snapshot_;
+  ResultListener on_foveal_result_;
 };
 
 }  // namespace saccade

@@ -362,6 +362,55 @@ TEST(LearningOnSimulatedYcbScenes, AMoveInWhichNothingMovedIsNotValidated) {
   }
 }
 
+TEST(LearningOnSimulatedYcbScenes, AMovesFovealVerdictIsShownBeforeThePeripheralUpdateThatFollowsIt) {
+  // The teacher waits on the verdict, not on the peripheral clouds and the segments after it.
+  ASSERT_TRUE(HaveDisplay()) << "needs an X display (run under xvfb-run)";
+  SACCADE_REQUIRE_DATA(ycb, "ycb");
+  const test::YcbScenes setup(ycb);
+  int validated = 0;
+  for (uint64_t seed = 400; seed < 404 && validated < 2; ++seed) {
+    SceneSession sim(setup, seed);
+    SimTeacher teacher(sim.scene, sim.renderer, setup.head, sim.actuator, "", seed);
+    LearningOptions options;
+    options.pushes = 1;
+    LearningSession session(setup.head, sim.actuator, sim.cameras, teacher, options);
+    std::vector<std::shared_ptr<const LearningSnapshot>> shown;
+    session.OnFovealResult([&](std::shared_ptr<const LearningSnapshot> snapshot) { shown.push_back(snapshot); });
+    std::shared_ptr<const LearningSnapshot> s;
+    uint16_t object = 0;
+    if (!sim.UpToTheMove(teacher, session, &s, &object) || s->step != LearningStep::kTracked) continue;
+    EXPECT_TRUE(shown.empty()) << "a verdict before the move was validated: " << shown.front()->message;
+    s = session.Step();  // the saccade, the foveal validation, then the peripheral update
+    ASSERT_EQ(shown.size(), 1u) << s->message;
+    const LearningSnapshot& verdict = *shown.front();
+    validated += s->validated_moves;
+    EXPECT_EQ(verdict.step, LearningStep::kTracked);
+    EXPECT_EQ(verdict.moves, 1);
+    EXPECT_EQ(verdict.validated_moves, s->validated_moves);
+    ASSERT_TRUE(verdict.foveal_rbmf && s->foveal_rbmf);
+    EXPECT_EQ(verdict.foveal_rbmf->confirmed.size(), s->foveal_rbmf->confirmed.size());
+    EXPECT_EQ(verdict.foveal.world.size(), s->foveal.world.size());
+    EXPECT_EQ(verdict.message.rfind(s->validated_moves ? "move 1 validated" : "move 1 not validated", 0), 0u)
+        << verdict.message;
+    EXPECT_FALSE(verdict.peripheral_validation) << "the verdict waited for the peripheral view";
+    ASSERT_TRUE(s->peripheral_validation);
+    // Its timings are those up to the result; the step's own go on with the work after it.
+    const auto after_result = [](const LearningSnapshot& x) {
+      return std::count_if(x.timings.begin(), x.timings.end(), [](const StageTime& t) { return t.after_result; });
+    };
+    EXPECT_EQ(after_result(verdict), 0);
+    EXPECT_GT(after_result(*s), 0);
+    EXPECT_DOUBLE_EQ(verdict.ResultMs(), s->ResultMs());
+    std::printf("[ measured ] scene %d: the verdict after %.0f ms of engine time, the step after %.0f ms more\n",
+                static_cast<int>(seed), verdict.ResultMs(), [&] {
+                  double ms = 0;
+                  for (const StageTime& t : s->timings) ms += t.after_result && !t.device ? t.ms : 0;
+                  return ms;
+                }());
+  }
+  EXPECT_GE(validated, 1) << "no scene had a validated move to show";
+}
+
 TEST(LearningOnSimulatedYcbScenes, AMotionThatTooFewFeaturesFollowTellsWhereToLook) {
   // With `min_confirmed` out of reach no tracking validates, as for a small object of a few
   // features (the Rubik's cube of the experiment's seed 2: 5 followed its move, 6 are needed).
