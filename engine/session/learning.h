@@ -88,7 +88,8 @@ struct LearningOptions {
   /// pair about half the time; against the simulator's ground truth the search raises the object's
   /// left points that get a correct stereo point from 27 % to 43 % of those both cameras see in the
   /// periphery (tests/devices/perception_sim_test.cpp; 98.5 % of the points it adds are correct)
-  /// and from 30 % to 38 % in the fovea, and the features the moves confirm keep their precision.
+  /// and from 30 % to 51 % in the fovea (at `foveal_line_search_min_zncc`), and the features the
+  /// moves confirm keep their precision.
   /// The peripheral hypotheses are fitted to the interest points' matches alone: with the search's
   /// points too, smooth objects (the fruit) get hypotheses whose moves confirm features at 84 %
   /// precision, and the other objects' moves at 98.7 %.
