@@ -1039,15 +1039,11 @@ const ValidationReport& LearningSession::UpdatePeripheral(const FovealValidation
   LearnedView view = MakeLearnedView(rep, after, moved.frames.Image(CameraId::kPeripheralLeft), object_from_world_after,
                                      moves_, options_.hue);
   // The peripheral answer is of the accumulated features or the moved segments, else of the
-  // tracked features, however few.
+  // tracked features, however few; an object none of whose features is tracked has no answer.
   if (options_.recogniser)
     RecogniseAfterMove(
         Representation::kPeripheral, peripheral.validated ? &view : nullptr,
-        PeripheralMovedSegment(object_from_world_before, segment, s),
-        [&] {
-          return RecognitionSubject{RecognisedFrom::kConfirmed, {}, &view};
-        },
-        after, {}, s);
+        PeripheralMovedSegment(object_from_world_before, segment, s), [&] { return OfTracked(view); }, after, {}, s);
   if (peripheral.validated) object_.views[static_cast<size_t>(Representation::kPeripheral)].push_back(std::move(view));
   s.timings.push_back({"peripheral validation", MsSince(t0), false, true});
   return peripheral;

@@ -39,6 +39,12 @@ struct RecognitionSubject {
 inline RecognitionSubject OfAccumulated(const LearnedView& accumulated) {
   return {RecognisedFrom::kAccumulated, {}, &accumulated};
 }
+/// The object's features tracked into the view after a move, however few (`tracked` must outlive
+/// it); when none is tracked there is nothing of the object to recognise.
+inline RecognitionSubject OfTracked(const LearnedView& tracked) {
+  if (tracked.descriptors.rows == 0) return {};
+  return {RecognisedFrom::kConfirmed, {}, &tracked};
+}
 
 /// The thresholds of the choice (LearningOptions holds them).
 struct SubjectOptions {

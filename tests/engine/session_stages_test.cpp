@@ -200,6 +200,12 @@ TEST(WhatIsRecognised, AfterAMoveTheConfirmedFeaturesUnlessTooFew) {
   paper.recognise_unconfirmed = false;
   EXPECT_EQ(ChooseSubjectAfterMove(false, nullptr, fixation(12), no_segment, paper).from, RecognisedFrom::kNothing);
   EXPECT_EQ(ChooseSubjectAfterMove(true, &few, fixation(12), no_segment, paper).from, RecognisedFrom::kConfirmed);
+  // The peripheral view's tracked features answer however few they are, but not when none is left.
+  const RecognitionSubject tracked = OfTracked(few);
+  EXPECT_EQ(tracked.from, RecognisedFrom::kConfirmed);
+  EXPECT_EQ(tracked.view, &few);
+  EXPECT_EQ(OfTracked(ViewOf(0)).from, RecognisedFrom::kNothing);
+  EXPECT_EQ(OfTracked(ViewOf(0)).view, nullptr);
   EXPECT_TRUE(IsUnconfirmed(RecognisedFrom::kSegment));
   EXPECT_FALSE(IsUnconfirmed(RecognisedFrom::kConfirmed));
   EXPECT_STREQ(RecognisedFromName(RecognisedFrom::kWholeView), "whole view");
