@@ -90,13 +90,14 @@ if [[ $quick -eq 0 ]]; then
   # Tests that open an OpenGL context: Mesa unloads its driver before LeakSanitizer reports, so
   # the driver's allocations show as "<unknown module>" and cannot be suppressed by name; these
   # tests run with ASan and UBSan but without leak detection. All others keep it.
-  # Not the tests that score a stage against ground truth over many scenes (the learning test
-  # that teaches every YCB object; perception, gaze, validation, recognition and the moved
-  # segment on the YCB scenes): the stages they score run here in every session of the other
-  # learning tests, the shown-object tests, cli.experiment and the window tests, and the release
-  # build runs them.
+  # Not the tests that score a stage or the simulated teacher against ground truth over many
+  # scenes (the learning test that teaches every YCB object; perception, gaze, validation,
+  # recognition and the moved segment on the YCB scenes; the shown objects' placing, finding and
+  # keeping in view): the code they score runs here in every session of the other learning tests,
+  # the other shown-object tests, cli.experiment and the window tests, and the release build runs
+  # them.
   ASAN_OPTIONS="detect_leaks=0" stage_ctest --display -j 2 --timeout 600 -L display \
-    -E '^(LearningOnSimulatedYcbScenes[.]ConfirmsPrecise|(Perception|Gaze|Validation|Recognition|MovedSegment)OnSimulatedYcbScenes[.])'
+    -E '^(LearningOnSimulatedYcbScenes[.]ConfirmsPrecise|(Perception|Gaze|Validation|Recognition|MovedSegment)OnSimulatedYcbScenes[.]|ShowingObjects[.](AShownObjectIsPlaced|AnObjectWithoutAHypothesis|TheSimulatedTeacher))'
   stage_end
   unset ASAN_OPTIONS UBSAN_OPTIONS
 
