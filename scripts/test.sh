@@ -92,10 +92,10 @@ if [[ $quick -eq 0 ]]; then
   # tests run with ASan and UBSan but without leak detection. All others keep it.
   # Not the tests that score a stage or the simulated teacher against ground truth over many
   # scenes (the learning test that teaches every YCB object; perception, gaze, validation,
-  # recognition and the moved segment on the YCB scenes; the shown objects' placing, finding and
-  # keeping in view): the code they score runs here in every session of the other learning tests,
-  # the other shown-object tests, cli.experiment and the window tests, and the release build runs
-  # them.
+  # recognition and the moved segment on the YCB scenes; the session's finding and placing of a
+  # shown object, and the teacher's keeping it in view and showing it in full): the code they
+  # score runs here in every session of the other learning tests, the other shown-object tests,
+  # cli.experiment and the window tests, and the release build runs them.
   ASAN_OPTIONS="detect_leaks=0" stage_ctest --display -j 2 --timeout 600 -L display \
     -E '^(LearningOnSimulatedYcbScenes[.]ConfirmsPrecise|(Perception|Gaze|Validation|Recognition|MovedSegment)OnSimulatedYcbScenes[.]|ShowingObjects[.](AShownObjectIsPlaced|AnObjectWithoutAHypothesis|TheSimulatedTeacher))'
   stage_end
